@@ -1,0 +1,26 @@
+# The full study, sized for a 2-core CPU. Only the study's choices are here; every other key takes
+# its default from config/schema.yaml. Overlays: config/smoke.yaml (CI), config/paper.yaml (GPU).
+seeds: [0, 1, 2]
+controllers: [pd]
+evaluate: [triangular, square, sawtooth, square_wave]
+perception: oracle
+
+# Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
+# 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays
+# under the drone's 6 m/s.
+trajectories:
+  triangular:
+    waypoints: [[30, 100], [60, 150], [90, 100], [30, 100]]
+  square:
+    waypoints: [[30, 100], [80, 100], [80, 150], [30, 150], [30, 100]]
+  sawtooth:
+    waypoints: [[30, 100], [70, 140], [70, 100], [110, 140], [110, 100], [150, 140], [150, 100]]
+  square_wave:
+    waypoints: [[30, 100], [80, 100], [80, 150], [130, 150], [130, 100], [180, 100]]
+    # Paper: walls at (55, 95), (105, 145), (155, 105). The third stands 5 m behind the car's
+    # y = 100 leg, where it can hide nothing from a drone 40 m behind; it is moved to y = 95,
+    # mirroring the first wall (a departure listed in the report).
+    walls:
+      - {x: 55, y: 95}
+      - {x: 105, y: 145}
+      - {x: 155, y: 95}

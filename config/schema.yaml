@@ -1,0 +1,210 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  VTD3 reproduction config. Every key has its type, range, description and default here and only
+  here; config/*.yaml override what a study changes. Units are SI (m, s, kg, rad/s) unless a key
+  says otherwise.
+type: object
+additionalProperties: false
+definitions:
+  xy:
+    type: array
+    items: {type: number}
+    minItems: 2
+    maxItems: 2
+  positive_pair:
+    type: array
+    items: {type: number, exclusiveMinimum: 0}
+    minItems: 2
+    maxItems: 2
+  nonneg_pair:
+    type: array
+    items: {type: number, minimum: 0}
+    minItems: 2
+    maxItems: 2
+  wall:
+    type: object
+    additionalProperties: false
+    description: An occluding wall standing on the ground, its face normal to world y.
+    properties:
+      x: {type: number, description: Wall centre x (m).}
+      y: {type: number, description: Wall centre y (m).}
+      width: {type: number, exclusiveMinimum: 0, default: 8.0, description: "Extent along x (m); paper: 8 m."}
+      height: {type: number, exclusiveMinimum: 0, default: 5.0, description: "Height (m); paper: 5 m."}
+      thickness: {type: number, exclusiveMinimum: 0, default: 0.3, description: Extent along y (m); not given by the paper.}
+    required: [x, y]
+  trajectory:
+    type: object
+    additionalProperties: false
+    properties:
+      waypoints:
+        type: array
+        description: Car path corners (x, y) in metres; the first is the start. One segment per pair.
+        items: {$ref: "#/definitions/xy"}
+        minItems: 2
+      walls:
+        type: array
+        description: Occluding walls placed along this trajectory.
+        items: {$ref: "#/definitions/wall"}
+        default: []
+    required: [waypoints]
+
+properties:
+  seeds:
+    type: array
+    description: One closed-loop evaluation (and, for td3, one training) per seed.
+    items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
+    default: [0, 1, 2]
+  controllers:
+    type: array
+    description: Tracking controllers to evaluate.
+    items: {type: string, enum: [pd, td3]}
+    minItems: 1
+    uniqueItems: true
+    default: [pd]
+  evaluate:
+    type: array
+    description: Names of the trajectories (keys of `trajectories`) to evaluate on.
+    items: {type: string}
+    minItems: 1
+    uniqueItems: true
+    default: [triangular, square, sawtooth, square_wave]
+  perception:
+    type: string
+    enum: [oracle]
+    description: >
+      How the box is found in each frame. oracle: the box of the car's visible pixels from the
+      segmentation mask (ground truth).
+    default: oracle
+
+  trajectories:
+    type: object
+    description: Car trajectories by name (Fig. 11). Add one here to evaluate on it; no code change.
+    additionalProperties: {$ref: "#/definitions/trajectory"}
+    propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
+    minProperties: 1
+
+  sim:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      physics_hz: {type: integer, minimum: 50, maximum: 2000, default: 240, description: PyBullet physics rate (Hz).}
+      control_period_s: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.3, description: "Tracking control period (s); paper Table 2: 0.3 s."}
+      log_period_s: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "Log sampling period (s); paper Section 4.3.2: 0.1 s."}
+      desired_distance: {type: number, exclusiveMinimum: 0, default: 40.0, description: "Following distance (m) that defines S_des; paper: 40 m."}
+      max_speed: {type: number, exclusiveMinimum: 0, maximum: 20, default: 6.0, description: "Max horizontal speed command (m/s); paper Table 2 Max_action: 6 m/s."}
+      end_hold_s: {type: number, minimum: 0, default: 2.0, description: Seconds simulated after the car's last segment ends.}
+
+  drone:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      mass: {type: number, exclusiveMinimum: 0, default: 1.5, description: "F450 take-off mass (kg): DJI F450 frame 282 g + 4 motors, ESCs, 3S battery, FC and camera, about 1.5 kg."}
+      arm_length: {type: number, exclusiveMinimum: 0, default: 0.225, description: "Centre to rotor (m): half the F450's 450 mm wheelbase."}
+      inertia:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 3
+        maxItems: 3
+        default: [0.0211, 0.0219, 0.0366]
+        description: "Body inertia diagonal Ixx, Iyy, Izz (kg m^2), identified for a 1.5 kg F450 (Bouabdallah-style bifilar measurements reported for F450 builds)."
+      rotor_thrust_coef: {type: number, exclusiveMinimum: 0, default: 8.54858e-6, description: "k_f in T = k_f w^2 (N s^2/rad^2); PX4 SITL Gazebo iris motorConstant (10-inch props like the F450's)."}
+      rotor_moment_coef: {type: number, exclusiveMinimum: 0, default: 1.36777e-7, description: "k_m in Q = k_m w^2 (N m s^2/rad^2); iris momentConstant 0.016 times k_f."}
+      rotor_max_speed: {type: number, exclusiveMinimum: 0, default: 928.0, description: "Max rotor speed (rad/s), chosen so that 4 k_f w_max^2 / (m g) = 2.0, the F450's usual thrust-to-weight."}
+      motor_time_constant: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.04, description: First-order motor lag (s); 30-50 ms for 920 KV motors on 10-inch props.}
+      drag_coef_xy: {type: number, minimum: 0, default: 0.25, description: "Linear aerodynamic drag in x and y (N per m/s): about 6 deg of tilt to cruise at 6 m/s."}
+      drag_coef_z: {type: number, minimum: 0, default: 0.35, description: Linear aerodynamic drag in z (N per m/s).}
+      start: {type: array, items: {type: number}, minItems: 3, maxItems: 3, default: [30.0, 60.0, 4.0], description: "Ideal start (m); paper: (30, 60, 4)."}
+      start_jitter: {type: number, minimum: 0, maximum: 0.1, default: 0.01, description: "Max relative deviation of the start from its ideal value (seeded); paper: 1 %."}
+
+  px4:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: PX4 parameters under their PX4 names and PX4 defaults (v1.14), unless noted.
+    properties:
+      MPC_XY_VEL_P_ACC: {type: number, minimum: 0, default: 1.8, description: Horizontal velocity P gain (m/s^2 per m/s).}
+      MPC_XY_VEL_I_ACC: {type: number, minimum: 0, default: 0.4, description: Horizontal velocity I gain.}
+      MPC_XY_VEL_D_ACC: {type: number, minimum: 0, default: 0.2, description: Horizontal velocity D gain.}
+      MPC_Z_P: {type: number, minimum: 0, default: 1.0, description: Altitude P gain (m/s per m).}
+      MPC_Z_VEL_P_ACC: {type: number, minimum: 0, default: 4.0, description: Vertical velocity P gain.}
+      MPC_Z_VEL_I_ACC: {type: number, minimum: 0, default: 2.0, description: Vertical velocity I gain.}
+      MPC_Z_VEL_D_ACC: {type: number, minimum: 0, default: 0.0, description: Vertical velocity D gain.}
+      MPC_Z_VEL_MAX_UP: {type: number, exclusiveMinimum: 0, default: 3.0, description: Max climb rate (m/s).}
+      MPC_Z_VEL_MAX_DN: {type: number, exclusiveMinimum: 0, default: 1.5, description: Max descent rate (m/s).}
+      MPC_XY_VEL_MAX: {type: number, exclusiveMinimum: 0, default: 12.0, description: Max horizontal velocity setpoint (m/s).}
+      MPC_VELD_LP: {type: number, minimum: 0, default: 5.0, description: Low-pass cutoff of the velocity derivative for the D term (Hz).}
+      MPC_TILTMAX_AIR: {type: number, exclusiveMinimum: 0, maximum: 89, default: 45.0, description: Max tilt of the thrust setpoint (deg).}
+      MPC_THR_HOVER: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "Hover thrust (normalised); PX4 default 0.5, which is exact for this F450 at thrust-to-weight 2."}
+      MPC_THR_MIN: {type: number, minimum: 0, maximum: 1, default: 0.12, description: Min collective thrust (normalised).}
+      MPC_THR_MAX: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0, description: Max collective thrust (normalised).}
+      MPC_THR_XY_MARG: {type: number, minimum: 0, maximum: 0.5, default: 0.3, description: Thrust margin kept for horizontal control.}
+      MC_ROLL_P: {type: number, minimum: 0, default: 6.5, description: Roll angle P gain (rad/s per rad).}
+      MC_PITCH_P: {type: number, minimum: 0, default: 6.5, description: Pitch angle P gain.}
+      MC_YAW_P: {type: number, minimum: 0, default: 2.8, description: Yaw angle P gain.}
+      MC_YAW_WEIGHT: {type: number, minimum: 0, maximum: 1, default: 0.4, description: Yaw weight in the attitude error.}
+      MC_ROLLRATE_MAX: {type: number, exclusiveMinimum: 0, default: 220.0, description: Max roll rate (deg/s).}
+      MC_PITCHRATE_MAX: {type: number, exclusiveMinimum: 0, default: 220.0, description: Max pitch rate (deg/s).}
+      MC_YAWRATE_MAX: {type: number, exclusiveMinimum: 0, default: 200.0, description: Max yaw rate (deg/s).}
+      MC_ROLLRATE_P: {type: number, minimum: 0, default: 0.15, description: Roll rate P gain (normalised torque per rad/s, see px4.py).}
+      MC_ROLLRATE_I: {type: number, minimum: 0, default: 0.2, description: Roll rate I gain.}
+      MC_ROLLRATE_D: {type: number, minimum: 0, default: 0.003, description: Roll rate D gain.}
+      MC_RR_INT_LIM: {type: number, minimum: 0, default: 0.3, description: Roll rate integrator limit.}
+      MC_PITCHRATE_P: {type: number, minimum: 0, default: 0.15, description: Pitch rate P gain.}
+      MC_PITCHRATE_I: {type: number, minimum: 0, default: 0.2, description: Pitch rate I gain.}
+      MC_PITCHRATE_D: {type: number, minimum: 0, default: 0.003, description: Pitch rate D gain.}
+      MC_PR_INT_LIM: {type: number, minimum: 0, default: 0.3, description: Pitch rate integrator limit.}
+      MC_YAWRATE_P: {type: number, minimum: 0, default: 0.2, description: Yaw rate P gain.}
+      MC_YAWRATE_I: {type: number, minimum: 0, default: 0.1, description: Yaw rate I gain.}
+      MC_YAWRATE_D: {type: number, minimum: 0, default: 0.0, description: Yaw rate D gain.}
+      MC_YR_INT_LIM: {type: number, minimum: 0, default: 0.3, description: Yaw rate integrator limit.}
+      MC_DTERM_CUTOFF: {type: number, minimum: 0, default: 30.0, description: Low-pass cutoff of the rate D term (Hz); 0 disables the filter.}
+      pos_rate_hz: {type: number, exclusiveMinimum: 0, default: 48.0, description: "Rate of the position/velocity loop (Hz); PX4 runs it at the estimator rate, about 50 Hz. Must divide the physics rate."}
+      altitude_sp: {type: number, exclusiveMinimum: 0, default: 4.0, description: "Altitude hold setpoint (m); paper: 4 m, never changed by the tracking controllers."}
+      yaw_sp_deg: {type: number, minimum: -180, maximum: 180, default: 90.0, description: "Heading setpoint (deg from world +x, counter-clockwise): 90 faces +y, toward the car."}
+
+  camera:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      width: {type: integer, minimum: 64, maximum: 3840, default: 640, description: "Image width (px); paper: 1280."}
+      height: {type: integer, minimum: 36, maximum: 2160, default: 360, description: "Image height (px); paper: 720."}
+      hfov_deg: {type: number, exclusiveMinimum: 5, exclusiveMaximum: 170, default: 60.0, description: Horizontal field of view (deg); not given by the paper.}
+      pitch_deg: {type: number, minimum: -60, maximum: 30, default: -5.0, description: "Camera pitch (deg, negative looks down): -5 puts a car 40 m ahead near the image centre from 4 m."}
+      mount: {type: string, enum: [gimbal, body], default: gimbal, description: "gimbal: roll and pitch stabilised, heading fixed along +y; body: rigidly fixed to the airframe."}
+      forward_offset: {type: number, minimum: 0, default: 0.3, description: Camera ahead of the body centre (m), clear of the propellers.}
+      near: {type: number, exclusiveMinimum: 0, default: 0.1, description: Near clip plane (m).}
+      far: {type: number, exclusiveMinimum: 0, default: 300.0, description: Far clip plane (m).}
+
+  vehicle:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      length: {type: number, exclusiveMinimum: 0, default: 4.5, description: Car length (m).}
+      width: {type: number, exclusiveMinimum: 0, default: 1.8, description: Car width (m).}
+      height: {type: number, exclusiveMinimum: 0, default: 1.5, description: Car height (m).}
+      color:
+        type: array
+        items: {type: number, minimum: 0, maximum: 1}
+        minItems: 3
+        maxItems: 3
+        default: [0.8, 0.1, 0.1]
+        description: Body colour (RGB in 0..1).
+      segment_s: {type: number, exclusiveMinimum: 0, default: 16.5, description: "Duration of each segment (s); paper: 16.5 s."}
+      accel_s: {type: number, exclusiveMinimum: 0, default: 4.0, description: Duration of the uniform acceleration (and of the deceleration) phase of a segment (s); not given by the paper.}
+      pause_s: {type: number, minimum: 0, default: 2.0, description: "Stop between segments, during which the car turns to the next heading (s); paper: 2 s."}
+
+  pd:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      kp: {$ref: "#/definitions/nonneg_pair", default: [20.0, 20.0], description: "Proportional gains (m/s per unit of s1, s2): about 0.9 and 1.0 m/s per metre of error at 40 m."}
+      kd: {$ref: "#/definitions/nonneg_pair", default: [2.0, 2.0], description: Derivative gains (m/s per unit of s per second).}
+      lost_target: {type: string, enum: [hover, hold], default: hover, description: "When no target is seen: hover (zero velocity) or hold (keep the last command)."}
+required: [trajectories]

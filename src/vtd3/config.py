@@ -1,0 +1,280 @@
+"""Typed configuration, built once from the validated config mapping.
+
+`config/schema.yaml` is the single home of every default, range and description. `load_config`
+validates a raw mapping against it (filling defaults), checks the few cross-references a JSON
+Schema cannot express, and freezes the result into dataclasses. Library code takes these
+dataclasses, never a dict or the Snakemake object.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "config" / "schema.yaml"
+
+
+class ConfigError(ValueError):
+    """A config value is invalid; the message names the offending key and value."""
+
+
+@dataclass(frozen=True)
+class Wall:
+    """An occluding wall standing on the ground, its face normal to the world y axis."""
+
+    x: float
+    y: float
+    width: float
+    height: float
+    thickness: float
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A car path: straight segments between waypoints, each driven in `segment_s` seconds."""
+
+    name: str
+    waypoints: tuple[tuple[float, float], ...]
+    walls: tuple[Wall, ...]
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    length: float
+    width: float
+    height: float
+    color: tuple[float, float, float]
+    segment_s: float
+    accel_s: float
+    pause_s: float
+
+
+@dataclass(frozen=True)
+class DroneParams:
+    mass: float
+    arm_length: float
+    inertia: tuple[float, float, float]
+    rotor_thrust_coef: float
+    rotor_moment_coef: float
+    rotor_max_speed: float
+    motor_time_constant: float
+    drag_coef_xy: float
+    drag_coef_z: float
+    start: tuple[float, float, float]
+    start_jitter: float
+
+
+@dataclass(frozen=True)
+class PX4Params:
+    """PX4 parameters, same names and meaning as in PX4 (mc_pos_control, mc_att_control,
+    mc_rate_control)."""
+
+    MPC_XY_VEL_P_ACC: float
+    MPC_XY_VEL_I_ACC: float
+    MPC_XY_VEL_D_ACC: float
+    MPC_Z_P: float
+    MPC_Z_VEL_P_ACC: float
+    MPC_Z_VEL_I_ACC: float
+    MPC_Z_VEL_D_ACC: float
+    MPC_Z_VEL_MAX_UP: float
+    MPC_Z_VEL_MAX_DN: float
+    MPC_XY_VEL_MAX: float
+    MPC_VELD_LP: float
+    MPC_TILTMAX_AIR: float
+    MPC_THR_HOVER: float
+    MPC_THR_MIN: float
+    MPC_THR_MAX: float
+    MPC_THR_XY_MARG: float
+    MC_ROLL_P: float
+    MC_PITCH_P: float
+    MC_YAW_P: float
+    MC_YAW_WEIGHT: float
+    MC_ROLLRATE_MAX: float
+    MC_PITCHRATE_MAX: float
+    MC_YAWRATE_MAX: float
+    MC_ROLLRATE_P: float
+    MC_ROLLRATE_I: float
+    MC_ROLLRATE_D: float
+    MC_RR_INT_LIM: float
+    MC_PITCHRATE_P: float
+    MC_PITCHRATE_I: float
+    MC_PITCHRATE_D: float
+    MC_PR_INT_LIM: float
+    MC_YAWRATE_P: float
+    MC_YAWRATE_I: float
+    MC_YAWRATE_D: float
+    MC_YR_INT_LIM: float
+    MC_DTERM_CUTOFF: float
+    pos_rate_hz: float
+    altitude_sp: float
+    yaw_sp_deg: float
+
+
+@dataclass(frozen=True)
+class CameraParams:
+    width: int
+    height: int
+    hfov_deg: float
+    pitch_deg: float
+    mount: str
+    forward_offset: float
+    near: float
+    far: float
+
+
+@dataclass(frozen=True)
+class SimParams:
+    physics_hz: int
+    control_period_s: float
+    log_period_s: float
+    desired_distance: float
+    max_speed: float
+    end_hold_s: float
+
+
+@dataclass(frozen=True)
+class PDParams:
+    kp: tuple[float, float]
+    kd: tuple[float, float]
+    lost_target: str
+
+
+@dataclass(frozen=True)
+class Config:
+    seeds: tuple[int, ...]
+    controllers: tuple[str, ...]
+    evaluate: tuple[str, ...]
+    perception: str
+    sim: SimParams
+    drone: DroneParams
+    px4: PX4Params
+    camera: CameraParams
+    vehicle: VehicleParams
+    pd: PDParams
+    trajectories: Mapping[str, Trajectory]
+    raw: Mapping[str, Any]
+
+    @property
+    def physics_dt(self) -> float:
+        return 1.0 / self.sim.physics_hz
+
+    @property
+    def physics_steps_per_control(self) -> int:
+        return round(self.sim.control_period_s * self.sim.physics_hz)
+
+    @property
+    def physics_steps_per_log(self) -> int:
+        return round(self.sim.log_period_s * self.sim.physics_hz)
+
+
+def _build(cls: type, section: Mapping[str, Any]) -> Any:
+    """Instantiate a flat dataclass from a validated section, lists becoming tuples."""
+    values = {}
+    for f in fields(cls):
+        v = section[f.name]
+        values[f.name] = tuple(v) if isinstance(v, list) else v
+    return cls(**values)
+
+
+def validate(raw: Mapping[str, Any], schema_path: Path = SCHEMA_PATH) -> dict[str, Any]:
+    """Validate `raw` against the schema, fill defaults and return the completed mapping.
+
+    Uses `snakemake.utils.validate`, the same call the Snakefile makes, so a config the tests
+    accept is exactly a config the workflow accepts. Raises ConfigError naming the bad key.
+    """
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate as snakemake_validate
+
+    cfg = copy.deepcopy(dict(raw))
+    try:
+        snakemake_validate(cfg, str(schema_path), set_default=True)
+    except WorkflowError as err:
+        raise ConfigError(_schema_message(err)) from None
+    _check_cross_references(cfg)
+    return cfg
+
+
+def _schema_message(err: Exception) -> str:
+    """Condense snakemake's validation error to the jsonschema message and the key path."""
+    import jsonschema
+
+    cause = err.__cause__ or err.__context__
+    if not isinstance(cause, jsonschema.ValidationError):
+        return f"invalid config: {err}"
+    path = "/".join(str(p) for p in cause.absolute_path) or "<top level>"
+    return f"invalid config at '{path}': {cause.message}"
+
+
+def _check_cross_references(cfg: Mapping[str, Any]) -> None:
+    for i, name in enumerate(cfg["evaluate"]):
+        if name not in cfg["trajectories"]:
+            known = ", ".join(sorted(cfg["trajectories"]))
+            raise ConfigError(
+                f"invalid config at 'evaluate/{i}': unknown trajectory {name!r} (known: {known})"
+            )
+    veh = cfg["vehicle"]
+    if 2 * veh["accel_s"] >= veh["segment_s"]:
+        raise ConfigError(
+            f"invalid config at 'vehicle/accel_s': {veh['accel_s']} leaves no constant-speed "
+            f"phase in a {veh['segment_s']} s segment (needs 2*accel_s < segment_s)"
+        )
+    period, hz = cfg["sim"]["control_period_s"], cfg["sim"]["physics_hz"]
+    if not math.isclose(period * hz, round(period * hz), abs_tol=1e-9):
+        raise ConfigError(
+            f"invalid config at 'sim/control_period_s': {period} s is not a whole number "
+            f"of physics steps at {hz} Hz"
+        )
+
+
+def merge(base: Mapping[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:
+    """Recursively overlay one config mapping on another, as `snakemake --configfile` does."""
+    out = copy.deepcopy(dict(base))
+    for key, value in overlay.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def read_yaml(*paths: str | Path) -> dict[str, Any]:
+    """Read config files and overlay them left to right (config.yaml first, then overlays)."""
+    raw: dict[str, Any] = {}
+    for path in paths:
+        with open(path) as fh:
+            raw = merge(raw, yaml.safe_load(fh) or {})
+    return raw
+
+
+def load_config(source: str | Path | Mapping[str, Any]) -> Config:
+    """Validate a config file (or an already-parsed mapping) and freeze it into `Config`."""
+    raw = read_yaml(source) if isinstance(source, (str, Path)) else source
+    cfg = validate(raw)
+    trajectories = {
+        name: Trajectory(
+            name=name,
+            waypoints=tuple(tuple(map(float, w)) for w in spec["waypoints"]),
+            walls=tuple(_build(Wall, w) for w in spec["walls"]),
+        )
+        for name, spec in cfg["trajectories"].items()
+    }
+    return Config(
+        seeds=tuple(cfg["seeds"]),
+        controllers=tuple(cfg["controllers"]),
+        evaluate=tuple(cfg["evaluate"]),
+        perception=cfg["perception"],
+        sim=_build(SimParams, cfg["sim"]),
+        drone=_build(DroneParams, cfg["drone"]),
+        px4=_build(PX4Params, cfg["px4"]),
+        camera=_build(CameraParams, cfg["camera"]),
+        vehicle=_build(VehicleParams, cfg["vehicle"]),
+        pd=_build(PDParams, cfg["pd"]),
+        trajectories=trajectories,
+        raw=cfg,
+    )

@@ -1,0 +1,111 @@
+"""What every pipeline job does around its real work: log to its file, write outputs atomically,
+and record provenance (git commit, config hash, seed, package versions, wall time)."""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import logging
+import os
+import platform
+import subprocess
+import sys
+import time
+from collections.abc import Iterator, Mapping
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+PACKAGES = ("vtd3", "torch", "ultralytics", "pybullet", "stable-baselines3", "gymnasium",
+            "snakemake", "numpy", "pandas", "matplotlib", "opencv-python-headless")
+
+
+@contextlib.contextmanager
+def job_log(path: str | os.PathLike[str]) -> Iterator[logging.Logger]:
+    """Send Python logging and uncaught tracebacks of the job to its Snakemake log file."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(path, mode="w")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger()
+    root.addHandler(handler)
+    root.setLevel(logging.INFO)
+    try:
+        yield logging.getLogger("vtd3")
+    except Exception:
+        logging.getLogger("vtd3").exception("job failed")
+        raise
+    finally:
+        root.removeHandler(handler)
+        handler.close()
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary sibling of `path`, renamed onto it only when the block succeeds, so
+    an interrupted job never leaves a half-written file that looks finished."""
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.with_name(f".{final.name}.tmp{os.getpid()}{final.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, final)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_json(path: str | os.PathLike[str], data: Any) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def config_hash(config: Mapping[str, Any]) -> str:
+    blob = json.dumps(config, sort_keys=True, default=str).encode()
+    return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def _git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                             check=True, cwd=Path(__file__).parent)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, cwd=Path(__file__).parent)
+        return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _versions() -> dict[str, str]:
+    found = {}
+    for name in PACKAGES:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return found
+
+
+class Provenance:
+    """Times a job and writes its provenance.json: `with Provenance(path, config, seed): ...`."""
+
+    def __init__(self, path: str | os.PathLike[str], config: Mapping[str, Any],
+                 seed: int | None = None, **extra: Any) -> None:
+        self.path, self.config, self.seed, self.extra = path, config, seed, extra
+
+    def __enter__(self) -> Provenance:
+        self._start = time.perf_counter()
+        return self
+
+    def __exit__(self, exc_type: object, *_: object) -> None:
+        if exc_type is not None:
+            return
+        write_json(self.path, {
+            "git_commit": _git_commit(),
+            "config_hash": config_hash(self.config),
+            "seed": self.seed,
+            "python": sys.version.split()[0],
+            "platform": platform.platform(),
+            "packages": _versions(),
+            "wall_time_s": round(time.perf_counter() - self._start, 3),
+            **self.extra,
+        })

@@ -1,0 +1,104 @@
+"""One closed-loop episode on a car trajectory, logged as a table (DESIGN.md data contract).
+
+Every control period (0.3 s): render the camera frame, ask the perception for the target, turn
+its box into (s1, s2), let the controller choose (vx, vy), and fly that setpoint for the period.
+A row is logged every 0.1 s of simulated time with the latest perception and command.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from vtd3.config import Config
+from vtd3.control.state import StateReference
+from vtd3.perception.base import Detection, Perception
+from vtd3.sim.flight import Flight, Sample
+from vtd3.sim.trajectories import CarPath
+
+COLUMNS = [
+    "t", "vehicle_x", "vehicle_y", "vehicle_z", "vehicle_yaw",
+    "drone_x", "drone_y", "drone_z", "drone_vx", "drone_vy", "drone_vz",
+    "roll", "pitch", "yaw", "cmd_vx", "cmd_vy", "s1", "s2", "detected", "track_id",
+    "bbox_x1", "bbox_y1", "bbox_x2", "bbox_y2", "confidence", "visible_fraction",
+]
+
+Controller = Callable[[tuple[float, float] | None], np.ndarray]
+PerceptionFactory = Callable[[Flight], Perception]
+
+
+@dataclass
+class _Latest:
+    """What the last control step saw and commanded; repeated on the rows until the next one."""
+
+    detection: Detection | None = None
+    state: tuple[float, float] | None = None
+    command: np.ndarray | None = None
+    visible_fraction: float = 0.0
+
+
+def run_rollout(
+    cfg: Config,
+    trajectory: str,
+    controller: Controller,
+    perception: PerceptionFactory,
+    seed: int,
+    progress: bool = True,
+) -> pd.DataFrame:
+    """Fly `controller` on `trajectory` and return the log (one row per 0.1 s)."""
+    path = CarPath(cfg.trajectories[trajectory], cfg.vehicle)
+    flight = Flight(cfg, cfg.trajectories[trajectory].walls)
+    try:
+        rng = np.random.default_rng(seed)
+        flight.reset(path.pose, rng)
+        reference = StateReference(
+            x_des=cfg.camera.width / 2,
+            S_des=flight.reference_area(path.pose(0.0), cfg.sim.desired_distance),
+        )
+        sensor = perception(flight)
+        sensor.reset()
+        latest = _Latest(command=np.zeros(2))
+        rows: list[list[float]] = []
+
+        def log(sample: Sample) -> None:
+            rows.append(_row(sample, latest))
+
+        n_steps = math.ceil((path.duration + cfg.sim.end_hold_s) / cfg.sim.control_period_s)
+        for _ in tqdm(range(n_steps), desc=f"rollout {trajectory}", disable=not progress,
+                      leave=False):
+            frame = flight.render()
+            latest.detection = sensor.observe(frame)
+            latest.state = None if latest.detection is None else reference.state(
+                latest.detection.box)
+            visible = int(np.count_nonzero(frame.seg == flight.uid))
+            latest.visible_fraction = flight.world.visible_fraction(visible)
+            latest.command = np.asarray(controller(latest.state), dtype=float)
+            flight.fly(float(latest.command[0]), float(latest.command[1]), log)
+    finally:
+        flight.close()
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def _row(sample: Sample, latest: _Latest) -> list[float]:
+    car, drone = sample.car, sample.drone
+    roll, pitch, yaw = drone.euler
+    det = latest.detection
+    box = det.box if det is not None else None
+    s1, s2 = latest.state if latest.state is not None else (math.nan, math.nan)
+    return [
+        round(sample.t, 6), car.x, car.y, 0.0, car.yaw,
+        *drone.position.tolist(), *drone.velocity.tolist(),
+        roll, pitch, yaw, float(latest.command[0]), float(latest.command[1]), s1, s2,
+        det is not None, det.track_id if det is not None else -1,
+        *(
+            (box.x1, box.y1, box.x2, box.y2) if box is not None
+            else (math.nan, math.nan, math.nan, math.nan)
+        ),
+        det.confidence if det is not None else math.nan,
+        latest.visible_fraction,
+    ]

@@ -1,0 +1,132 @@
+"""An F450 quadrotor as a rigid body in PyBullet, flown by four rotors.
+
+Frames: world ENU (z up); body FLU (x forward, y left, z up). Rotors follow PX4's quad-X
+numbering: 1 front-right (CCW), 2 rear-left (CCW), 3 front-left (CW), 4 rear-right (CW).
+Each rotor's speed follows its command through a first-order lag (the motor and ESC); its thrust
+is k_f w^2 along body z and its drag torque k_m w^2 about body z, opposite to its spin. Linear
+aerodynamic drag acts on the world velocity. PyBullet integrates the rigid body.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from vtd3.config import DroneParams
+
+# (x, y) unit directions of rotors 1..4 in FLU, and +1 for CCW spin seen from above.
+_ROTOR_DIRS = ((1, -1), (-1, 1), (1, 1), (-1, -1))
+_ROTOR_CCW = (1, 1, -1, -1)
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class DroneState:
+    position: np.ndarray  # world, m
+    velocity: np.ndarray  # world, m/s
+    quaternion: np.ndarray  # body-to-world, (w, x, y, z)
+    rotation: np.ndarray  # body-to-world 3x3
+    rates: np.ndarray  # body angular velocity, rad/s
+
+    @property
+    def euler(self) -> tuple[float, float, float]:
+        """Roll, pitch, yaw (rad), ZYX convention."""
+        R = self.rotation
+        roll = math.atan2(R[2, 1], R[2, 2])
+        pitch = -math.asin(max(-1.0, min(1.0, R[2, 0])))
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        return roll, pitch, yaw
+
+    @property
+    def tilt(self) -> float:
+        """Angle between body z and world z (rad)."""
+        return math.acos(max(-1.0, min(1.0, self.rotation[2, 2])))
+
+
+class Quadrotor:
+    """Rigid body, rotor and motor model of the F450."""
+
+    def __init__(self, client: int, params: DroneParams, dt: float) -> None:
+        self.client = client
+        self.params = params
+        self.dt = dt
+        arm = params.arm_length / math.sqrt(2)
+        self.rotor_xy = np.array([(dx * arm, dy * arm) for dx, dy in _ROTOR_DIRS])
+        self.rotor_ccw = np.array(_ROTOR_CCW, dtype=float)
+        self.max_thrust = params.rotor_thrust_coef * params.rotor_max_speed**2  # per rotor, N
+        self.moment_ratio = params.rotor_moment_coef / params.rotor_thrust_coef  # Q/T, m
+        self._lag = 1.0 - math.exp(-dt / params.motor_time_constant)
+        self._drag = np.array([params.drag_coef_xy, params.drag_coef_xy, params.drag_coef_z])
+        self._speeds = np.zeros(4)
+        self._speed_cmd = np.zeros(4)
+
+        half = [params.arm_length * 0.75, params.arm_length * 0.75, 0.05]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
+        arm_vis = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=[params.arm_length, 0.015, 0.015],
+            rgbaColor=[0.9, 0.9, 0.9, 1], physicsClientId=client,
+        )
+        self.uid = p.createMultiBody(
+            params.mass, col, arm_vis, [0, 0, 1], p.getQuaternionFromEuler([0, 0, math.pi / 4]),
+            physicsClientId=client,
+        )
+        # The collision box's own inertia is replaced by the measured F450 inertia; PyBullet's
+        # default damping would add drag we model ourselves.
+        p.changeDynamics(self.uid, -1, mass=params.mass, localInertiaDiagonal=list(params.inertia),
+                         linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+
+    @property
+    def thrust_to_weight(self) -> float:
+        return 4 * self.max_thrust / (self.params.mass * GRAVITY)
+
+    def reset(self, position: np.ndarray, yaw: float) -> None:
+        """Place the drone at rest, motors spinning at hover speed."""
+        p.resetBasePositionAndOrientation(
+            self.uid, list(position), p.getQuaternionFromEuler([0, 0, yaw]), self.client
+        )
+        p.resetBaseVelocity(self.uid, [0, 0, 0], [0, 0, 0], self.client)
+        hover = math.sqrt(self.params.mass * GRAVITY / (4 * self.params.rotor_thrust_coef))
+        self._speeds[:] = hover
+        self._speed_cmd[:] = hover
+
+    def state(self) -> DroneState:
+        pos, orn = p.getBasePositionAndOrientation(self.uid, self.client)
+        vel, omega = p.getBaseVelocity(self.uid, self.client)
+        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return DroneState(
+            position=np.array(pos),
+            velocity=np.array(vel),
+            quaternion=np.array([orn[3], orn[0], orn[1], orn[2]]),
+            rotation=R,
+            rates=R.T @ np.array(omega),
+        )
+
+    def command(self, u: np.ndarray) -> None:
+        """Set the four normalised motor commands in [0, 1]; the ESC maps them linearly to
+        thrust (w_cmd = w_max sqrt(u)), as PX4 assumes with THR_MDL_FAC = 0."""
+        self._speed_cmd = self.params.rotor_max_speed * np.sqrt(np.clip(u, 0.0, 1.0))
+
+    def apply_forces(self, state: DroneState) -> None:
+        """Advance the motor lag by one step and apply rotor and drag forces for the next one.
+
+        `state` is the state just read for the controller, so PyBullet is queried once a step.
+        """
+        self._speeds += self._lag * (self._speed_cmd - self._speeds)
+        w2 = self._speeds**2
+        thrust = self.params.rotor_thrust_coef * w2
+        torque_body = np.array([
+            float(self.rotor_xy[:, 1] @ thrust),
+            float(-self.rotor_xy[:, 0] @ thrust),
+            # A CCW rotor drags the airframe clockwise (negative z).
+            float(-self.rotor_ccw @ (self.params.rotor_moment_coef * w2)),
+        ])
+        R = state.rotation
+        force = R[:, 2] * thrust.sum() - self._drag * state.velocity
+        # World-frame force at the centre of mass and world-frame torque: PyBullet's LINK_FRAME
+        # torque flag is unreliable, so the rotation is done here.
+        p.applyExternalForce(self.uid, -1, force.tolist(), state.position.tolist(), p.WORLD_FRAME,
+                             self.client)
+        p.applyExternalTorque(self.uid, -1, (R @ torque_body).tolist(), p.WORLD_FRAME, self.client)

@@ -1,0 +1,40 @@
+# Shared helpers of the rules: target lists and wildcard constraints.
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+
+from vtd3.config import load_config  # noqa: E402
+
+# One typed, cross-checked view of the config (trajectory names, stage lengths, ...). The schema
+# already ran in the Snakefile; this adds the checks a JSON Schema cannot express.
+CFG = load_config(config)
+
+RESULTS = "results"
+TRAJECTORIES = list(CFG.evaluate)
+CONTROLLERS = list(CFG.controllers)
+SEEDS = list(CFG.seeds)
+
+
+wildcard_constraints:
+    trajectory="|".join(TRAJECTORIES),
+    controller="|".join(["pd", "td3"]),
+    seed=r"\d+",
+
+
+def all_rollouts():
+    return expand(
+        f"{RESULTS}/rollouts/{{trajectory}}/{{controller}}/seed{{seed}}.csv",
+        trajectory=TRAJECTORIES,
+        controller=CONTROLLERS,
+        seed=SEEDS,
+    )
+
+
+def all_metrics():
+    return expand(
+        f"{RESULTS}/metrics/{{trajectory}}/{{controller}}/seed{{seed}}.json",
+        trajectory=TRAJECTORIES,
+        controller=CONTROLLERS,
+        seed=SEEDS,
+    )
