@@ -38,3 +38,17 @@ def all_metrics():
         controller=CONTROLLERS,
         seed=SEEDS,
     )
+
+
+def perception_inputs(wildcards):
+    """Files a job needs for the configured perception: the trained detector for yolo."""
+    if CFG.perception == "yolo":
+        return {"weights": f"{RESULTS}/detector/weights/best.pt"}
+    return {}
+
+
+def controller_inputs(wildcards):
+    """Files a rollout needs for its controller: the TD3 policy trained with the same seed."""
+    if wildcards.controller == "td3":
+        return {"model": f"{RESULTS}/controller/td3/seed{wildcards.seed}/model.zip"}
+    return {}

@@ -2,6 +2,9 @@
 
 
 rule rollout:
+    input:
+        unpack(perception_inputs),
+        unpack(controller_inputs),
     output:
         log_csv=f"{RESULTS}/rollouts/{{trajectory}}/{{controller}}/seed{{seed}}.csv",
         provenance=f"{RESULTS}/rollouts/{{trajectory}}/{{controller}}/seed{{seed}}.provenance.json",
@@ -10,6 +13,8 @@ rule rollout:
     benchmark:
         f"{RESULTS}/benchmarks/rollout/{{trajectory}}_{{controller}}_seed{{seed}}.tsv"
     threads: 1
+    conda:
+        "../envs/vtd3.yaml"
     params:
         perception=CFG.perception,
     script:
@@ -26,5 +31,7 @@ rule metrics:
     benchmark:
         f"{RESULTS}/benchmarks/metrics/{{trajectory}}_{{controller}}_seed{{seed}}.tsv"
     threads: 1
+    conda:
+        "../envs/vtd3.yaml"
     script:
         "../scripts/metrics.py"
