@@ -72,10 +72,11 @@ properties:
     default: [triangular, square, sawtooth, square_wave]
   perception:
     type: string
-    enum: [oracle]
+    enum: [oracle, yolo]
     description: >
       How the box is found in each frame. oracle: the box of the car's visible pixels from the
-      segmentation mask (ground truth).
+      segmentation mask (ground truth). yolo: the trained YOLOv8 detector and BoT-SORT tracker
+      (src/vtd3/perception/tracker.py), the paper's pipeline.
     default: oracle
 
   trajectories:
@@ -207,4 +208,106 @@ properties:
       kp: {$ref: "#/definitions/nonneg_pair", default: [20.0, 20.0], description: "Proportional gains (m/s per unit of s1, s2): about 0.9 and 1.0 m/s per metre of error at 40 m."}
       kd: {$ref: "#/definitions/nonneg_pair", default: [2.0, 2.0], description: Derivative gains (m/s per unit of s per second).}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "When no target is seen: hover (zero velocity) or hold (keep the last command)."}
+
+  dataset:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "The rendered vehicle dataset (paper Section 4.1.1; src/vtd3/perception/dataset.py). Images have the camera's size."
+    properties:
+      images: {type: integer, minimum: 10, default: 400, description: "Number of images; paper: 400."}
+      val_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.1, description: "Share of each scenario drawn (seeded) into the validation split; paper: 10 %."}
+      empty_fraction: {type: number, minimum: 0, maximum: 0.5, default: 0.04, description: "Share of frames with no car (label file empty), so that the detector learns that walls and ground are not cars; not in the paper."}
+      distance_m: {$ref: "#/definitions/positive_pair", default: [10.0, 80.0], description: "Horizontal camera-to-car distance (m), drawn uniformly; the paper says only 'various distances'."}
+      altitude_m: {$ref: "#/definitions/positive_pair", default: [2.0, 10.0], description: "Camera altitude (m), drawn uniformly; pairs that put the car outside the frame are drawn again."}
+      occluded_visible: {$ref: "#/definitions/positive_pair", default: [0.25, 0.75], description: "Range of the visible fraction of the car accepted for the front- and rear-occluded scenarios."}
+      seed: {type: integer, minimum: 0, default: 0, description: "Seed of every draw (poses, light, colours, split)."}
+
+  detector:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "YOLOv8 training (paper Section 4.1.2; src/vtd3/perception/detector.py). Keys are ultralytics' train arguments."
+    properties:
+      model: {type: string, pattern: "\\.ya?ml$", default: yolov8n.yaml, description: "Ultralytics model yaml, built from scratch; paper: YOLOv8l with COCO weights (config/paper.yaml)."}
+      weights: {type: [string, "null"], default: null, description: "Optional .pt file you own whose matching layers initialise the model (e.g. COCO weights); nothing is ever downloaded."}
+      epochs: {type: integer, minimum: 1, default: 30, description: "Training epochs; paper: 300."}
+      batch: {type: integer, minimum: 1, default: 16, description: "Batch size; paper: 4."}
+      imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 480, description: "Training and inference size (px, longest side); paper: 640."}
+      optimizer: {type: string, enum: [SGD, Adam, AdamW], default: SGD, description: "Optimiser; paper: SGD."}
+      lr0: {type: number, exclusiveMinimum: 0, default: 0.01, description: "Initial learning rate; paper: 0.01."}
+      lrf: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.01, description: "Final learning rate as a fraction of lr0; paper: 0.0001 = 0.01 x lr0."}
+      cos_lr: {type: boolean, default: true, description: "Cosine learning-rate decay from lr0 to lr0 x lrf; paper: cosine annealing."}
+      momentum: {type: number, minimum: 0, maximum: 1, default: 0.937, description: "SGD momentum; paper: 0.937."}
+      weight_decay: {type: number, minimum: 0, default: 0.0005, description: "Weight decay; paper: 0.0005."}
+      warmup_epochs: {type: number, minimum: 0, default: 3.0, description: "Linear warm-up epochs (ultralytics default; not given by the paper)."}
+      fliplr: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "Probability of a horizontal flip; paper: random horizontal flips."}
+      scale: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "Random scale gain (+-); paper: scale transformations."}
+      mosaic: {type: number, minimum: 0, maximum: 1, default: 1.0, description: "Probability of mosaic augmentation (ultralytics default; not named by the paper)."}
+      close_mosaic: {type: integer, minimum: 0, default: 10, description: "Last epochs trained without mosaic (ultralytics default)."}
+      threads: {type: integer, minimum: 1, maximum: 256, default: 2, description: "CPU threads for training; ultralytics alone would cap them at cpu_count - 1."}
+      seed: {type: integer, minimum: 0, default: 0, description: "Training seed."}
+
+  tracker:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "BoT-SORT settings (ultralytics botsort.yaml; paper Section 3.3), ReID off as in the paper. One frame is one control step."
+    properties:
+      track_high_thresh: {type: number, minimum: 0, maximum: 1, default: 0.25, description: "First-association score threshold."}
+      track_low_thresh: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "Second-association score threshold; also the detector's confidence floor (as in ultralytics' model.track)."}
+      new_track_thresh: {type: number, minimum: 0, maximum: 1, default: 0.25, description: "Score a leftover detection needs to start a new track."}
+      track_buffer: {type: integer, minimum: 1, default: 30, description: "Control steps a lost track is kept for re-identification (30 x 0.3 s = 9 s)."}
+      match_thresh: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "Largest association cost (1 - IoU, fused with the score) accepted as a match."}
+      fuse_score: {type: boolean, default: true, description: "Fuse the detection score into the IoU cost."}
+      gmc_method: {type: string, enum: [sparseOptFlow, orb, sift, ecc, none], default: sparseOptFlow, description: "Global motion compensation of the moving camera; paper: on (OpenCV sparse optical flow + RANSAC)."}
+
+  env:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: The TD3 training environment (paper Section 4.2.1; src/vtd3/env.py).
+    properties:
+      relocate_steps: {type: integer, minimum: 1, default: 100, description: "Control steps between two random placements of the car in the field of view; one placement is one episode. Paper: 100."}
+      distance_range: {$ref: "#/definitions/positive_pair", default: [20.0, 70.0], description: "Distance (m) of a placed car ahead of the drone, drawn uniformly; not given by the paper. Under 25 m the box is 2.5 times S_des (s2 > 1.5), where Rspeed can pay."}
+      lateral_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "Largest lateral offset of a placed car, as a fraction of the half field of view at its distance; not given by the paper."}
+
+  reward:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "The reward of paper Section 3.4.4, R = W1 Rs + W2 Rspeed + W3 Rstability (src/vtd3/control/reward.py)."
+    properties:
+      weights: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [10.0, 0.1, 0.2], description: "W1, W2, W3; not given by the paper. W1 = 10 makes a full-speed step toward a car 40 m ahead worth about 1; the two +-v terms are kept an order smaller so that they shape, not dominate."}
+      unit: {type: number, exclusiveMinimum: 0, default: 1.0, description: "v, the magnitude of Rspeed and Rstability; not given by the paper (only W2 v and W3 v matter)."}
+      far_state: {type: number, exclusiveMinimum: 0, default: 1.5, description: "|s| above which an axis counts as far off in Rspeed; paper: 1.5."}
+      fast_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "Rspeed pays when the command on a far axis exceeds this fraction of the max speed; paper: 0.9."}
+      near_s1: {type: number, exclusiveMinimum: 0, default: 0.015, description: "|s1| under which the drone is on target laterally in Rstability; paper: 0.015."}
+      near_s2: {type: number, exclusiveMinimum: 0, default: 0.02, description: "|s2| under which the drone is on target in distance in Rstability; paper: 0.02."}
+      still_speed: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Command (m/s) under which an on-target axis counts as still in Rstability; paper: 0.1."}
+      lost_target: {type: number, maximum: 0, default: -50.0, description: "Reward of the step on which perception loses the car; the episode ends there. Not in the paper. Below -(W2 + W3) v / (1 - gamma), the worst return of going on, so that losing the car never pays."}
+
+  td3:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "TD3 (stable-baselines3) with the paper's Table 2 and its three training stages (src/vtd3/control/td3.py)."
+    properties:
+      net_arch: {type: array, items: {type: integer, minimum: 1}, minItems: 1, default: [64, 64], description: "Hidden layers of the actor and of both critics (ReLU); paper: 2 x 64."}
+      learning_rate: {type: number, exclusiveMinimum: 0, default: 0.001, description: "Adam learning rate of the actor and the critics; paper: 0.001."}
+      gamma: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.99, description: "Discount factor; paper: 0.99."}
+      buffer_size: {type: integer, minimum: 1, default: 1000000, description: "Replay buffer capacity (transitions); paper: 1e6."}
+      batch_size: {type: integer, minimum: 1, default: 64, description: "Minibatch size; paper: 64."}
+      train_freq: {type: integer, minimum: 1, default: 50, description: "Environment steps between two updates (UPDATE_INTERVAL); paper: 50."}
+      gradient_steps: {type: integer, minimum: 1, default: 50, description: "Gradient steps per update; not given by the paper. 50 = one per environment step collected."}
+      random_steps: {type: integer, minimum: 0, default: 1000, description: "Stage 1: uniformly random actions (RANDOM_STEPS, SB3 learning_starts); paper: 1000."}
+      noise_steps: {type: integer, minimum: 0, default: 500, description: "Stage 2: policy plus decaying Gaussian noise (TD3_NOISE_STEPS); paper: 500."}
+      policy_steps: {type: integer, minimum: 0, default: 500, description: "Stage 3: the pure policy, noise off (TD3_STEPS); paper: 500."}
+      noise_sigma: {type: number, minimum: 0, default: 0.15, description: "Initial std of the stage-2 noise, in units of the max action; paper Explore_noise: 0.15."}
+      noise_decay: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.998, description: "Factor applied to the noise std after every stage-2 step; paper Explore_noise_decay: 0.998."}
+      tau: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.005, description: "Soft target update rate; not given by the paper (SB3 and TD3 paper default)."}
+      policy_delay: {type: integer, minimum: 1, default: 2, description: "Critic updates per actor update; not given by the paper (TD3 default)."}
+      target_policy_noise: {type: number, minimum: 0, default: 0.2, description: "Std of the target policy smoothing noise; not given by the paper (TD3 default)."}
+      target_noise_clip: {type: number, minimum: 0, default: 0.5, description: "Clip of the target policy smoothing noise; not given by the paper (TD3 default)."}
+      lost_target: {type: string, enum: [hover, hold], default: hover, description: "Rollouts: when no target is seen, hover (zero velocity) or hold (keep the last command), as for pd."}
 required: [trajectories]

@@ -146,6 +146,107 @@ class PDParams:
 
 
 @dataclass(frozen=True)
+class DatasetParams:
+    """The rendered vehicle dataset of Section 4.1.1: how many images, which poses, which split."""
+
+    images: int
+    val_fraction: float
+    empty_fraction: float
+    distance_m: tuple[float, float]
+    altitude_m: tuple[float, float]
+    occluded_visible: tuple[float, float]
+    seed: int
+
+
+@dataclass(frozen=True)
+class DetectorParams:
+    """YOLOv8 training arguments of Section 4.1.2, under ultralytics' names."""
+
+    model: str
+    weights: str | None
+    epochs: int
+    batch: int
+    imgsz: int
+    optimizer: str
+    lr0: float
+    lrf: float
+    cos_lr: bool
+    momentum: float
+    weight_decay: float
+    warmup_epochs: float
+    fliplr: float
+    scale: float
+    mosaic: float
+    close_mosaic: int
+    threads: int
+    seed: int
+
+
+@dataclass(frozen=True)
+class TrackerParams:
+    """BoT-SORT settings under the names of ultralytics' botsort.yaml (ReID off)."""
+
+    track_high_thresh: float
+    track_low_thresh: float
+    new_track_thresh: float
+    track_buffer: int
+    match_thresh: float
+    fuse_score: bool
+    gmc_method: str
+
+
+@dataclass(frozen=True)
+class EnvParams:
+    """The TD3 training environment: where the car is placed, and how often (Section 4.2.1)."""
+
+    relocate_steps: int
+    distance_range: tuple[float, float]
+    lateral_fraction: float
+
+
+@dataclass(frozen=True)
+class RewardParams:
+    """Weights, unit v and thresholds of the reward of Section 3.4.4, Eqs. (9)-(12)."""
+
+    weights: tuple[float, float, float]
+    unit: float
+    far_state: float
+    fast_fraction: float
+    near_s1: float
+    near_s2: float
+    still_speed: float
+    lost_target: float
+
+
+@dataclass(frozen=True)
+class TD3Params:
+    """Table 2 of the paper, its three training stages, and the TD3 constants it leaves out."""
+
+    net_arch: tuple[int, ...]
+    learning_rate: float
+    gamma: float
+    buffer_size: int
+    batch_size: int
+    train_freq: int
+    gradient_steps: int
+    random_steps: int
+    noise_steps: int
+    policy_steps: int
+    noise_sigma: float
+    noise_decay: float
+    tau: float
+    policy_delay: int
+    target_policy_noise: float
+    target_noise_clip: float
+    lost_target: str
+
+    @property
+    def total_steps(self) -> int:
+        """MAX_STEPS: the three stages back to back."""
+        return self.random_steps + self.noise_steps + self.policy_steps
+
+
+@dataclass(frozen=True)
 class Config:
     seeds: tuple[int, ...]
     controllers: tuple[str, ...]
@@ -157,6 +258,12 @@ class Config:
     camera: CameraParams
     vehicle: VehicleParams
     pd: PDParams
+    dataset: DatasetParams
+    detector: DetectorParams
+    tracker: TrackerParams
+    env: EnvParams
+    reward: RewardParams
+    td3: TD3Params
     trajectories: Mapping[str, Trajectory]
     raw: Mapping[str, Any]
 
@@ -230,6 +337,23 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
             f"invalid config at 'sim/control_period_s': {period} s is not a whole number "
             f"of physics steps at {hz} Hz"
         )
+    for key in ("distance_m", "altitude_m", "occluded_visible"):
+        low, high = cfg["dataset"][key]
+        if low > high:
+            raise ConfigError(f"invalid config at 'dataset/{key}': {low} > {high}")
+    near, far = cfg["env"]["distance_range"]
+    if near > far:
+        raise ConfigError(f"invalid config at 'env/distance_range': {near} > {far}")
+    td3 = cfg["td3"]
+    if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
+        raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")
+    rew = cfg["reward"]
+    worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
+    if rew["lost_target"] >= worst:
+        raise ConfigError(
+            f"invalid config at 'reward/lost_target': {rew['lost_target']} must be below "
+            f"-(W2 + W3) v / (1 - gamma) = {worst:.4g}, or losing the car would pay"
+        )
 
 
 def merge(base: Mapping[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:
@@ -275,6 +399,12 @@ def load_config(source: str | Path | Mapping[str, Any]) -> Config:
         camera=_build(CameraParams, cfg["camera"]),
         vehicle=_build(VehicleParams, cfg["vehicle"]),
         pd=_build(PDParams, cfg["pd"]),
+        dataset=_build(DatasetParams, cfg["dataset"]),
+        detector=_build(DetectorParams, cfg["detector"]),
+        tracker=_build(TrackerParams, cfg["tracker"]),
+        env=_build(EnvParams, cfg["env"]),
+        reward=_build(RewardParams, cfg["reward"]),
+        td3=_build(TD3Params, cfg["td3"]),
         trajectories=trajectories,
         raw=cfg,
     )

@@ -1,0 +1,226 @@
+"""TD3 as the paper trains it (Section 4.2, Table 2, Algorithm 1), and the trained controller.
+
+Training is stable-baselines3's TD3 on `VisualTrackingEnv`, with the paper's three stages mapped
+onto SB3's own mechanisms:
+
+    stage 1  random actions     steps [0, random_steps)          SB3 learning_starts
+    stage 2  policy + noise     next noise_steps                 `StagedGaussianNoise`
+    stage 3  pure policy        next policy_steps                the same noise, now zero
+
+Updates: every `train_freq` (UPDATE_INTERVAL = 50) steps, `gradient_steps` minibatches (SB3
+train_freq / gradient_steps); SB3 starts them after learning_starts. Actor and both critics are
+2 x 64 ReLU MLPs; the actor's tanh output in [-1, 1] is scaled by the env to +-Max_action.
+`VecCheckNan` stops training on a NaN or inf in an observation, reward or action.
+
+`TD3Controller` flies a saved policy deterministically in rollouts.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import torch
+from stable_baselines3 import TD3
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan
+from tqdm import tqdm
+
+from vtd3.config import Config, TD3Params
+from vtd3.env import VisualTrackingEnv
+from vtd3.rollout import PerceptionFactory
+
+LOG_COLUMNS = ["step", "stage", "episode", "reward", "Rs", "Rspeed", "Rstability", "s1", "s2",
+               "action_vx", "action_vy", "detected"]
+
+
+class ModelFileError(RuntimeError):
+    """A TD3 model file is missing or cannot be read; the message names the file."""
+
+
+class NonFiniteTrainingError(RuntimeError):
+    """Training met a NaN or inf in an observation, reward or action and stopped."""
+
+
+def stage_of(step: int, params: TD3Params) -> int:
+    """1, 2 or 3: the training stage of Section 4.2.1 that the 0-based `step` belongs to."""
+    if step < params.random_steps:
+        return 1
+    if step < params.random_steps + params.noise_steps:
+        return 2
+    return 3
+
+
+class StagedGaussianNoise(ActionNoise):
+    """The paper's exploration noise: N(0, sigma_k) with sigma_k = sigma * decay^k on the k-th
+    step of stage 2, zero in stages 1 and 3.
+
+    SB3 calls the noise once per environment step from step 0 (it also adds it to the random
+    actions of learning_starts), so the call count is the training step; `reset`, which SB3
+    calls at every episode end, keeps the schedule, because the paper decays per step.
+    """
+
+    def __init__(self, params: TD3Params, dim: int, rng: np.random.Generator) -> None:
+        super().__init__()
+        self.start = params.random_steps
+        self.stop = params.random_steps + params.noise_steps
+        self.sigma, self.decay, self.dim, self.rng = params.noise_sigma, params.noise_decay, dim, rng
+        self.calls = 0
+
+    def std(self, step: int) -> float:
+        """The noise std on training step `step` (0 outside stage 2)."""
+        if self.start <= step < self.stop:
+            return self.sigma * self.decay ** (step - self.start)
+        return 0.0
+
+    def __call__(self) -> np.ndarray:
+        std = self.std(self.calls)
+        self.calls += 1
+        if std == 0.0:
+            return np.zeros(self.dim, dtype=np.float32)
+        return self.rng.normal(0.0, std, self.dim).astype(np.float32)
+
+    def reset(self) -> None:
+        """Episode ends do not restart the per-step decay."""
+
+
+class TrainingLog(BaseCallback):
+    """One row of `LOG_COLUMNS` per training step, from the env's info (training.csv)."""
+
+    def __init__(self, params: TD3Params) -> None:
+        super().__init__()
+        self.params = params
+        self.rows: list[list[Any]] = []
+        self.episode = 0
+
+    def _on_step(self) -> bool:
+        info = self.locals["infos"][0]
+        step = self.num_timesteps - 1
+        command = info["command"]
+        self.rows.append([
+            step, stage_of(step, self.params), self.episode, float(self.locals["rewards"][0]),
+            info["Rs"], info["Rspeed"], info["Rstability"], info["s1"], info["s2"],
+            float(command[0]), float(command[1]), info["detected"],
+        ])
+        if self.locals["dones"][0]:
+            self.episode += 1
+        return True
+
+    def table(self) -> pd.DataFrame:
+        return pd.DataFrame(self.rows, columns=LOG_COLUMNS)
+
+
+class _Progress(BaseCallback):
+    """A tqdm bar over the training steps (SB3's own bar needs rich, which is not installed)."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        super().__init__()
+        self.bar = tqdm(total=total, desc="train td3", disable=not enabled, leave=False)
+
+    def _on_step(self) -> bool:
+        self.bar.update(1)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.bar.close()
+
+
+def build_model(cfg: Config, env: DummyVecEnv | VecCheckNan, seed: int) -> TD3:
+    """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing)."""
+    p = cfg.td3
+    noise_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    return TD3(
+        "MlpPolicy",
+        env,
+        learning_rate=p.learning_rate,
+        buffer_size=p.buffer_size,
+        learning_starts=p.random_steps,
+        batch_size=p.batch_size,
+        tau=p.tau,
+        gamma=p.gamma,
+        train_freq=(p.train_freq, "step"),
+        gradient_steps=p.gradient_steps,
+        action_noise=StagedGaussianNoise(p, 2, noise_rng),
+        policy_delay=p.policy_delay,
+        target_policy_noise=p.target_policy_noise,
+        target_noise_clip=p.target_noise_clip,
+        policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU},
+        seed=seed,
+        device="cpu",
+    )
+
+
+@dataclass(frozen=True)
+class Training:
+    model: TD3
+    log: pd.DataFrame
+
+
+def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: int = 1,
+              progress: bool = True) -> Training:
+    """Train TD3 for the three stages of `cfg.td3` with one seed; returns the model and the
+    per-step training log. Raises NonFiniteTrainingError on a NaN or inf from the env."""
+    torch.set_num_threads(threads)
+    env = VecCheckNan(DummyVecEnv([lambda: VisualTrackingEnv(cfg, perception)]),
+                      raise_exception=True)
+    model = build_model(cfg, env, seed)
+    log = TrainingLog(cfg.td3)
+    total = cfg.td3.total_steps
+    try:
+        model.learn(total_timesteps=total, callback=[log, _Progress(total, progress)],
+                    log_interval=None)
+    except ValueError as err:
+        if "found nan" not in str(err) and "found inf" not in str(err):
+            raise
+        raise NonFiniteTrainingError(
+            f"training stopped at step {model.num_timesteps} of {total} (seed {seed}): the "
+            f"environment produced a non-finite value: {err}"
+        ) from err
+    finally:
+        env.close()
+    return Training(model, log.table())
+
+
+def load_model(path: str | os.PathLike[str]) -> TD3:
+    """Load a saved TD3 policy on the CPU; a missing or unreadable file raises ModelFileError."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"TD3 model file {path} does not exist")
+    try:
+        return TD3.load(path, device="cpu")
+    except Exception as err:  # zipfile, pickle and torch each raise their own kind
+        raise ModelFileError(
+            f"TD3 model file {path} is not a readable stable-baselines3 model: {err}"
+        ) from err
+
+
+class TD3Controller:
+    """(s1, s2) -> (vx, vy) with the trained actor, deterministically (no exploration noise).
+
+    When perception reports no target, `lost_target` decides as for the PD baseline: `hover`
+    commands zero velocity, `hold` keeps the last command.
+    """
+
+    def __init__(self, model_path: str | os.PathLike[str], max_speed: float,
+                 lost_target: str) -> None:
+        self.model = load_model(model_path)
+        self.max_speed = max_speed
+        self.lost_target = lost_target
+        self.reset()
+
+    def reset(self) -> None:
+        self._last = np.zeros(2)
+
+    def act(self, state: tuple[float, float] | None) -> np.ndarray:
+        if state is None:
+            if self.lost_target == "hover":
+                self._last = np.zeros(2)
+            return self._last.copy()
+        action, _ = self.model.predict(np.asarray(state, dtype=np.float32), deterministic=True)
+        self._last = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.max_speed
+        return self._last.copy()

@@ -1,0 +1,65 @@
+"""The five metrics of Section 4.3.2 on signals whose answer is known in closed form."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vtd3.metrics import METRICS, jerk_rms, tracking_metrics, velocity_jitter
+
+DT = 0.1
+
+
+def log(n: int = 2001, **columns: np.ndarray) -> pd.DataFrame:
+    t = np.arange(n) * DT
+    base = {c: np.zeros(n) for c in ("vehicle_x", "vehicle_y", "drone_x", "drone_vx", "drone_vy")}
+    base.update(vehicle_y=np.full(n, 100.0), drone_y=np.full(n, 60.0), drone_z=np.full(n, 4.0))
+    base.update(columns)
+    return pd.DataFrame({"t": t, **base})
+
+
+def test_perfect_tracking_scores_zero():
+    m = tracking_metrics(log())
+    assert set(m) == set(METRICS)
+    assert all(v == pytest.approx(0.0) for v in m.values())
+
+
+def test_position_errors():
+    n = 2000  # 200 s: exactly 20 periods of a 10 s sine
+    t = np.arange(n) * DT
+    m = tracking_metrics(log(n, drone_x=3 * np.sin(2 * np.pi * t / 10), drone_y=np.full(n, 58.0),
+                             drone_z=4 + 0.5 * np.where(np.arange(n) % 2, 1, -1)))
+    assert m["Xdif"] == pytest.approx(6 / math.pi, rel=1e-3)  # mean |3 sin| = 6 / pi
+    assert m["Ydif"] == pytest.approx(2.0)  # 42 m behind: 2 m too far
+    assert m["Zdif"] == pytest.approx(0.5)
+
+
+def test_jitter_of_a_ramp_and_a_sine():
+    ramp = 0.3 * np.arange(1000) * DT  # 0.3 m/s^2
+    assert velocity_jitter(ramp) == pytest.approx(0.3 * DT)
+    assert jerk_rms(ramp, DT) == pytest.approx(0.0, abs=1e-9)
+    w = 2 * np.pi / 5.0
+    n = 5000  # whole periods
+    sine = np.sin(w * np.arange(n + 1) * DT)
+    assert velocity_jitter(sine) == pytest.approx(math.sqrt(2) * abs(math.sin(w * DT / 2)), rel=1e-3)
+
+
+def test_jerk_of_a_parabola_is_its_constant_second_derivative():
+    t = np.arange(500) * DT
+    v = 0.5 * 1.7 * t**2  # dv^2/dt^2 = 1.7 m/s^3
+    assert jerk_rms(v, DT) == pytest.approx(1.7)
+    m = tracking_metrics(log(500, drone_vx=v, drone_vy=-v))
+    assert m["JrmsX"] == pytest.approx(1.7)
+    assert m["JrmsY"] == pytest.approx(1.7)
+
+
+def test_rejects_nonuniform_or_short_logs():
+    bad = log(10)
+    bad.loc[5, "t"] = 0.55
+    with pytest.raises(ValueError, match="uniform"):
+        tracking_metrics(bad)
+    with pytest.raises(ValueError, match="3 rows"):
+        tracking_metrics(log(2))

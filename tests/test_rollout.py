@@ -1,0 +1,91 @@
+"""Closed loop: PD with oracle boxes on the four trajectories (the issue's regression bounds),
+occlusion by the square-wave walls, and determinism of a rollout."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import config_with
+from vtd3.evaluation import make_controller, make_perception
+from vtd3.metrics import tracking_metrics
+from vtd3.rollout import COLUMNS, run_rollout
+
+# PD + oracle, seed 0, default config (measured when the foundation landed). A change of the
+# physics, the cascade, the camera or the PD that moves a metric by more than 25 % fails here.
+REFERENCE = {
+    "triangular": dict(Xdif=2.563, Ydif=2.399, Zdif=0.008, JvX=0.054, JvY=0.177, JrmsX=0.506,
+                       JrmsY=6.304),
+    "square": dict(Xdif=1.542, Ydif=5.891, Zdif=0.007, JvX=0.046, JvY=0.194, JrmsX=0.446,
+                   JrmsY=5.514),
+    "sawtooth": dict(Xdif=1.337, Ydif=7.396, Zdif=0.009, JvX=0.036, JvY=0.22, JrmsX=0.396,
+                     JrmsY=6.253),
+    "square_wave": dict(Xdif=2.241, Ydif=5.495, Zdif=0.013, JvX=0.116, JvY=0.283, JrmsX=3.18,
+                        JrmsY=8.451),
+}
+
+
+def rollout(cfg, trajectory: str, seed: int = 0) -> pd.DataFrame:
+    return run_rollout(cfg, trajectory, make_controller(cfg, "pd", {}),
+                       make_perception(cfg, "oracle", {}), seed, progress=False)
+
+
+@pytest.fixture(scope="module")
+def pd_oracle(cfg) -> dict[str, pd.DataFrame]:
+    return {name: rollout(cfg, name) for name in REFERENCE}
+
+
+def test_log_follows_the_data_contract(cfg, pd_oracle):
+    log = pd_oracle["square"]
+    assert list(log.columns) == COLUMNS
+    np.testing.assert_allclose(np.diff(log["t"]), cfg.sim.log_period_s, atol=1e-9)
+    # The drone's start is jittered by at most 1 % of each coordinate.
+    start = log.loc[0, ["drone_x", "drone_y", "drone_z"]].to_numpy(float)
+    assert np.all(np.abs(start / np.array(cfg.drone.start) - 1) <= cfg.drone.start_jitter)
+    # The command changes only every control period (3 log rows).
+    changes = np.flatnonzero(np.diff(log["cmd_vx"]) != 0) + 1
+    assert np.all(changes % 3 == 0)
+
+
+@pytest.mark.parametrize("trajectory", list(REFERENCE))
+def test_pd_metrics_regression(pd_oracle, trajectory):
+    got = tracking_metrics(pd_oracle[trajectory])
+    for name, ref in REFERENCE[trajectory].items():
+        assert got[name] == pytest.approx(ref, rel=0.25), name
+
+
+@pytest.mark.parametrize("trajectory", list(REFERENCE))
+def test_pd_tracks_and_loses_the_car_only_behind_walls(pd_oracle, trajectory):
+    log = pd_oracle[trajectory]
+    lost = ~log["detected"].astype(bool)
+    assert np.all(log.loc[lost, "visible_fraction"] < 0.02)
+    if trajectory != "square_wave":
+        assert not lost.any()
+    # Tracking holds: never more than 10 m off laterally or 17 m off the following distance.
+    assert (log["drone_x"] - log["vehicle_x"]).abs().max() < 10.0
+    assert (log["vehicle_y"] - log["drone_y"] - 40.0).abs().max() < 17.0
+
+
+def test_each_square_wave_wall_hides_the_car_once(cfg, pd_oracle):
+    """Three separate occlusion intervals in the rendered segmentation, one at each wall."""
+    log = pd_oracle["square_wave"]
+    hidden = (log["visible_fraction"] < 0.5).to_numpy()
+    starts = np.flatnonzero(np.diff(hidden.astype(int)) == 1) + 1
+    ends = np.flatnonzero(np.diff(hidden.astype(int)) == -1) + 1
+    assert len(starts) == len(ends) == 3
+    for wall, a, b in zip(cfg.trajectories["square_wave"].walls, starts, ends):
+        car_x = log["vehicle_x"].iloc[a:b]
+        assert abs(car_x.mean() - wall.x) < wall.width
+        assert (b - a) * cfg.sim.log_period_s > 0.5  # hidden for more than half a second
+    for name in ("triangular", "square", "sawtooth"):
+        assert pd_oracle[name]["visible_fraction"].min() == 1.0
+
+
+def test_same_seed_same_rollout_and_seed_matters():
+    cfg = config_with(camera={"width": 320, "height": 180},
+                      trajectories={"short": {"waypoints": [[30, 100], [45, 110]]}},
+                      evaluate=["short"])
+    a, b, c = rollout(cfg, "short", 3), rollout(cfg, "short", 3), rollout(cfg, "short", 4)
+    assert a.to_csv(index=False) == b.to_csv(index=False)
+    assert a.loc[0, "drone_x"] != c.loc[0, "drone_x"]
