@@ -63,7 +63,11 @@ def test_snakemake_refuses_bad_config_before_any_job(tmp_path, overlay, key):
         cwd=work, capture_output=True, text=True, timeout=300,
     )
     assert run.returncode != 0
-    assert key.split("/")[0] in run.stderr + run.stdout
+    out = run.stderr + run.stdout
+    # Snakemake's schema message says instance['sim']['physics_hz']; ours says 'sim/physics_hz'.
+    parts = key.split("/")
+    instance = "".join(f"[{int(p)}]" if p.isdigit() else f"['{p}']" for p in parts)
+    assert f"'{key}'" in out or f"instance{instance}" in out, out[-2000:]
     assert not (work / "results" / "rollouts").exists()
 
 
