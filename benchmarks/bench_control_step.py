@@ -44,7 +44,7 @@ def main() -> None:
         t2 = time.perf_counter()
         flight.fly(vx, vy)
         t3 = time.perf_counter()
-        for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t3 - t0)):
+        for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
             parts[key].append(1000 * dt)
     flight.close()
     print(f"control step at {cfg.camera.width}x{cfg.camera.height}, "

@@ -8,8 +8,8 @@ import sys
 
 import pytest
 import yaml
-
 from conftest import ROOT, config_with
+
 from vtd3.config import ConfigError, load_config, read_yaml
 
 

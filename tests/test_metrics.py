@@ -44,7 +44,8 @@ def test_jitter_of_a_ramp_and_a_sine():
     w = 2 * np.pi / 5.0
     n = 5000  # whole periods
     sine = np.sin(w * np.arange(n + 1) * DT)
-    assert velocity_jitter(sine) == pytest.approx(math.sqrt(2) * abs(math.sin(w * DT / 2)), rel=1e-3)
+    expected = math.sqrt(2) * abs(math.sin(w * DT / 2))
+    assert velocity_jitter(sine) == pytest.approx(expected, rel=1e-3)
 
 
 def test_jerk_of_a_parabola_is_its_constant_second_derivative():

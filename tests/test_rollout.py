@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-
 from conftest import config_with
+
 from vtd3.evaluation import make_controller, make_perception
 from vtd3.metrics import tracking_metrics
 from vtd3.rollout import COLUMNS, run_rollout
@@ -74,7 +74,7 @@ def test_each_square_wave_wall_hides_the_car_once(cfg, pd_oracle):
     starts = np.flatnonzero(np.diff(hidden.astype(int)) == 1) + 1
     ends = np.flatnonzero(np.diff(hidden.astype(int)) == -1) + 1
     assert len(starts) == len(ends) == 3
-    for wall, a, b in zip(cfg.trajectories["square_wave"].walls, starts, ends):
+    for wall, a, b in zip(cfg.trajectories["square_wave"].walls, starts, ends, strict=True):
         car_x = log["vehicle_x"].iloc[a:b]
         assert abs(car_x.mean() - wall.x) < wall.width
         assert (b - a) * cfg.sim.log_period_s > 0.5  # hidden for more than half a second

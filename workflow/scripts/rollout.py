@@ -1,4 +1,7 @@
-"""Snakemake job: one closed-loop rollout -> results/rollouts/{trajectory}/{controller}/seed{seed}.csv"""
+"""Snakemake job: one closed-loop rollout, a row every 0.1 s.
+
+Output: results/rollouts/{trajectory}/{controller}/seed{seed}.csv
+"""
 
 from vtd3.config import load_config
 from vtd3.evaluation import make_controller, make_perception

@@ -1,10 +1,10 @@
 """A PX4-style multicopter cascade: velocity setpoint in, four motor commands out.
 
     (vx, vy) setpoint, altitude hold
-      -> PositionControl   velocity PID -> acceleration -> thrust vector (tilt-limited)   [mc_pos_control]
-      -> AttitudeControl   quaternion P with reduced yaw weight -> body rates             [mc_att_control]
-      -> RateControl       rate PID -> torque setpoint                                    [mc_rate_control]
-      -> ControlAllocator  pseudo-inverse mixer with desaturation -> motor commands       [control_allocator]
+      -> PositionControl   velocity PID -> acceleration -> tilt-limited thrust  [mc_pos_control]
+      -> AttitudeControl   quaternion P, reduced yaw weight -> body rates       [mc_att_control]
+      -> RateControl       rate PID -> torque setpoint                          [mc_rate_control]
+      -> ControlAllocator  pseudo-inverse mixer, desaturation -> motors         [control_allocator]
 
 The structure, parameter names and defaults follow PX4 (v1.14); the algebra is written here in
 ENU/FLU (z up) instead of PX4's NED/FRD. Torque setpoints are normalised as PX4's are (see
@@ -283,7 +283,7 @@ class ControlAllocator:
             u -= lo
         # Add as much yaw as fits.
         k = 1.0
-        for ui, yi in zip(u, u_yaw):
+        for ui, yi in zip(u, u_yaw, strict=True):
             if yi > 0 and ui + yi > 1.0:
                 k = min(k, (1.0 - ui) / yi)
             elif yi < 0 and ui + yi < 0.0:
@@ -298,7 +298,8 @@ class PX4Controller:
         decimation = physics_hz / prm.pos_rate_hz
         if abs(decimation - round(decimation)) > 1e-9:
             raise ValueError(
-                f"px4.pos_rate_hz={prm.pos_rate_hz} does not divide the physics rate {physics_hz} Hz"
+                f"px4.pos_rate_hz={prm.pos_rate_hz} does not divide the physics rate "
+                f"{physics_hz} Hz"
             )
         self.prm = prm
         self._decimation = round(decimation)

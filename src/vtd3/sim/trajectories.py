@@ -8,6 +8,7 @@ the car is placed kinematically and any instant can be queried without integrati
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -34,8 +35,9 @@ class CarPath:
         self.name = trajectory.name
         self._starts = pts[:-1]
         self._ends = pts[1:]
-        self._headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts, pts[1:])]
-        self._lengths = [math.dist(a, b) for a, b in zip(pts, pts[1:])]
+        legs = list(itertools.pairwise(pts))
+        self._headings = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in legs]
+        self._lengths = [math.dist(a, b) for a, b in legs]
         self._T = params.segment_s
         self._ta = params.accel_s
         self._pause = params.pause_s

@@ -73,7 +73,8 @@ class World:
         half = [wall.width / 2, wall.thickness / 2, wall.height / 2]
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=self.client)
         vis = p.createVisualShape(
-            p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.55, 0.55, 1], physicsClientId=self.client
+            p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.55, 0.55, 1],
+            physicsClientId=self.client,
         )
         return p.createMultiBody(0, col, vis, [wall.x, wall.y, wall.height / 2],
                                  physicsClientId=self.client)
@@ -94,7 +95,7 @@ class World:
         for wall in self.walls:
             p.resetBasePositionAndOrientation(wall, [0, 0, -100], [0, 0, 0, 1], self.client)
         unoccluded = self.camera.render(self.drone.state(), segmentation_only=True)
-        for wall, (pos, orn) in zip(self.walls, self.wall_poses):
+        for wall, (pos, orn) in zip(self.walls, self.wall_poses, strict=True):
             p.resetBasePositionAndOrientation(wall, pos, orn, self.client)
         total = int(np.count_nonzero(unoccluded.seg == self.vehicle.uid))
         return visible_pixels / total if total else 0.0

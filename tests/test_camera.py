@@ -1,0 +1,64 @@
+"""Camera: pinhole geometry of the rendered box, gimbal vs body mount, the state reference."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import config_with
+
+from vtd3.sim.camera import mask_box
+from vtd3.sim.flight import Flight, level_state
+from vtd3.sim.trajectories import CarPose
+
+
+@pytest.fixture(scope="module")
+def flight(cfg):
+    f = Flight(cfg)
+    yield f
+    f.close()
+
+
+@pytest.mark.parametrize(("heading", "length_seen"), [(0.0, 4.5), (math.pi / 2, 1.8)])
+def test_reference_area_matches_the_pinhole_model(cfg, flight, heading, length_seen):
+    """S_des of a car 40 m ahead: side view (heading +x) or rear view (heading +y)."""
+    area = flight.reference_area(CarPose(30.0, 100.0, heading, 0.0), 40.0)
+    f = flight.world.camera.focal_px
+    expected = (length_seen * f / 40.0) * (cfg.vehicle.height * f / 40.0)
+    assert area == pytest.approx(expected, rel=0.25)
+
+
+def test_box_moves_right_when_the_car_moves_plus_x(flight):
+    xs = []
+    for dx in (-5.0, 0.0, 5.0):
+        flight.world.vehicle.place(CarPose(30.0 + dx, 100.0, math.pi / 2, 0.0))
+        frame = flight.world.camera.render(level_state(np.array([30.0, 60.0, 4.0]), math.pi / 2),
+                                           segmentation_only=True)
+        box, _ = mask_box(frame.seg, flight.uid)
+        xs.append(box.center_x)
+    f = flight.world.camera.focal_px
+    assert xs[0] < xs[1] < xs[2]
+    assert xs[1] == pytest.approx(flight.world.camera.width / 2, abs=2)
+    assert xs[2] - xs[1] == pytest.approx(5.0 * f / 40.0, rel=0.1)
+
+
+def test_gimbal_ignores_attitude_and_body_mount_follows_it(cfg):
+    tilted = level_state(np.array([30.0, 60.0, 4.0]), math.pi / 2)
+    pitch = math.radians(20)  # nose down about body y
+    Ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
+                   [-math.sin(pitch), 0, math.cos(pitch)]])
+    tilted = type(tilted)(tilted.position, tilted.velocity, tilted.quaternion,
+                          tilted.rotation @ Ry, tilted.rates)
+    level = level_state(np.array([30.0, 60.0, 4.0]), math.pi / 2)
+    for mount, moves in (("gimbal", False), ("body", True)):
+        f = Flight(config_with(camera={"mount": mount}))
+        try:
+            _, fwd_level, _ = f.world.camera.axes(level)
+            _, fwd_tilted, _ = f.world.camera.axes(tilted)
+        finally:
+            f.close()
+        assert fwd_level == pytest.approx([0.0, math.cos(math.radians(-5)),
+                                           math.sin(math.radians(-5))], abs=1e-9)
+        angle = math.degrees(math.acos(np.clip(fwd_level @ fwd_tilted, -1, 1)))
+        assert angle == pytest.approx(20.0 if moves else 0.0, abs=1e-6)
