@@ -110,8 +110,8 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         minItems: 3
         maxItems: 3
-        default: [0.0211, 0.0219, 0.0366]
-        description: "Body inertia diagonal Ixx, Iyy, Izz (kg m^2), identified for a 1.5 kg F450 (Bouabdallah-style bifilar measurements reported for F450 builds)."
+        default: [0.0110, 0.0110, 0.0208]
+        description: "Body inertia diagonal Ixx, Iyy, Izz (kg m^2). Lumped-mass estimate: four 70 g motors with props at 0.225 m and the remaining 1.22 kg as a central 0.18 x 0.18 x 0.08 m box."
       rotor_thrust_coef: {type: number, exclusiveMinimum: 0, default: 8.54858e-6, description: "k_f in T = k_f w^2 (N s^2/rad^2); PX4 SITL Gazebo iris motorConstant (10-inch props like the F450's)."}
       rotor_moment_coef: {type: number, exclusiveMinimum: 0, default: 1.36777e-7, description: "k_m in Q = k_m w^2 (N m s^2/rad^2); iris momentConstant 0.016 times k_f."}
       rotor_max_speed: {type: number, exclusiveMinimum: 0, default: 928.0, description: "Max rotor speed (rad/s), chosen so that 4 k_f w_max^2 / (m g) = 2.0, the F450's usual thrust-to-weight."}
@@ -208,6 +208,15 @@ properties:
       kp: {$ref: "#/definitions/nonneg_pair", default: [20.0, 20.0], description: "Proportional gains (m/s per unit of s1, s2): about 0.9 and 1.0 m/s per metre of error at 40 m."}
       kd: {$ref: "#/definitions/nonneg_pair", default: [2.0, 2.0], description: Derivative gains (m/s per unit of s per second).}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "When no target is seen: hover (zero velocity) or hold (keep the last command)."}
+
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: The comparison's tables, figures and reproduction report (src/vtd3/tables.py, claims.py, figures.py, report.py).
+    properties:
+      tolerance_pp: {type: number, minimum: 0, maximum: 100, default: 5.0, description: "A paper improvement counts as reproduced ('holds') when ours is at most this many percentage points below it."}
+      publish: {type: boolean, default: false, description: "Copy the report, tables and figures under paper/results/ as part of `rule all`; true only in config.yaml (the full study), so smoke or partial runs never overwrite the published results."}
 
   dataset:
     type: object

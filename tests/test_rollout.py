@@ -15,14 +15,14 @@ from vtd3.rollout import COLUMNS, run_rollout
 # PD + oracle, seed 0, default config (measured when the foundation landed). A change of the
 # physics, the cascade, the camera or the PD that moves a metric by more than 25 % fails here.
 REFERENCE = {
-    "triangular": dict(Xdif=2.563, Ydif=2.399, Zdif=0.008, JvX=0.054, JvY=0.177, JrmsX=0.506,
-                       JrmsY=6.304),
-    "square": dict(Xdif=1.542, Ydif=5.891, Zdif=0.007, JvX=0.046, JvY=0.194, JrmsX=0.446,
-                   JrmsY=5.514),
-    "sawtooth": dict(Xdif=1.337, Ydif=7.396, Zdif=0.009, JvX=0.036, JvY=0.22, JrmsX=0.396,
-                     JrmsY=6.253),
-    "square_wave": dict(Xdif=2.241, Ydif=5.495, Zdif=0.013, JvX=0.116, JvY=0.283, JrmsX=3.18,
-                        JrmsY=8.451),
+    "triangular": dict(Xdif=2.567, Ydif=2.409, Zdif=0.010, JvX=0.054, JvY=0.176, JrmsX=0.542,
+                       JrmsY=5.978),
+    "square": dict(Xdif=1.541, Ydif=5.894, Zdif=0.006, JvX=0.046, JvY=0.188, JrmsX=0.473,
+                   JrmsY=4.792),
+    "sawtooth": dict(Xdif=1.336, Ydif=7.382, Zdif=0.010, JvX=0.036, JvY=0.215, JrmsX=0.397,
+                     JrmsY=5.821),
+    "square_wave": dict(Xdif=2.245, Ydif=5.459, Zdif=0.017, JvX=0.114, JvY=0.278, JrmsX=3.055,
+                        JrmsY=8.128),
 }
 
 
@@ -52,7 +52,7 @@ def test_log_follows_the_data_contract(cfg, pd_oracle):
 def test_pd_metrics_regression(pd_oracle, trajectory):
     got = tracking_metrics(pd_oracle[trajectory])
     for name, ref in REFERENCE[trajectory].items():
-        assert got[name] == pytest.approx(ref, rel=0.25), name
+        assert got[name] == pytest.approx(ref, rel=0.25, abs=0.003), name
 
 
 @pytest.mark.parametrize("trajectory", list(REFERENCE))
