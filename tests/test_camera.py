@@ -62,3 +62,21 @@ def test_gimbal_ignores_attitude_and_body_mount_follows_it(cfg):
                                            math.sin(math.radians(-5))], abs=1e-9)
         angle = math.degrees(math.acos(np.clip(fwd_level @ fwd_tilted, -1, 1)))
         assert angle == pytest.approx(20.0 if moves else 0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_reference_area_does_not_depend_on_the_start_jitter(cfg, seed):
+    """The drone's own body, jittered up to 0.6 m, must never hide the car from the ideal eye."""
+    f = Flight(cfg)
+    try:
+        car = CarPose(30.0, 100.0, 0.0, 0.0)
+        f.reset(lambda t: car, np.random.default_rng(seed))
+        before = f.state()
+        area = f.reference_area(car, 40.0)
+        after = f.state()
+    finally:
+        f.close()
+    focal = f.world.camera.focal_px
+    assert area == pytest.approx((4.5 * focal / 40) * (1.5 * focal / 40), rel=0.25)
+    np.testing.assert_array_equal(before.position, after.position)
+    np.testing.assert_array_equal(before.velocity, after.velocity)

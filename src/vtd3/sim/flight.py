@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import pybullet as p
 
 from vtd3.config import Config, Wall
 from vtd3.sim.camera import Frame, mask_box
@@ -78,14 +79,24 @@ class Flight:
 
     def reference_area(self, car: CarPose, distance: float) -> float:
         """S_des: area (px^2) of the car's box seen from the ideal start, `distance` behind it
-        along -y at the configured altitude, level. Measured by rendering, never typed."""
+        along -y at the configured altitude, level. Measured by rendering, never typed.
+
+        The drone's own body (at its jittered start, which may be right in front of the ideal
+        eye) is moved out of sight for this render and put back exactly as it was.
+        """
+        uid, client = self.world.drone.uid, self.world.client
+        pose = p.getBasePositionAndOrientation(uid, client)
+        velocity = p.getBaseVelocity(uid, client)
+        p.resetBasePositionAndOrientation(uid, [0.0, 0.0, -50.0], pose[1], client)
         self.world.vehicle.place(car)
         eye = np.array([car.x, car.y - distance, self.cfg.px4.altitude_sp])
         frame = self.world.camera.render(level_state(eye, self.yaw), segmentation_only=True)
+        p.resetBasePositionAndOrientation(uid, *pose, client)
+        p.resetBaseVelocity(uid, *velocity, client)
+        self.world.vehicle.place(self.car_motion(self.time))
         box, _ = mask_box(frame.seg, self.uid)
         if box is None:
             raise RuntimeError(f"the car at {car} is not in view from {eye.tolist()}")
-        self.world.vehicle.place(self.car_motion(self.time))
         return box.area
 
     def fly(self, vx: float, vy: float, on_sample: Callable[[Sample], None] | None = None) -> None:
