@@ -13,10 +13,23 @@ validate(config, "config/schema.yaml")
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/dataset.smk"
+include: "workflow/rules/detector.smk"
+include: "workflow/rules/controller.smk"
 include: "workflow/rules/evaluate.smk"
+# Last: the report shows the figures and provenance of the stages above.
+include: "workflow/rules/report.smk"
 
 
 rule all:
     input:
         rollouts=all_rollouts(),
         metrics=all_metrics(),
+        detector_metrics=rules.train_detector.output.metrics,
+        figures_perception=[
+            rules.fig07_dataset.output.png,
+            rules.fig08_detector_training.output.png,
+            rules.fig09_detections.output.png,
+        ],
+        figure_td3=[rules.fig10_td3_training.output.png] if "td3" in CONTROLLERS else [],
+        report=report_targets(),

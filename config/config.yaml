@@ -4,6 +4,9 @@ seeds: [0, 1, 2]
 controllers: [pd]
 evaluate: [triangular, square, sawtooth, square_wave]
 perception: oracle
+# The full study's report, tables and figures are copied under paper/results/ (README).
+report:
+  publish: true
 
 # Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
 # 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays

@@ -240,9 +240,10 @@ properties:
     properties:
       model: {type: string, pattern: "\\.ya?ml$", default: yolov8n.yaml, description: "Ultralytics model yaml, built from scratch; paper: YOLOv8l with COCO weights (config/paper.yaml)."}
       weights: {type: [string, "null"], default: null, description: "Optional .pt file you own whose matching layers initialise the model (e.g. COCO weights); nothing is ever downloaded."}
-      epochs: {type: integer, minimum: 1, default: 30, description: "Training epochs; paper: 300."}
+      epochs: {type: integer, minimum: 1, default: 25, description: "Training epochs; paper: 300. 25 reach the quality bar (README) within 30 min on 2 CPU cores."}
       batch: {type: integer, minimum: 1, default: 16, description: "Batch size; paper: 4."}
-      imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 480, description: "Training and inference size (px, longest side); paper: 640."}
+      nbs: {type: integer, minimum: 1, default: 16, description: "Nominal batch size: ultralytics accumulates the gradients of nbs / batch batches into one optimizer step. Its default, 64, would make 6 steps an epoch of 360 images; 16 makes one a batch. Not given by the paper."}
+      imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 416, description: "Training and inference size (px, longest side); paper: 640."}
       optimizer: {type: string, enum: [SGD, Adam, AdamW], default: SGD, description: "Optimiser; paper: SGD."}
       lr0: {type: number, exclusiveMinimum: 0, default: 0.01, description: "Initial learning rate; paper: 0.01."}
       lrf: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.01, description: "Final learning rate as a fraction of lr0; paper: 0.0001 = 0.01 x lr0."}
@@ -287,7 +288,7 @@ properties:
     default: {}
     description: "The reward of paper Section 3.4.4, R = W1 Rs + W2 Rspeed + W3 Rstability (src/vtd3/control/reward.py)."
     properties:
-      weights: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [10.0, 0.1, 0.2], description: "W1, W2, W3; not given by the paper. W1 = 10 makes a full-speed step toward a car 40 m ahead worth about 1; the two +-v terms are kept an order smaller so that they shape, not dominate."}
+      weights: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [100.0, 0.1, 0.2], description: "W1, W2, W3; not given by the paper. W1 = 100 makes one full-speed step toward a car 40 m ahead worth about 9, so that progress outweighs the lost-target penalty (with W1 = 10 the policy learns to back away, where |s1| + |s2| tends to 1 and the car is never lost); the +-v terms stay small tie-breakers, which keeps reward/lost_target moderate."}
       unit: {type: number, exclusiveMinimum: 0, default: 1.0, description: "v, the magnitude of Rspeed and Rstability; not given by the paper (only W2 v and W3 v matter)."}
       far_state: {type: number, exclusiveMinimum: 0, default: 1.5, description: "|s| above which an axis counts as far off in Rspeed; paper: 1.5."}
       fast_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "Rspeed pays when the command on a far axis exceeds this fraction of the max speed; paper: 0.9."}
@@ -308,7 +309,7 @@ properties:
       buffer_size: {type: integer, minimum: 1, default: 1000000, description: "Replay buffer capacity (transitions); paper: 1e6."}
       batch_size: {type: integer, minimum: 1, default: 64, description: "Minibatch size; paper: 64."}
       train_freq: {type: integer, minimum: 1, default: 50, description: "Environment steps between two updates (UPDATE_INTERVAL); paper: 50."}
-      gradient_steps: {type: integer, minimum: 1, default: 50, description: "Gradient steps per update; not given by the paper. 50 = one per environment step collected."}
+      gradient_steps: {type: integer, minimum: 1, default: 500, description: "Gradient steps per update (one agent.Update of Algorithm 1); not given by the paper. 500 = ten per environment step collected: with one per step (50) the critic is too rough after 2000 steps and the policy flees the car."}
       random_steps: {type: integer, minimum: 0, default: 1000, description: "Stage 1: uniformly random actions (RANDOM_STEPS, SB3 learning_starts); paper: 1000."}
       noise_steps: {type: integer, minimum: 0, default: 500, description: "Stage 2: policy plus decaying Gaussian noise (TD3_NOISE_STEPS); paper: 500."}
       policy_steps: {type: integer, minimum: 0, default: 500, description: "Stage 3: the pure policy, noise off (TD3_STEPS); paper: 500."}

@@ -4,3 +4,22 @@ seeds: [0]
 camera:
   width: 320
   height: 180
+# A 24-image dataset and one epoch at 160 px: the stages run end to end in seconds (one epoch
+# detects nothing yet; the full config meets the quality bar).
+dataset:
+  images: 24
+detector:
+  epochs: 1
+  batch: 8
+  imgsz: 160
+  warmup_epochs: 0
+# Never overwrite the published results of the full study with the smoke run's.
+report:
+  publish: false
+# TD3: 200 steps (100 random, 50 noisy, 50 pure policy), 4 updates of 50 gradient steps: the
+# training job runs in seconds; the policy is not expected to track yet.
+td3:
+  random_steps: 100
+  noise_steps: 50
+  policy_steps: 50
+  gradient_steps: 50

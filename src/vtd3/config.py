@@ -139,6 +139,14 @@ class SimParams:
 
 
 @dataclass(frozen=True)
+class ReportParams:
+    """How the claims check judges a reproduced number, and whether `rule all` publishes."""
+
+    tolerance_pp: float
+    publish: bool
+
+
+@dataclass(frozen=True)
 class PDParams:
     kp: tuple[float, float]
     kd: tuple[float, float]
@@ -166,6 +174,7 @@ class DetectorParams:
     weights: str | None
     epochs: int
     batch: int
+    nbs: int
     imgsz: int
     optimizer: str
     lr0: float
@@ -258,6 +267,7 @@ class Config:
     camera: CameraParams
     vehicle: VehicleParams
     pd: PDParams
+    report: ReportParams
     dataset: DatasetParams
     detector: DetectorParams
     tracker: TrackerParams
@@ -399,6 +409,7 @@ def load_config(source: str | Path | Mapping[str, Any]) -> Config:
         camera=_build(CameraParams, cfg["camera"]),
         vehicle=_build(VehicleParams, cfg["vehicle"]),
         pd=_build(PDParams, cfg["pd"]),
+        report=_build(ReportParams, cfg["report"]),
         dataset=_build(DatasetParams, cfg["dataset"]),
         detector=_build(DetectorParams, cfg["detector"]),
         tracker=_build(TrackerParams, cfg["tracker"]),

@@ -33,10 +33,12 @@ from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.env import VisualTrackingEnv
+from vtd3.jobs import atomic_path
 from vtd3.rollout import PerceptionFactory
 
 LOG_COLUMNS = ["step", "stage", "episode", "reward", "Rs", "Rspeed", "Rstability", "s1", "s2",
                "action_vx", "action_vy", "detected"]
+QUALITY_WINDOW = 200  # the issue's quality bar is taken over the last 200 training steps
 
 
 class ModelFileError(RuntimeError):
@@ -69,7 +71,8 @@ class StagedGaussianNoise(ActionNoise):
         super().__init__()
         self.start = params.random_steps
         self.stop = params.random_steps + params.noise_steps
-        self.sigma, self.decay, self.dim, self.rng = params.noise_sigma, params.noise_decay, dim, rng
+        self.sigma, self.decay = params.noise_sigma, params.noise_decay
+        self.dim, self.rng = dim, rng
         self.calls = 0
 
     def std(self, step: int) -> float:
@@ -157,8 +160,36 @@ def build_model(cfg: Config, env: DummyVecEnv | VecCheckNan, seed: int) -> TD3:
 
 @dataclass(frozen=True)
 class Training:
+    """A trained model and its per-step log (`LOG_COLUMNS`)."""
+
     model: TD3
     log: pd.DataFrame
+
+    def save(self, model_path: str | os.PathLike[str], csv_path: str | os.PathLike[str]) -> None:
+        """Write model.zip and training.csv, each atomically."""
+        with atomic_path(model_path) as tmp:
+            self.model.save(tmp)
+        with atomic_path(csv_path) as tmp:
+            self.log.to_csv(tmp, index=False)
+
+    def summary(self, window: int = QUALITY_WINDOW) -> dict[str, float]:
+        """The issue's quality numbers: mean |s1| and |s2| over the last `window` steps (steps
+        that lost the car excluded, and counted), and the mean reward of each stage."""
+        return training_summary(self.log, window)
+
+
+def training_summary(log: pd.DataFrame, window: int = QUALITY_WINDOW) -> dict[str, float]:
+    last = log.tail(window)
+    out = {
+        f"last{window}_abs_s1": float(last["s1"].abs().mean()),
+        f"last{window}_abs_s2": float(last["s2"].abs().mean()),
+        f"last{window}_lost": int((~last["detected"].astype(bool)).sum()),
+        "lost": int((~log["detected"].astype(bool)).sum()),
+        "episodes": int(log["episode"].nunique()),
+    }
+    for stage, rows in log.groupby("stage"):
+        out[f"stage{stage}_mean_reward"] = float(rows["reward"].mean())
+    return out
 
 
 def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: int = 1,
@@ -178,8 +209,8 @@ def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: in
         if "found nan" not in str(err) and "found inf" not in str(err):
             raise
         raise NonFiniteTrainingError(
-            f"training stopped at step {model.num_timesteps} of {total} (seed {seed}): the "
-            f"environment produced a non-finite value: {err}"
+            f"training stopped after {model.num_timesteps} of {total} steps (seed {seed}): the "
+            f"environment produced a non-finite value: {' '.join(str(err).split())}"
         ) from err
     finally:
         env.close()

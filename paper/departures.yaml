@@ -1,0 +1,203 @@
+# Every way this reproduction departs from the paper, with its reason. The report lists them all
+# (src/vtd3/report.py). Every engineer appends here when a choice differs from the paper or fills
+# a gap the paper leaves. Keys: topic, paper, ours, reason, and optionally `when`: a mapping of
+# dotted config keys to values, so that the entry is listed only for configs that have them
+# (a list value matches when it contains the given one).
+- topic: Simulator
+  paper: SIGMA Free (UE4 rendering, the flight controller in the loop) on a Windows GPU machine.
+  ours: >-
+    PyBullet in DIRECT mode (TinyRenderer on the CPU) with our own F450 rigid body: rotors with
+    thrust and moment coefficients, first-order motor lag and linear drag (src/vtd3/sim/).
+  reason: >-
+    SIGMA needs UE4 and a GPU; the reproduction must run headless, offline and from one command
+    on a 2-core CPU.
+- topic: Flight controller
+  paper: PX4 as the low-level controller of the F450, in the loop of the simulator.
+  ours: >-
+    A PX4-style cascade written in Python (velocity PID -> thrust and tilt -> attitude P -> rate
+    PID -> mixer) with PX4's parameter names and v1.14 defaults (src/vtd3/sim/px4.py), fed the
+    ideal state of the rigid body instead of an EKF2 estimate.
+  reason: >-
+    PX4 SITL cannot be embedded in a PyBullet loop on this machine. The tracking controllers only
+    send velocity setpoints (vx, vy) every 0.3 s, so what matters is the cascade's response to a
+    setpoint, which we keep; the estimator's noise is not modelled.
+- topic: Third wall of the square-wave trajectory
+  paper: Walls at (55, 95), (105, 145) and (155, 105).
+  ours: Walls at (55, 95), (105, 145) and (155, 95).
+  reason: >-
+    A wall at y = 105 stands 5 m beyond the car's y = 100 leg, on the far side from a drone 40 m
+    behind it, so it can hide nothing; y = 95 mirrors the first wall and makes the paper's third
+    occlusion happen (config/config.yaml).
+- topic: Camera
+  paper: 1280 x 720 images (Section 4.1.1); field of view and mounting not given.
+  ours: >-
+    640 x 360 px, 60 deg horizontal field of view, on a roll- and pitch-stabilised gimbal
+    pitched 5 deg down, heading fixed along +y (config camera.*).
+  reason: >-
+    CPU rendering time; the field of view and mount are unspecified, and these put a car 40 m
+    ahead near the image centre from 4 m of altitude.
+- topic: Trajectory geometry
+  paper: >-
+    Four shapes (Fig. 11), 16.5 s per segment in three phases (uniform acceleration, constant
+    speed, uniform deceleration) and a 2 s stop to turn; leg lengths and phase durations not
+    given.
+  ours: >-
+    Legs of 40-60 m (waypoints in config/config.yaml) and a 4 s acceleration and deceleration
+    phase in each 16.5 s segment, so the car's top speed (4.6-5.6 m/s) stays under the drone's
+    6 m/s.
+  reason: The paper does not give the leg lengths or the phase durations.
+- topic: Ydif
+  paper: >-
+    Ydif = mean |y_drone - y_vehicle - 40|, described as the deviation from the 40 m distance.
+  ours: Ydif = mean |y_vehicle - y_drone - 40|, the deviation the text describes.
+  reason: >-
+    With the drone behind the car (y_drone < y_vehicle) the printed formula is about 80 m for
+    perfect tracking; the text's definition is the only reading under which a lower Ydif is
+    better (src/vtd3/metrics.py).
+- topic: Velocity jitter Jv
+  paper: >-
+    Described as the standard deviation of the first difference of the velocity; the formula is
+    the root mean square of that difference.
+  ours: The formula, sqrt(sum (v[i+1] - v[i])^2 / (N - 1)), on the drone's measured vx and vy.
+  reason: The text and the formula disagree; the formula is the one printed.
+- topic: Seeds and spread
+  paper: One run per controller and trajectory; no spread reported.
+  ours: >-
+    Every run is repeated for each configured seed (the default three): the seed draws the
+    drone's start within 1 % of (30, 60, 4) and, for TD3, its own training. Tables and bar
+    figures give the mean and the sample standard deviation over seeds; the improvement is that
+    of the means, and the number of seeds on which TD3 beats PD is given beside it.
+  reason: A single run cannot tell a controller's difference from the luck of one start.
+- topic: Improvement
+  paper: The improvement of TD3 over PD in percent, formula not printed.
+  ours: 100 (PD - TD3) / PD of the means over seeds, positive when TD3 is better.
+  reason: Every metric is an error or a roughness, so a relative reduction is the natural reading.
+- topic: Perception
+  paper: YOLOv8 detections tracked by BoT-SORT.
+  ours: >-
+    The ground-truth box of the car's visible pixels from the segmentation mask (perception:
+    oracle).
+  reason: This run's config chose the oracle perception, which isolates the controllers.
+  when: {perception: oracle}
+- topic: Dataset source and labels
+  paper: >-
+    400 images of the vehicle collected in SIGMA (UE4) at 1280 x 720 and labelled by hand with
+    Labelme; three scenarios (unoccluded, front half occluded, rear half occluded).
+  ours: >-
+    400 images rendered by the closed loop's own PyBullet camera at its size (640 x 360 by
+    default), labelled with the box of the car's visible pixels in the segmentation mask; the
+    same three scenarios in equal shares (the occluders are the trajectories' 8 m x 5 m grey
+    wall, placed so that its edge splits the car and 25-75 % of it stays visible), plus 4 % of
+    frames with no car (src/vtd3/perception/dataset.py).
+  reason: >-
+    The images must come from the simulator the drone flies in. Mask labels are exact, where a
+    hand label is not, and an occluded car is labelled by what can be seen of it. Car-free
+    frames (some with a wall) teach the detector that a wall hiding the car is not a car.
+- topic: Dataset variety
+  paper: Various lighting conditions, distances, altitudes and environmental contexts (ranges not given).
+  ours: >-
+    Light direction (elevation 20-85 deg), colour, ambient, diffuse and specular drawn per image;
+    any car colour (hue, saturation, brightness); distance 10-80 m, altitude 2-10 m (pairs that
+    put the car out of frame drawn again); any heading (side-on within 50 deg for the occluded
+    scenarios); the car anywhere across the frame; one ground texture, and the sky is
+    TinyRenderer's flat background. Split 90/10, seeded and stratified by scenario.
+  reason: >-
+    The paper gives no ranges; these cover what the closed loop shows (a car 20-60 m ahead from
+    4 m) with margin. PyBullet's renderer has no sky or scenery to vary.
+- topic: Detector size, initialisation and schedule
+  paper: >-
+    YOLOv8l initialised from COCO weights, 300 epochs, batch 4, 640 x 640 input, on an RTX 4070
+    Ti Super.
+  ours: >-
+    YOLOv8n built from yolov8n.yaml (random initialisation, nothing downloaded), 25 epochs,
+    batch 16, 480 px input, on 2 CPU cores; the paper's sizes are the detector.* keys model,
+    epochs, batch and imgsz, for a GPU. A user may name COCO weights they own in
+    detector.weights.
+  reason: >-
+    The quality bar (val mAP50 >= 0.90 and mAP50-95 >= 0.60) must be met in under 30 minutes on
+    a 2-core CPU, offline: YOLOv8l is about 20 times the compute of YOLOv8n, and COCO weights
+    would have to be downloaded.
+  when: {detector.model: yolov8n.yaml}
+- topic: Detector training settings kept and added
+  paper: SGD, momentum 0.937, weight decay 0.0005, cosine decay of the learning rate from 0.01 to 0.0001, random horizontal flips and scale transformations.
+  ours: >-
+    The same, plus ultralytics' defaults the paper does not mention: 3 warm-up epochs, mosaic
+    (off for the last 10 epochs), HSV and translation augmentation.
+  reason: These are the defaults of the ultralytics trainer the paper used; with a few hundred images, mosaic matters most.
+- topic: Tracker details
+  paper: BoT-SORT without ReID, with camera motion compensation; how the target is chosen among tracks is not said.
+  ours: >-
+    Ultralytics' BOTSORT with its botsort.yaml settings (track_buffer counted in 0.3 s control
+    steps), ReID off, sparse-optical-flow GMC; the target is the first confirmed track with the
+    highest score, kept while BoT-SORT outputs its id; when that id is not output there is no
+    target, unless another track is, which then becomes the target if nearest to the last seen
+    box (src/vtd3/perception/tracker.py).
+  reason: >-
+    The paper follows a single car and leaves the target choice open; this rule never swaps the
+    target while it is tracked and re-acquires the car when it comes out from behind a wall
+    under a new id.
+  when: {perception: yolo}
+- topic: TD3 reward weights and unit
+  paper: R = W1 Rs + W2 Rspeed + W3 Rstability (Eqs. 9-12); neither the weights nor the magnitude v of the +-v terms is given.
+  ours: >-
+    W1 = 100, W2 = 0.1, W3 = 0.2, v = 1 (config reward.*). The thresholds are the paper's (1.5,
+    0.9 Max, 0.015, 0.02, 0.1 m/s), taken on magnitudes of the state and of the command in m/s.
+  reason: >-
+    With W1 = 10 the policy learned to back away from the car: far off, |s1| + |s2| tends to 1
+    so backing away costs little Rs, and it can never lose the car. W1 = 100 makes progress
+    outweigh that; the +-v terms stay small because they are -v almost everywhere, which forces
+    the lost-target penalty below -(W2 + W3) v / (1 - gamma).
+  when: {controllers: td3}
+- topic: TD3 reward, which state gates Rspeed and Rstability
+  paper: Eqs. (11)-(12) test s1, s2 and the speeds fb, lr without a time index.
+  ours: >-
+    Both terms test the state the command was chosen in (s_t-1) and the command itself (not the
+    measured velocity); Rs uses s_t-1 and s_t as printed. On our camera |s1| <= 1 always, so
+    only the s2 branch of Rspeed (a car closer than about 25 m) can pay.
+  reason: Judging the (state, action) pair the critic sees keeps those two terms free of the velocity loop's lag.
+  when: {controllers: td3}
+- topic: TD3 training when perception reports no target
+  paper: Not described.
+  ours: >-
+    The episode terminates on that step with reward reward.lost_target = -50 (below
+    -(W2 + W3) v / (1 - gamma) = -30, so losing the car never pays); the observation is the
+    last state seen. In rollouts the TD3 controller then hovers (td3.lost_target), like the PD.
+  reason: Without a box there is no state; ending the episode keeps the replay buffer free of made-up states.
+  when: {controllers: td3}
+- topic: TD3 training episodes and car placements
+  paper: >-
+    The car is moved to a new random place in the drone's field of view every 100 steps; the
+    range of places and whether the drone is reset are not given.
+  ours: >-
+    One placement is one gymnasium episode of at most 100 steps (truncated, so TD3 bootstraps
+    through its end): the drone restarts hovering at its jittered start and the car is parked
+    20-70 m ahead, within 70 % of the half field of view sideways, at any heading
+    (config env.*). S_des is measured by rendering that car from 40 m behind it. The car does
+    not move during training.
+  reason: >-
+    Near 20 m the box is 4 times S_des, so Rspeed's s2 > 1.5 branch occurs; 70 m is beyond what
+    the rollouts reach. Measuring S_des per placement makes s2 = 0 mean 40 m whatever the
+    heading.
+  when: {controllers: td3}
+- topic: TD3 updates and constants the paper does not give
+  paper: >-
+    An agent.Update every 50 steps (Algorithm 1, apparently from step 100 on); the number of
+    gradient steps per update, tau, the policy delay and the target policy noise are not given;
+    Explore_noise 0.15 with decay 0.998 without units.
+  ours: >-
+    SB3 TD3 with train_freq 50 and 500 gradient steps per update, starting after the 1000
+    random steps (SB3 learning_starts); tau 0.005, policy delay 2, target noise 0.2 clipped at
+    0.5 (TD3 defaults); the exploration noise is in units of the max action, its std decays by
+    0.998 per step of stage 2 only, and it is off in stage 3.
+  reason: >-
+    SB3's learning_starts ties random actions to the start of updates. With 50 gradient steps
+    per update (one per step collected) the critic is too rough after 2000 steps and the policy
+    flees the car.
+  when: {controllers: td3}
+- topic: Fig. 10 axis
+  paper: Total reward per "episode" over 2000 episodes, stages at 1000 and 1500.
+  ours: >-
+    The reward per training step (the paper's 2000 "episodes" are Table 2's 2000 steps) with its
+    50-step moving average, and below it the total per episode (one car placement), per seed.
+  reason: The stage boundaries of Fig. 10 are Table 2's step counts, so the paper's episode is one step.
+  when: {controllers: td3}

@@ -1,0 +1,250 @@
+"""results/report/reproduction.md: the comparison written up from the generated tables.
+
+The prose lives in paper/report_template.md (Jinja2); everything this module hands it comes from
+the config, the tables (metrics.csv, summary.csv and .md, claims.csv), paper/departures.yaml
+and the provenance json files, so no number in the report is typed by hand. `publish` copies a
+finished report with its figures and tables under paper/results/.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import pandas as pd
+import yaml
+
+from vtd3.claims import FAILS, HOLDS, NOT_EVALUATED, PARTLY
+from vtd3.config import Config
+from vtd3.jobs import atomic_path
+from vtd3.sim.trajectories import CarPath
+from vtd3.tables import BASELINE, CANDIDATE, LABELS, markdown_table, num, pct
+
+# Titles of the figures the report can show, by file stem (the paper's numbering).
+FIGURE_TITLES = {
+    "fig07_dataset": "Fig. 7: samples of the rendered dataset, one per scenario",
+    "fig08_detector_training": "Fig. 8: YOLOv8 losses and validation metrics per epoch",
+    "fig09_detections": "Fig. 9: validation detections with confidences",
+    "fig10_td3_training": "Fig. 10: TD3 training reward per episode and its moving average",
+    "fig11_trajectories": "Fig. 11: the car's four trajectories (red) and the walls (gray)",
+    "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, PD green",
+}
+BAR_TITLE = "Fig. {n}: PD vs TD3 on the {trajectory} trajectory (mean ± std, dots: seeds)"
+PACKAGES_SHOWN = ("vtd3", "torch", "ultralytics", "stable-baselines3", "gymnasium", "pybullet",
+                  "snakemake", "numpy", "pandas", "matplotlib")
+DEPARTURE_KEYS = {"topic", "paper", "ours", "reason", "when"}
+
+
+@dataclass(frozen=True)
+class Departure:
+    """One way this reproduction differs from the paper; `when` limits it to configs whose
+    dotted keys have the given values (e.g. {perception: oracle})."""
+
+    topic: str
+    paper: str
+    ours: str
+    reason: str
+    when: Mapping[str, Any]
+
+
+def load_departures(path: str | Path) -> list[Departure]:
+    with open(path) as fh:
+        raw = yaml.safe_load(fh) or []
+    if not isinstance(raw, list):
+        raise ValueError(f"{path}: expected a list of {{topic, paper, ours, reason}}")
+    out = []
+    for i, entry in enumerate(raw):
+        missing = {"topic", "paper", "ours", "reason"} - set(entry)
+        unknown = set(entry) - DEPARTURE_KEYS
+        if missing or unknown:
+            raise ValueError(f"{path} entry {i} ({entry.get('topic', '?')!r}): "
+                             f"missing {sorted(missing)}, unknown {sorted(unknown)}")
+        out.append(Departure(*(" ".join(str(entry[k]).split())
+                               for k in ("topic", "paper", "ours", "reason")),
+                             when=entry.get("when", {})))
+    return out
+
+
+def _lookup(config: Mapping[str, Any], dotted: str) -> Any:
+    value: Any = config
+    for key in dotted.split("."):
+        if not isinstance(value, Mapping) or key not in value:
+            raise KeyError(f"departure condition names {dotted!r}, which the config lacks")
+        value = value[key]
+    return value
+
+
+def applies(departure: Departure, config: Mapping[str, Any]) -> bool:
+    """A condition matches a value equal to it, or a list that contains it."""
+    for key, wanted in departure.when.items():
+        value = _lookup(config, key)
+        if not (value == wanted or (isinstance(value, list) and wanted in value)):
+            return False
+    return True
+
+
+@dataclass(frozen=True)
+class Figure:
+    path: Path
+    title: str
+
+
+def figure_title(path: str | Path) -> str:
+    stem = Path(path).stem
+    if stem in FIGURE_TITLES:
+        return FIGURE_TITLES[stem]
+    number, _, trajectory = stem.partition("_")
+    if number.startswith("fig") and number[3:].isdigit():
+        return BAR_TITLE.format(n=int(number[3:]), trajectory=trajectory.replace("_", " "))
+    return stem.replace("_", " ")
+
+
+def summarize_provenance(paths: Sequence[str | Path]) -> dict[str, Any]:
+    """What the jobs of the run share (commit, config hash, platform, versions) and their total
+    time; a value that differs between jobs is listed with all its variants."""
+    records = [json.loads(Path(p).read_text()) for p in paths]
+    if not records:
+        raise ValueError("no provenance files given")
+
+    def values(key: str) -> str:
+        return ", ".join(sorted({str(r.get(key)) for r in records}))
+
+    packages = {}
+    for name in PACKAGES_SHOWN:
+        found = sorted({r["packages"][name] for r in records if name in r.get("packages", {})})
+        if found:
+            packages[name] = ", ".join(found)
+    return {
+        "jobs": len(records),
+        "git_commit": values("git_commit"),
+        "config_hash": values("config_hash"),
+        "python": values("python"),
+        "platform": values("platform"),
+        "packages": packages,
+        "wall_time_s": sum(float(r.get("wall_time_s", 0.0)) for r in records),
+    }
+
+
+def setup(cfg: Config) -> dict[str, Any]:
+    """The facts of the experiment the template's setup section states, from the config."""
+    trajectories = []
+    for name in cfg.evaluate:
+        traj = cfg.trajectories[name]
+        path = CarPath(traj, cfg.vehicle)
+        trajectories.append({"name": name, "legs": len(traj.waypoints) - 1,
+                             "duration_s": path.duration, "top_speed": path.max_speed(),
+                             "walls": len(traj.walls)})
+    return {"cfg": cfg, "trajectories": trajectories,
+            "controllers": [LABELS.get(c, c) for c in cfg.controllers]}
+
+
+def comparison(summary: pd.DataFrame) -> dict[str, Any]:
+    """The headline of the comparison: how often TD3 beats PD, and every case where it does not."""
+    if f"{CANDIDATE}_mean" not in summary or f"{BASELINE}_mean" not in summary:
+        return {"available": False}
+    worse = summary[~(summary["improvement_pct"] > 0)]
+    table = pd.DataFrame({
+        "trajectory": worse["trajectory"],
+        "metric": worse["metric"] + " (" + worse["unit"] + ")",
+        "PD": [num(x) for x in worse[f"{BASELINE}_mean"]],
+        "TD3": [num(x) for x in worse[f"{CANDIDATE}_mean"]],
+        "TD3 vs PD": [pct(x) for x in worse["improvement_pct"]],
+    })
+    by_metric = summary.groupby("metric", sort=False)["improvement_pct"]
+    return {
+        "available": True,
+        "pairs": len(summary),
+        "better": int((summary["improvement_pct"] > 0).sum()),
+        "worse_table": markdown_table(table) if len(table) else "",
+        "mean_by_metric": {m: pct(v) for m, v in by_metric.mean().items()},
+    }
+
+
+def verdict_counts(claims: pd.DataFrame) -> dict[str, int]:
+    per_claim = claims.drop_duplicates("claim")["verdict"]
+    return {v: int((per_claim == v).sum()) for v in (HOLDS, PARTLY, FAILS, NOT_EVALUATED)}
+
+
+def claims_overview(claims: pd.DataFrame) -> str:
+    """One line per claim: its id, source and verdict."""
+    first = claims.drop_duplicates("claim")
+    return markdown_table(first[["claim", "source", "verdict"]])
+
+
+def claims_context(claims: pd.DataFrame) -> list[dict[str, Any]]:
+    out = []
+    for claim_id, rows in claims.groupby("claim", sort=False):
+        first = rows.iloc[0]
+        checks = rows[["check", "paper", "ours", "check_verdict"]].rename(
+            columns={"check_verdict": "verdict"})
+        out.append({"id": claim_id, "source": first["source"], "verdict": first["verdict"],
+                    "quote": first["quote"],
+                    "note": "" if pd.isna(first["note"]) else first["note"],
+                    "checks": markdown_table(checks)})
+    return out
+
+
+def _section(markdown: str) -> str:
+    """A standalone markdown file as a report section: its title dropped, headings one down."""
+    lines = markdown.strip().splitlines()
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    return "\n".join("#" + ln if ln.startswith("#") else ln for ln in lines).strip()
+
+
+def render(template: str | Path, context: Mapping[str, Any]) -> str:
+    env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                             trim_blocks=True, lstrip_blocks=True, autoescape=False)
+    return env.from_string(Path(template).read_text()).render(**context)
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    template: Path
+    departures: Path
+    metrics_csv: Path
+    summary_csv: Path
+    summary_md: Path
+    claims_csv: Path
+    figures: Sequence[Path]
+    provenance: Sequence[Path]
+
+
+def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
+    """Render the report to `out` (atomically); figure links are relative to it."""
+    out = Path(out)
+    metrics = pd.read_csv(inputs.metrics_csv)
+    summary = pd.read_csv(inputs.summary_csv)
+    claims = pd.read_csv(inputs.claims_csv, keep_default_na=False)
+    summary_md = inputs.summary_md.read_text()
+    context = {
+        "setup": setup(cfg),
+        "runs": len(metrics),
+        "seeds": sorted(metrics["seed"].unique().tolist()),
+        "departures": [d for d in load_departures(inputs.departures) if applies(d, cfg.raw)],
+        "summary_md": _section(summary_md),
+        "comparison": comparison(summary),
+        "verdicts": verdict_counts(claims),
+        "claims": claims_context(claims),
+        "claims_overview": claims_overview(claims),
+        "tolerance_pp": cfg.report.tolerance_pp,
+        "figures": [Figure(Path(os.path.relpath(f, out.parent)), figure_title(f))
+                    for f in inputs.figures],
+        "provenance": summarize_provenance(inputs.provenance),
+    }
+    with atomic_path(out) as tmp:
+        tmp.write_text(render(inputs.template, context))
+
+
+def publish(pairs: Sequence[tuple[str | Path, str | Path]]) -> None:
+    """Copy each (source, destination), atomically, keeping the relative layout the report's
+    links rely on."""
+    for src, dst in pairs:
+        with atomic_path(dst) as tmp:
+            shutil.copyfile(src, tmp)

@@ -1,0 +1,154 @@
+"""TD3 training (three stages, determinism, NaN guard) and the trained controller."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import config_with
+
+from vtd3.config import Config
+from vtd3.control.td3 import (
+    LOG_COLUMNS,
+    ModelFileError,
+    NonFiniteTrainingError,
+    StagedGaussianNoise,
+    TD3Controller,
+    stage_of,
+    train_td3,
+)
+from vtd3.evaluation import make_controller
+from vtd3.perception.base import Detection
+from vtd3.perception.oracle import OraclePerception
+from vtd3.sim.camera import Box
+
+# A short run: 60 random steps, 40 noisy, 20 pure policy; an update of 10 gradient steps every
+# 20 steps; a new car placement every 30 steps.
+SHORT = {"random_steps": 60, "noise_steps": 40, "policy_steps": 20, "train_freq": 20,
+         "gradient_steps": 10, "batch_size": 16}
+GRID = np.array([[s1, s2] for s1 in (-0.5, -0.1, 0.0, 0.1, 0.5) for s2 in (-0.5, 0.0, 0.5, 2.0)],
+                np.float32)
+
+
+def short_cfg(**td3) -> Config:
+    return config_with(camera={"width": 320, "height": 180}, env={"relocate_steps": 30},
+                       td3={**SHORT, **td3})
+
+
+def oracle(flight):
+    return OraclePerception(flight.uid)
+
+
+@pytest.fixture(scope="module")
+def trained():
+    cfg = short_cfg()
+    return cfg, train_td3(cfg, oracle, seed=7, progress=False)
+
+
+def test_stages_follow_the_config():
+    p = short_cfg().td3
+    assert [stage_of(k, p) for k in (0, 59, 60, 99, 100, 119)] == [1, 1, 2, 2, 3, 3]
+
+
+def test_noise_is_zero_then_decaying_gaussian_then_zero():
+    cfg = config_with(td3={"random_steps": 3, "noise_steps": 4000, "policy_steps": 1,
+                           "noise_sigma": 0.15, "noise_decay": 0.998})
+    noise = StagedGaussianNoise(cfg.td3, 2, np.random.default_rng(0))
+    assert noise.std(2) == 0.0 and noise.std(4003) == 0.0
+    assert noise.std(3) == pytest.approx(0.15)
+    assert noise.std(3 + 500) == pytest.approx(0.15 * 0.998**500)
+    draws = np.array([noise() for _ in range(4004)])
+    assert not draws[:3].any() and not draws[4003:].any()
+    noise.reset()  # an episode end must not restart the per-step decay
+    assert noise.calls == 4004
+    # Each stage-2 draw over its own std is standard normal.
+    z = draws[3:4003] / np.array([noise.std(k) for k in range(3, 4003)])[:, None]
+    assert z.mean() == pytest.approx(0.0, abs=0.05)
+    assert z.std() == pytest.approx(1.0, abs=0.05)
+
+
+def test_training_log_has_one_row_per_step_and_the_stages(trained):
+    cfg, training = trained
+    log = training.log
+    assert list(log.columns) == LOG_COLUMNS
+    assert log["step"].tolist() == list(range(cfg.td3.total_steps))
+    assert (log.groupby("stage").size() == [60, 40, 20]).all()
+    # Stage 1 is uniform in [-6, 6]: mean |v| about 3 m/s on each axis.
+    random_actions = log.loc[log["stage"] == 1, ["action_vx", "action_vy"]].abs()
+    assert random_actions.mean().between(2.0, 4.0).all()
+    assert log["episode"].max() >= 3  # relocated every 30 steps (or sooner when lost)
+    seen = log[log["detected"]]
+    total = 100 * seen["Rs"] + 0.1 * seen["Rspeed"] + 0.2 * seen["Rstability"]
+    np.testing.assert_allclose(seen["reward"], total, rtol=1e-5)
+
+
+def test_same_seed_same_policy_other_seed_other_policy(trained):
+    cfg, first = trained
+    again = train_td3(cfg, oracle, seed=7, progress=False)
+    other = train_td3(cfg, oracle, seed=8, progress=False)
+    a = first.model.predict(GRID, deterministic=True)[0]
+    np.testing.assert_allclose(again.model.predict(GRID, deterministic=True)[0], a)
+    np.testing.assert_array_equal(again.log["reward"], first.log["reward"])
+    assert not np.allclose(other.model.predict(GRID, deterministic=True)[0], a)
+
+
+class NanAfter:
+    """Perception that reports a box of NaN coordinates from its n-th frame on."""
+
+    def __init__(self, flight, n: int) -> None:
+        self.inner, self.n, self.frames = OraclePerception(flight.uid), n, 0
+
+    def reset(self) -> None:
+        """Stateless."""
+
+    def observe(self, frame):
+        self.frames += 1
+        if self.frames < self.n:
+            return self.inner.observe(frame)
+        return Detection(Box(math.nan, 0.0, math.nan, 10.0), 1.0, 1)
+
+
+def test_nan_in_the_observation_stops_training():
+    # Frame 1 is the reset's, so the 10th frame is seen on the 9th step, after 8 complete ones.
+    with pytest.raises(NonFiniteTrainingError,
+                       match=r"after 8 of 120 steps .*found nan in observations"):
+        train_td3(short_cfg(), lambda flight: NanAfter(flight, 10), seed=0, progress=False)
+
+
+def test_saved_model_drives_the_controller_deterministically(trained, tmp_path):
+    cfg, training = trained
+    model, csv = tmp_path / "model.zip", tmp_path / "training.csv"
+    training.save(model, csv)
+    assert csv.read_text().splitlines()[0] == ",".join(LOG_COLUMNS)
+    controller = TD3Controller(model, cfg.sim.max_speed, "hover")
+    expected = training.model.predict(GRID, deterministic=True)[0] * cfg.sim.max_speed
+    actions = np.array([controller.act(tuple(s)) for s in GRID])
+    np.testing.assert_allclose(actions, expected, atol=1e-5)  # float32, batched or not
+    assert np.abs(actions).max() <= cfg.sim.max_speed
+    # Through the rollout's factory, with the model from the job's inputs.
+    act = make_controller(cfg, "td3", {"model": str(model)})
+    np.testing.assert_allclose(act(tuple(GRID[3])), expected[3], atol=1e-5)
+
+
+def test_no_target_hovers_or_holds(trained, tmp_path):
+    cfg, training = trained
+    training.model.save(tmp_path / "model.zip")
+    hover = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, "hover")
+    hold = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, "hold")
+    last = hold.act((0.5, -0.5))
+    hover.act((0.5, -0.5))
+    np.testing.assert_array_equal(hover.act(None), [0.0, 0.0])
+    np.testing.assert_array_equal(hold.act(None), last)
+
+
+def test_missing_or_corrupt_model_file_is_named(tmp_path):
+    missing = tmp_path / "seed0" / "model.zip"
+    with pytest.raises(ModelFileError, match=str(missing)):
+        TD3Controller(missing, 6.0, "hover")
+    corrupt = tmp_path / "model.zip"
+    corrupt.write_bytes(b"not a zip archive")
+    with pytest.raises(ModelFileError, match=str(corrupt)):
+        TD3Controller(corrupt, 6.0, "hover")
+    with pytest.raises(ValueError, match="inputs\\['model'\\]"):
+        make_controller(short_cfg(), "td3", {})

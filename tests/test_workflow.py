@@ -1,0 +1,212 @@
+"""The whole DAG on the smoke config, run in a copy of the repository (the user's results/ is never
+touched): it is killed twice mid-run and resumed, then every final target must exist, the tables
+must have the expected rows, and a single figure must build alone.
+
+One module fixture does the run (Ctrl-C, then a SIGKILL, then the finishing run), so the DAG is
+executed once in all; the tests below read what it left.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from conftest import ROOT
+
+from vtd3.claims import load_claims
+from vtd3.config import load_config, read_yaml
+from vtd3.figures import bar_figure_name
+from vtd3.metrics import METRICS
+
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+SMOKE = ("--configfile", "config/smoke.yaml")
+# Everything a job writes that a rerun must leave alone when the job had finished.
+OUTPUT_DIRS = ("rollouts", "metrics", "controller", "detector", "dataset", "tables", "figures",
+               "report")
+# The long jobs (simulation, training): the interruptions wait for one of them to be running.
+LONG_JOBS = ("results/rollouts/", "results/controller/", "results/detector/", "results/dataset/")
+START_TIMEOUT_S = 300
+RUN_TIMEOUT_S = 480
+
+
+def copy_repo(dst: Path) -> Path:
+    """The working tree as git sees it (tracked and untracked, not ignored): no results, no
+    .snakemake, no published paper/results, so the copy starts from a fresh clone's state."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
+                           capture_output=True, check=True).stdout.decode().split("\0")
+    for name in filter(None, files):
+        if name.startswith("paper/results/") or not (ROOT / name).is_file():
+            continue
+        (dst / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, dst / name)
+    return dst
+
+
+def snakemake(repo: Path, *args: str) -> list[str]:
+    return [SNAKEMAKE, "--cores", "2", *args, *SMOKE]
+
+
+def environment(repo: Path) -> dict[str, str]:
+    # The jobs import the copy's src/, not the editable install's.
+    return {**os.environ, "PYTHONPATH": str(repo / "src")}
+
+
+def run(repo: Path, *args: str, timeout: float = RUN_TIMEOUT_S) -> str:
+    proc = subprocess.run(snakemake(repo, *args), cwd=repo, env=environment(repo),
+                          capture_output=True, text=True, timeout=timeout)
+    if proc.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-3000:]}"
+                             f"\n{proc.stderr[-6000:]}")
+    return proc.stdout + proc.stderr
+
+
+def finished_outputs(repo: Path) -> dict[str, int]:
+    """Output files of finished jobs (no longer marked incomplete, nor inside an output folder
+    that is) and their mtimes."""
+    running = in_progress(repo)
+    out = {}
+    for sub in OUTPUT_DIRS:
+        for path in (repo / "results" / sub).rglob("*"):
+            rel = path.relative_to(repo).as_posix()
+            if path.is_file() and not any(rel == r or rel.startswith(r + "/") for r in running):
+                out[rel] = path.stat().st_mtime_ns
+    return out
+
+
+def in_progress(repo: Path) -> set[str]:
+    """Outputs of the jobs running now: Snakemake's markers in .snakemake/incomplete."""
+    markers = repo / ".snakemake" / "incomplete"
+    if not markers.is_dir():
+        return set()
+    return {base64.b64decode(m.name).decode() for m in markers.iterdir()}
+
+
+def total_jobs(text: str) -> int:
+    found = re.search(r"^total\s+(\d+)", text, flags=re.MULTILINE)
+    return int(found.group(1)) if found else 0
+
+
+def interrupt(repo: Path, sig: signal.Signals, finished_rollouts: int) -> set[str]:
+    """Start the default target and send `sig` to snakemake and its jobs (as Ctrl-C does) once
+    `finished_rollouts` rollouts are written and a long job is running; return the outputs of
+    the jobs that were running."""
+    proc = subprocess.Popen(snakemake(repo), cwd=repo, env=environment(repo),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.monotonic() + START_TIMEOUT_S
+    try:
+        while time.monotonic() < deadline:
+            running = in_progress(repo)
+            done = [p for p in (repo / "results" / "rollouts").rglob("seed*.csv")
+                    if p.relative_to(repo).as_posix() not in running]
+            if len(done) >= finished_rollouts and any(r.startswith(LONG_JOBS) for r in running):
+                os.killpg(proc.pid, sig)
+                proc.wait(timeout=120)
+                return running
+            if proc.poll() is not None:
+                raise AssertionError(f"snakemake ended (rc {proc.returncode}) before it could "
+                                     f"be interrupted")
+            time.sleep(0.2)
+        raise AssertionError(f"no job to interrupt within {START_TIMEOUT_S} s")
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+@dataclass
+class SmokeRun:
+    repo: Path
+    planned_jobs: int
+    killed: list[set[str]] = field(default_factory=list)
+    kept: list[dict[str, int]] = field(default_factory=list)
+    resumed_jobs: int = 0
+    locked_message: str = ""
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory) -> SmokeRun:
+    repo = copy_repo(tmp_path_factory.mktemp("repo"))
+    result = SmokeRun(repo, total_jobs(run(repo, "-n", timeout=120)))
+    # 1. Ctrl-C: Snakemake stops its jobs, removes their outputs and releases its lock.
+    result.killed.append(interrupt(repo, signal.SIGINT, finished_rollouts=1))
+    result.kept.append(finished_outputs(repo))
+    # 2. SIGKILL of everything: no clean-up at all, the lock stays.
+    result.killed.append(interrupt(repo, signal.SIGKILL, finished_rollouts=2))
+    result.kept.append(finished_outputs(repo))
+    locked = subprocess.run(snakemake(repo), cwd=repo, env=environment(repo),
+                            capture_output=True, text=True, timeout=120)
+    result.locked_message = locked.stdout + locked.stderr if locked.returncode else ""
+    run(repo, "--unlock", timeout=120)
+    # 3. The same command again finishes the run.
+    result.resumed_jobs = total_jobs(run(repo))
+    return result
+
+
+def test_interrupted_run_resumes_without_redoing_finished_jobs(smoke):
+    assert smoke.planned_jobs > 0
+    for killed, kept in zip(smoke.killed, smoke.kept, strict=True):
+        assert killed, "a job was running when snakemake was interrupted"
+        assert kept, "some jobs had finished before the interruption"
+        for rel, mtime in kept.items():
+            assert (smoke.repo / rel).stat().st_mtime_ns == mtime, f"{rel} was redone"
+        for rel in killed:  # the interrupted jobs ran again and completed
+            assert (smoke.repo / rel).exists(), rel
+    assert 0 < smoke.resumed_jobs < smoke.planned_jobs
+    # After a SIGKILL the lock stays; Snakemake says how to lift it (README: --unlock).
+    assert "cannot be locked" in smoke.locked_message
+
+
+def test_no_half_written_file_is_taken_as_done(smoke):
+    # Jobs write to a hidden temporary sibling and rename it when complete; any such leftover of
+    # a killed job is never an output, and every CSV that is an output parses whole.
+    results = smoke.repo / "results"
+    for csv in list((results / "rollouts").rglob("seed*.csv")) + list(results.glob("tables/*.csv")):
+        assert not csv.name.startswith(".")
+        assert len(pd.read_csv(csv)) > 0, csv
+    assert not in_progress(smoke.repo)
+
+
+def test_smoke_run_builds_every_final_target(smoke):
+    repo = smoke.repo
+    assert "Nothing to be done" in run(repo, "-n", timeout=120)
+    cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
+    n_runs = len(cfg.evaluate) * len(cfg.controllers) * len(cfg.seeds)
+    for name in ["fig11_trajectories", "fig12_tracking", *map(bar_figure_name, cfg.evaluate)]:
+        for ext in ("png", "pdf"):
+            assert (repo / "results" / "figures" / f"{name}.{ext}").stat().st_size > 0
+    metrics = pd.read_csv(repo / "results" / "tables" / "metrics.csv")
+    assert len(metrics) == n_runs
+    assert set(metrics["controller"]) == set(cfg.controllers)
+    summary = pd.read_csv(repo / "results" / "tables" / "summary.csv")
+    assert len(summary) == len(cfg.evaluate) * len(METRICS)
+    assert (summary["n_seeds"] == len(cfg.seeds)).all()
+    both = {"pd", "td3"} <= set(cfg.controllers)
+    assert summary["improvement_pct"].notna().all() == both
+    claims = pd.read_csv(repo / "results" / "tables" / "claims.csv")
+    assert claims["claim"].nunique() == len(load_claims(repo / "paper" / "claims.yaml").claims)
+    report = (repo / "results" / "report" / "reproduction.md").read_text()
+    assert "## Claims check" in report and "(../figures/fig12_tracking.png)" in report
+    # The smoke config never publishes under paper/.
+    assert not (repo / "paper" / "results").exists()
+
+
+def test_a_figure_builds_alone(smoke):
+    repo = smoke.repo
+    target = "results/figures/fig12_tracking.png"
+    assert "Nothing to be done" in run(repo, "-n", target, timeout=120)
+    (repo / target).unlink()
+    rebuilt = run(repo, target)
+    assert re.search(r"^fig12_tracking\s+1$", rebuilt, flags=re.MULTILINE)
+    assert total_jobs(rebuilt) == 1
+    assert (repo / target).exists()

@@ -1,0 +1,41 @@
+# TD3 trained as the paper trains it (Section 4.2): one training per seed in the vision-in-the-loop
+# environment, with the configured perception, and Fig. 10 of its training reward.
+
+
+rule train_td3:
+    input:
+        unpack(perception_inputs),
+    output:
+        model=f"{RESULTS}/controller/td3/seed{{seed}}/model.zip",
+        training_csv=f"{RESULTS}/controller/td3/seed{{seed}}/training.csv",
+        provenance=f"{RESULTS}/controller/td3/seed{{seed}}/provenance.json",
+    log:
+        f"{RESULTS}/logs/train_td3/seed{{seed}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/train_td3/seed{{seed}}.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        perception=CFG.perception,
+    script:
+        "../scripts/train_td3.py"
+
+
+rule fig10_td3_training:
+    input:
+        training_csv=expand(rules.train_td3.output.training_csv, seed=SEEDS),
+    output:
+        png=f"{RESULTS}/figures/fig10_td3_training.png",
+        pdf=f"{RESULTS}/figures/fig10_td3_training.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig10_td3_training.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig10_td3_training.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        seeds=SEEDS,
+    script:
+        "../scripts/fig10_td3_training.py"

@@ -1,0 +1,40 @@
+# The rendered vehicle dataset (paper Section 4.1.1) and its contact sheet (Fig. 7).
+
+
+rule render_dataset:
+    output:
+        data_yaml=f"{RESULTS}/dataset/data.yaml",
+        index=f"{RESULTS}/dataset/index.csv",
+        images=directory(f"{RESULTS}/dataset/images"),
+        labels=directory(f"{RESULTS}/dataset/labels"),
+        provenance=f"{RESULTS}/dataset/provenance.json",
+    log:
+        f"{RESULTS}/logs/dataset/render_dataset.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/dataset/render_dataset.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        # What the images depend on: a change re-renders them (Snakemake's params trigger).
+        settings={key: CFG.raw[key] for key in ("dataset", "camera", "vehicle", "px4")},
+    script:
+        "../scripts/render_dataset.py"
+
+
+rule fig07_dataset:
+    input:
+        index=rules.render_dataset.output.index,
+        images=rules.render_dataset.output.images,
+    output:
+        png=f"{RESULTS}/figures/fig07_dataset.png",
+        pdf=f"{RESULTS}/figures/fig07_dataset.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig07_dataset.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig07_dataset.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/fig07_dataset.py"

@@ -1,0 +1,62 @@
+# YOLOv8 trained from scratch on the rendered dataset (paper Section 4.1.2), its validation
+# metrics overall and per scenario, and the figures of its training (Fig. 8) and detections (Fig. 9).
+
+
+rule train_detector:
+    input:
+        data_yaml=rules.render_dataset.output.data_yaml,
+        index=rules.render_dataset.output.index,
+        images=rules.render_dataset.output.images,
+        labels=rules.render_dataset.output.labels,
+    output:
+        weights=f"{RESULTS}/detector/weights/best.pt",
+        results_csv=f"{RESULTS}/detector/results.csv",
+        metrics=f"{RESULTS}/detector/metrics.json",
+        provenance=f"{RESULTS}/detector/provenance.json",
+    log:
+        f"{RESULTS}/logs/detector/train_detector.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/detector/train_detector.tsv"
+    threads: CFG.detector.threads
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        detector=CFG.raw["detector"],
+    script:
+        "../scripts/train_detector.py"
+
+
+rule fig08_detector_training:
+    input:
+        results_csv=rules.train_detector.output.results_csv,
+    output:
+        png=f"{RESULTS}/figures/fig08_detector_training.png",
+        pdf=f"{RESULTS}/figures/fig08_detector_training.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig08_detector_training.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig08_detector_training.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/fig08_detector_training.py"
+
+
+rule fig09_detections:
+    input:
+        weights=rules.train_detector.output.weights,
+        index=rules.render_dataset.output.index,
+        images=rules.render_dataset.output.images,
+    output:
+        png=f"{RESULTS}/figures/fig09_detections.png",
+        pdf=f"{RESULTS}/figures/fig09_detections.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig09_detections.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig09_detections.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/fig09_detections.py"

@@ -1,0 +1,159 @@
+# The comparison written up (paper Section 4.3): tables, Figures 11 to 16, the claims check, the
+# reproduction report, and its copy under paper/results/. Include after the other stages: the
+# report shows their figures and provenance where their rules exist.
+include: "report_common.smk"
+
+
+rule tables:
+    input:
+        metrics=metrics_files(),
+        claims="paper/claims.yaml",
+    output:
+        metrics_csv=f"{RESULTS}/tables/metrics.csv",
+        summary_csv=f"{RESULTS}/tables/summary.csv",
+        summary_md=f"{RESULTS}/tables/summary.md",
+        range_csv=f"{RESULTS}/tables/improvement_range.csv",
+        provenance=f"{RESULTS}/tables/tables.provenance.json",
+    log:
+        f"{RESULTS}/logs/report/tables.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report/tables.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        runs=metrics_runs(),
+    script:
+        "../scripts/tables.py"
+
+
+rule claims_check:
+    input:
+        summary_csv=rules.tables.output.summary_csv,
+        claims="paper/claims.yaml",
+    output:
+        csv=f"{RESULTS}/tables/claims.csv",
+        provenance=f"{RESULTS}/tables/claims.provenance.json",
+    log:
+        f"{RESULTS}/logs/report/claims_check.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report/claims_check.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        tolerance_pp=CFG.report.tolerance_pp,
+    script:
+        "../scripts/claims_check.py"
+
+
+rule fig11_trajectories:
+    output:
+        png=f"{RESULTS}/figures/fig11_trajectories.png",
+        pdf=f"{RESULTS}/figures/fig11_trajectories.pdf",
+        provenance=f"{RESULTS}/figures/fig11_trajectories.provenance.json",
+    log:
+        f"{RESULTS}/logs/figures/fig11_trajectories.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig11_trajectories.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        # What the figure depends on: a change redraws it (Snakemake's params trigger).
+        settings={
+            "trajectories": {t: CFG.raw["trajectories"][t] for t in TRAJECTORIES},
+            "vehicle": CFG.raw["vehicle"],
+            "start": CFG.raw["drone"]["start"],
+        },
+    script:
+        "../scripts/fig11_trajectories.py"
+
+
+rule fig12_tracking:
+    input:
+        rollouts=expand(
+            rules.rollout.output.log_csv,
+            zip,
+            trajectory=[r[0] for r in tracking_runs()],
+            controller=[r[1] for r in tracking_runs()],
+            seed=[TRACKING_SEED] * len(tracking_runs()),
+        ),
+    output:
+        png=f"{RESULTS}/figures/fig12_tracking.png",
+        pdf=f"{RESULTS}/figures/fig12_tracking.pdf",
+        provenance=f"{RESULTS}/figures/fig12_tracking.provenance.json",
+    log:
+        f"{RESULTS}/logs/figures/fig12_tracking.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig12_tracking.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        runs=tracking_runs(),
+        seed=TRACKING_SEED,
+    script:
+        "../scripts/fig12_tracking.py"
+
+
+rule fig_bars:
+    input:
+        metrics_csv=rules.tables.output.metrics_csv,
+    output:
+        png=f"{RESULTS}/figures/{{bar_figure}}.png",
+        pdf=f"{RESULTS}/figures/{{bar_figure}}.pdf",
+        provenance=f"{RESULTS}/figures/{{bar_figure}}.provenance.json",
+    log:
+        f"{RESULTS}/logs/figures/{{bar_figure}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/{{bar_figure}}.tsv"
+    wildcard_constraints:
+        bar_figure="|".join(BAR_FIGURES),
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        trajectory=lambda wildcards: BAR_FIGURES[wildcards.bar_figure],
+    script:
+        "../scripts/fig_bars.py"
+
+
+rule report:
+    input:
+        template="paper/report_template.md",
+        departures="paper/departures.yaml",
+        metrics_csv=rules.tables.output.metrics_csv,
+        summary_csv=rules.tables.output.summary_csv,
+        summary_md=rules.tables.output.summary_md,
+        claims_csv=rules.claims_check.output.csv,
+        figures=report_figures(),
+        provenance=provenance_inputs(),
+    output:
+        md=f"{RESULTS}/report/reproduction.md",
+        provenance=f"{RESULTS}/report/reproduction.provenance.json",
+    log:
+        f"{RESULTS}/logs/report/report.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report/report.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/report.py"
+
+
+rule publish:
+    input:
+        files=published_sources(),
+    output:
+        files=published_targets(),
+    log:
+        f"{RESULTS}/logs/report/publish.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report/publish.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/publish.py"

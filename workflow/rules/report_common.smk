@@ -1,0 +1,108 @@
+# Helpers of workflow/rules/report.smk: the comparison's target lists and what the report reads.
+from vtd3.figures import bar_figure_name  # noqa: E402
+
+# One bar figure per evaluated trajectory, named after the paper's figure (fig13_triangular ...).
+BAR_FIGURES = {bar_figure_name(t): t for t in TRAJECTORIES}
+# Fig. 12 shows the rollouts of one seed, the first configured.
+TRACKING_SEED = SEEDS[0]
+PUBLISHED = "paper/results"
+
+
+def metrics_runs():
+    """(trajectory, controller, seed) of every run, in the order of metrics_files()."""
+    return [[t, c, s] for t in TRAJECTORIES for c in CONTROLLERS for s in SEEDS]
+
+
+def metrics_files():
+    runs = metrics_runs()
+    return expand(
+        rules.metrics.output.json,
+        zip,
+        trajectory=[r[0] for r in runs],
+        controller=[r[1] for r in runs],
+        seed=[r[2] for r in runs],
+    )
+
+
+def tracking_runs():
+    return [[t, c] for t in TRAJECTORIES for c in CONTROLLERS]
+
+
+def comparison_figures():
+    return [
+        f"{RESULTS}/figures/{name}.png"
+        for name in ["fig11_trajectories", "fig12_tracking", *BAR_FIGURES]
+    ]
+
+
+def _seed_expanded(pattern):
+    return expand(pattern, seed=SEEDS) if "{seed}" in pattern else [pattern]
+
+
+def upstream_figures(ext="png"):
+    """The figures of the stages the rollouts used (paper Figs. 7 to 10: the detector's where
+    the perception is yolo, TD3's training where td3 runs), where a rule of that name exists
+    with an output of that extension."""
+    wanted = []
+    if CFG.perception == "yolo":
+        wanted += ["fig07_dataset", "fig08_detector_training", "fig09_detections"]
+    if "td3" in CONTROLLERS:
+        wanted.append("fig10_td3_training")
+    return [
+        path
+        for name in wanted
+        if rules.has(name) and hasattr(getattr(rules, name).output, ext)
+        for path in _seed_expanded(getattr(getattr(rules, name).output, ext))
+    ]
+
+
+def provenance_inputs():
+    """Provenance records of the jobs behind the rollouts: the rollouts themselves, and the
+    detector and TD3 trainings when the config uses them."""
+    paths = expand(
+        rules.rollout.output.provenance,
+        trajectory=TRAJECTORIES,
+        controller=CONTROLLERS,
+        seed=SEEDS,
+    )
+    stages = ["render_dataset", "train_detector"] if CFG.perception == "yolo" else []
+    stages += ["train_td3"] if "td3" in CONTROLLERS else []
+    for name in stages:
+        if rules.has(name) and hasattr(getattr(rules, name).output, "provenance"):
+            paths += _seed_expanded(getattr(rules, name).output.provenance)
+    return paths
+
+
+def report_figures():
+    return upstream_figures() + comparison_figures()
+
+
+def published_sources():
+    """What paper/results/ holds: the report, every figure it shows (PNG and PDF) and the tables."""
+    return [
+        f"{RESULTS}/report/reproduction.md",
+        *report_figures(),
+        *upstream_figures("pdf"),
+        *[f.removesuffix(".png") + ".pdf" for f in comparison_figures()],
+        f"{RESULTS}/tables/metrics.csv",
+        f"{RESULTS}/tables/summary.csv",
+        f"{RESULTS}/tables/summary.md",
+        f"{RESULTS}/tables/improvement_range.csv",
+        f"{RESULTS}/tables/claims.csv",
+    ]
+
+
+def published_targets():
+    return [
+        f"{PUBLISHED}/{Path(p).relative_to(RESULTS).as_posix()}" for p in published_sources()
+    ]
+
+
+def report_targets():
+    """What `rule all` builds of this stage; the copy under paper/ only where report.publish."""
+    targets = [
+        f"{RESULTS}/report/reproduction.md",
+        f"{RESULTS}/tables/claims.csv",
+        *comparison_figures(),
+    ]
+    return targets + (published_targets() if CFG.report.publish else [])

@@ -1,0 +1,19 @@
+"""Snakemake job: the reproduction report, rendered from the tables."""
+
+from pathlib import Path
+
+from vtd3.config import load_config
+from vtd3.jobs import Provenance, job_log
+from vtd3.report import ReportInputs, write_report
+
+sm = snakemake  # noqa: F821  (injected by Snakemake)
+with job_log(sm.log[0]):
+    cfg = load_config(sm.config)
+    with Provenance(sm.output.provenance, cfg.raw):
+        inputs = ReportInputs(
+            **{k: Path(sm.input[k]) for k in ("template", "departures", "metrics_csv",
+                                              "summary_csv", "summary_md", "claims_csv")},
+            figures=[Path(p) for p in sm.input.figures],
+            provenance=[Path(p) for p in sm.input.provenance],
+        )
+        write_report(cfg, inputs, sm.output.md)

@@ -1,0 +1,19 @@
+"""Snakemake job: metrics.csv, summary.{csv,md} and improvement_range.csv -> results/tables/"""
+
+from pathlib import Path
+
+from vtd3.claims import load_claims
+from vtd3.config import load_config
+from vtd3.jobs import Provenance, job_log
+from vtd3.tables import Run, TableFiles, write_tables
+
+sm = snakemake  # noqa: F821  (injected by Snakemake)
+with job_log(sm.log[0]) as log:
+    cfg = load_config(sm.config)
+    with Provenance(sm.output.provenance, cfg.raw):
+        runs = [(Run(t, c, int(s)), path)
+                for (t, c, s), path in zip(sm.params.runs, sm.input.metrics, strict=True)]
+        files = TableFiles(*(Path(sm.output[k]) for k in
+                             ("metrics_csv", "summary_csv", "summary_md", "range_csv")))
+        summary = write_tables(runs, load_claims(sm.input.claims), files)
+    log.info("%d runs, %d summary rows", len(runs), len(summary))
