@@ -1,12 +1,19 @@
 # The full study, sized for a 2-core CPU. Only the study's choices are here; every other key takes
 # its default from config/schema.yaml. Overlays: config/smoke.yaml (CI), config/paper.yaml (GPU).
 seeds: [0, 1, 2]
-controllers: [pd]
+controllers: [pd, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
 perception: oracle
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
+# TD3 in four times the paper's 2000 steps, the stages in the paper's proportions: with 2000
+# steps (config/paper.yaml) the policy loses or flees the car on several rollouts; with 8000 it
+# completes all four trajectories, though it misses the issue's bar on |s1| (see departures).
+td3:
+  random_steps: 4000
+  noise_steps: 2000
+  policy_steps: 2000
 
 # Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
 # 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays

@@ -3,3 +3,8 @@
 camera:
   width: 1280
   height: 720
+# Table 2: MAX_STEPS 2000 = RANDOM_STEPS 1000 + TD3_NOISE_STEPS 500 + TD3_STEPS 500.
+td3:
+  random_steps: 1000
+  noise_steps: 500
+  policy_steps: 500

@@ -201,3 +201,14 @@
     50-step moving average, and below it the total per episode (one car placement), per seed.
   reason: The stage boundaries of Fig. 10 are Table 2's step counts, so the paper's episode is one step.
   when: {controllers: td3}
+- topic: TD3 training budget
+  paper: 2000 steps (Table 2 MAX_STEPS) in three stages of 1000, 500 and 500.
+  ours: >-
+    8000 steps, the stages in the paper's proportions (4000 random, 2000 noisy, 2000 pure
+    policy); config/paper.yaml keeps 2000.
+  reason: >-
+    In our PyBullet plant (PX4-style velocity loop lagging the 0.3 s step, pixel-quantised box)
+    2000 steps leave a policy that flees or loses the car on several rollouts; 8000 steps give
+    one that completes all four trajectories, though it chatters (bang-bang) around the target
+    and still misses the bar of mean |s1| < 0.05 over the last 200 training steps.
+  when: {td3.random_steps: 4000}

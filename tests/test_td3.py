@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import config_with
 
-from vtd3.config import Config
+from vtd3.config import Config, ConfigError
 from vtd3.control.td3 import (
     LOG_COLUMNS,
     ModelFileError,
@@ -152,3 +152,10 @@ def test_missing_or_corrupt_model_file_is_named(tmp_path):
         TD3Controller(corrupt, 6.0, "hover")
     with pytest.raises(ValueError, match="inputs\\['model'\\]"):
         make_controller(short_cfg(), "td3", {})
+
+
+def test_config_rejects_a_lost_target_penalty_that_pays():
+    # -(W2 + W3) v / (1 - gamma) = -(0.1 + 0.2) / 0.01 = -30 with the defaults.
+    with pytest.raises(ConfigError, match=r"reward/lost_target.*-30"):
+        config_with(reward={"lost_target": -20.0})
+    assert config_with(reward={"lost_target": -31.0}).reward.lost_target == -31.0
