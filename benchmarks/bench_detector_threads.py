@@ -6,28 +6,33 @@ each training epoch (validation excluded).
 
 Needs the rendered dataset (results/dataset/index.csv). Prints seconds per epoch and the
 threads torch actually used during the training batches. OMP_WAIT_POLICY=ACTIVE in the
-environment shows what OpenMP's default spinning costs on a shared machine.
+environment (default here: PASSIVE, as the training job) shows what OpenMP's default spinning
+costs on a shared machine.
 """
 
 from __future__ import annotations
 
-import argparse
-import dataclasses
 import os
-import tempfile
-import time
-from pathlib import Path
 
-import pandas as pd
+# As the train_detector job (workflow/scripts/train_detector.py): before torch loads.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from vtd3.config import load_config
-from vtd3.perception.detector import train_detector  # sets OMP_WAIT_POLICY before torch loads
+import argparse  # noqa: E402
+import dataclasses  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import pandas as pd  # noqa: E402
+
+from vtd3.config import load_config  # noqa: E402
+from vtd3.perception.detector import train_detector  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def one_run(cfg, threads: int, epochs: int, dataset: Path) -> tuple[float, int]:
-    import torch  # after vtd3.perception.detector, so that OpenMP reads OMP_WAIT_POLICY
+    import torch
 
     params = dataclasses.replace(cfg.detector, threads=threads, epochs=epochs, close_mosaic=0)
     starts, seconds, used = [], [], []

@@ -8,8 +8,9 @@ perception: oracle
 report:
   publish: true
 # TD3 in four times the paper's 2000 steps, the stages in the paper's proportions: with 2000
-# steps (config/paper.yaml) the policy loses or flees the car on several rollouts; with 8000 it
-# completes all four trajectories, though it misses the issue's bar on |s1| (see departures).
+# steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts; with 8000 it
+# keeps it in view to the end of all 12, though it chatters and misses the issue's bar on
+# |s1| and |s2| (paper/departures.yaml, "TD3 training budget").
 td3:
   random_steps: 4000
   noise_steps: 2000

@@ -240,10 +240,10 @@ properties:
     properties:
       model: {type: string, pattern: "\\.ya?ml$", default: yolov8n.yaml, description: "Ultralytics model yaml, built from scratch; paper: YOLOv8l with COCO weights (config/paper.yaml)."}
       weights: {type: [string, "null"], default: null, description: "Optional .pt file you own whose matching layers initialise the model (e.g. COCO weights); nothing is ever downloaded."}
-      epochs: {type: integer, minimum: 1, default: 25, description: "Training epochs; paper: 300. 25 reach the quality bar (README) within 30 min on 2 CPU cores."}
+      epochs: {type: integer, minimum: 1, default: 22, description: "Training epochs; paper: 300. 22 meet the quality bar (README) within 30 min on the 2-core CPU."}
       batch: {type: integer, minimum: 1, default: 16, description: "Batch size; paper: 4."}
       nbs: {type: integer, minimum: 1, default: 16, description: "Nominal batch size: ultralytics accumulates the gradients of nbs / batch batches into one optimizer step. Its default, 64, would make 6 steps an epoch of 360 images; 16 makes one a batch. Not given by the paper."}
-      imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 416, description: "Training and inference size (px, longest side); paper: 640."}
+      imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 416, description: "Training and inference size (px, longest side); paper: 640. 416 keeps a 40 m car 16 px wide and one detection at 30 ms on one core."}
       optimizer: {type: string, enum: [SGD, Adam, AdamW], default: SGD, description: "Optimiser; paper: SGD."}
       lr0: {type: number, exclusiveMinimum: 0, default: 0.01, description: "Initial learning rate; paper: 0.01."}
       lrf: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.01, description: "Final learning rate as a fraction of lr0; paper: 0.0001 = 0.01 x lr0."}

@@ -109,14 +109,17 @@
     YOLOv8l initialised from COCO weights, 300 epochs, batch 4, 640 x 640 input, on an RTX 4070
     Ti Super.
   ours: >-
-    YOLOv8n built from yolov8n.yaml (random initialisation, nothing downloaded), 25 epochs,
-    batch 16, 480 px input, on 2 CPU cores; the paper's sizes are the detector.* keys model,
+    YOLOv8n built from yolov8n.yaml (random initialisation, nothing downloaded), 22 epochs,
+    batch 16 with one optimizer step per batch (nbs 16), 416 px input, on 2 CPU cores; the
+    paper's sizes are the detector.* keys model,
     epochs, batch and imgsz, for a GPU. A user may name COCO weights they own in
     detector.weights.
   reason: >-
     The quality bar (val mAP50 >= 0.90 and mAP50-95 >= 0.60) must be met in under 30 minutes on
     a 2-core CPU, offline: YOLOv8l is about 20 times the compute of YOLOv8n, and COCO weights
-    would have to be downloaded.
+    would have to be downloaded. Ultralytics' nominal batch of 64 would accumulate 4 batches per
+    step, leaving 6 optimizer steps an epoch on 360 images: too few to learn from scratch in
+    22 epochs (mAP50-95 0.20 after 10 epochs, against 0.43 with a step per batch).
   when: {detector.model: yolov8n.yaml}
 - topic: Detector training settings kept and added
   paper: SGD, momentum 0.937, weight decay 0.0005, cosine decay of the learning rate from 0.01 to 0.0001, random horizontal flips and scale transformations.
@@ -208,7 +211,8 @@
     policy); config/paper.yaml keeps 2000.
   reason: >-
     In our PyBullet plant (PX4-style velocity loop lagging the 0.3 s step, pixel-quantised box)
-    2000 steps leave a policy that flees or loses the car on several rollouts; 8000 steps give
-    one that completes all four trajectories, though it chatters (bang-bang) around the target
-    and still misses the bar of mean |s1| < 0.05 over the last 200 training steps.
+    2000 steps leave a policy that flees or loses the car on 8 of 12 rollouts (3 seeds x 4
+    trajectories); after 8000 steps it has the car in view at the end of all 12, though it
+    chatters (bang-bang) around the target and still misses the bar of mean |s1| < 0.05 and
+    |s2| < 0.1 over the last 200 training steps (0.08-0.11 and 0.12-0.27).
   when: {td3.random_steps: 4000}

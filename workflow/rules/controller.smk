@@ -1,6 +1,8 @@
 # TD3 trained as the paper trains it (Section 4.2): one training per seed in the vision-in-the-loop
 # environment, with the configured perception, and Fig. 10 of its training reward.
 
+TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception")
+
 
 rule train_td3:
     input:
@@ -18,6 +20,8 @@ rule train_td3:
         "../envs/vtd3.yaml"
     params:
         perception=CFG.perception,
+        # What the training depends on, so that Snakemake retrains when any of it changes.
+        settings={key: CFG.raw[key] for key in TRAINING_KEYS},
     script:
         "../scripts/train_td3.py"
 

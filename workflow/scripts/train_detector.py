@@ -1,13 +1,26 @@
 """Snakemake job: YOLOv8 from scratch -> results/detector/ (best.pt, results.csv, metrics.json)"""
 
 import logging
+import os
 from pathlib import Path
 
-import pandas as pd
+# Set before torch loads (libgomp reads it then): OpenMP threads waiting at a barrier sleep
+# instead of spinning. On the 2-core machine shared with other jobs, a spinning thread steals the
+# core its partner needs: a training epoch (416 px, 2 threads) took 339 s with GNU OpenMP's
+# default spinning and 92 s with PASSIVE (benchmarks/bench_detector_threads.py). Inference is the
+# other way round (many short parallel regions: 24 ms a frame on 2 spinning threads, 46 ms on 2
+# sleeping ones), so only this training job sets it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from vtd3.config import load_config
-from vtd3.jobs import Provenance, job_log, write_json
-from vtd3.perception.detector import evaluate_detector, import_ultralytics, train_detector
+import pandas as pd  # noqa: E402
+
+from vtd3.config import load_config  # noqa: E402
+from vtd3.jobs import Provenance, job_log, write_json  # noqa: E402
+from vtd3.perception.detector import (  # noqa: E402
+    evaluate_detector,
+    import_ultralytics,
+    train_detector,
+)
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

@@ -27,20 +27,13 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-# Threads that wait at an OpenMP barrier sleep instead of spinning. On this 2-core machine,
-# shared with other jobs, a spinning thread steals the core its partner needs: a yolov8n
-# forward+backward (batch 8, 480 px) took 4.2 s (median, 0.9-9 s) on 2 threads with GNU
-# OpenMP's default spin, 1.05 s with PASSIVE and 1.7 s on 1 thread. libgomp reads this when it
-# is loaded, i.e. before torch's first import; a value set by the user wins.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+import pandas as pd
+import torch
+import yaml
 
-import pandas as pd  # noqa: E402
-import torch  # noqa: E402
-import yaml  # noqa: E402
-
-from vtd3.config import DetectorParams  # noqa: E402
-from vtd3.jobs import atomic_path  # noqa: E402
-from vtd3.perception.dataset import CLASS_NAMES  # noqa: E402
+from vtd3.config import DetectorParams
+from vtd3.jobs import atomic_path
+from vtd3.perception.dataset import CLASS_NAMES
 
 # Relative to the working directory: Snakemake runs every job from the project root.
 ULTRALYTICS_CONFIG_DIR = Path("results") / "ultralytics"
@@ -194,6 +187,9 @@ def train_detector(params: DetectorParams, dataset_dir: str | os.PathLike[str],
     results.csv are copied out of it only after the run and its final validation succeed.
     `callbacks` adds ultralytics callbacks by event (progress hooks, instrumentation).
     Returns a summary: wall time, epochs, seconds per epoch, threads.
+
+    On a CPU shared with other jobs, start the process with OMP_WAIT_POLICY=PASSIVE, as the
+    train_detector job does (workflow/scripts/train_detector.py says why).
     """
     out = Path(out_dir).resolve()
     model = build_model(params)
