@@ -3,7 +3,9 @@
 seeds: [0, 1, 2]
 controllers: [pd, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
-perception: oracle
+# The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
+# (the schema's default, oracle, is the ground-truth box the tests use).
+perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true

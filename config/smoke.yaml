@@ -13,6 +13,9 @@ detector:
   batch: 8
   imgsz: 160
   warmup_epochs: 0
+# A one-epoch detector sees no car, so the smoke loop uses the ground-truth box; YOLO + BoT-SORT
+# in the loop is tested in tests/test_tracker.py and used by the full config.
+perception: oracle
 # Never overwrite the published results of the full study with the smoke run's.
 report:
   publish: false

@@ -1,7 +1,8 @@
 # TD3 trained as the paper trains it (Section 4.2): one training per seed in the vision-in-the-loop
 # environment, with the configured perception, and Fig. 10 of its training reward.
 
-TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception")
+TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception",
+                 "tracker")
 
 
 rule train_td3:
@@ -16,6 +17,8 @@ rule train_td3:
     benchmark:
         f"{RESULTS}/benchmarks/train_td3/seed{{seed}}.tsv"
     threads: 1
+    # The trainings are the longest jobs after the detector: start them before the rollouts.
+    priority: 10
     conda:
         "../envs/vtd3.yaml"
     params:
