@@ -211,8 +211,8 @@
     policy); config/paper.yaml keeps 2000.
   reason: >-
     In our PyBullet plant (PX4-style velocity loop lagging the 0.3 s step, pixel-quantised box)
-    2000 steps leave a policy that flees or loses the car on 8 of 12 rollouts (3 seeds x 4
-    trajectories); after 8000 steps it has the car in view at the end of all 12, though it
-    chatters (bang-bang) around the target and still misses the bar of mean |s1| < 0.05 and
-    |s2| < 0.1 over the last 200 training steps (0.08-0.11 and 0.12-0.27).
+    2000 steps left a policy that fled or lost the car on 8 of 12 rollouts (3 seeds x 4
+    trajectories, measured with the oracle perception); after 8000 steps it had the car in view
+    at the end of all 12, though it chatters (bang-bang) around the target. The Training section
+    gives this run's tracking error at the end of training.
   when: {td3.random_steps: 4000}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -101,6 +102,41 @@ def test_report_states_the_comparison_from_the_tables(tmp_path, report_cfg):
     assert "(../figures/fig14_square.png)" in text
     assert "Jobs with a provenance record: 2, 6 s of job time" in text
     assert "Git commit: `c0ffee`" in text
+
+
+def test_report_states_the_training_outcomes(tmp_path, report_cfg):
+    """The detector's validation metrics and, per seed, TD3's last-200-step tracking error are
+    taken from the training outputs: |s| over the steps where the car was seen."""
+    metrics = {"overall": {"images": 40, "precision": 0.98, "recall": 0.95, "mAP50": 0.93,
+                           "mAP50-95": 0.64},
+               "training": {"epochs": 22, "seconds_per_epoch": 75.0, "threads": 2,
+                            "train_seconds": 1650.0}}
+    detector = tmp_path / "metrics.json"
+    detector.write_text(json.dumps(metrics))
+    steps = 300
+    s1 = [0.5] * (steps - 200) + [0.1, -0.2] * 100   # last 200: mean |s1| 0.15
+    log = pd.DataFrame({"step": range(steps), "reward": [1.0] * steps, "s1": s1,
+                        "s2": [-0.3] * steps, "detected": True})
+    log.loc[steps - 1, ["s1", "s2", "detected", "reward"]] = [float("nan"), float("nan"),
+                                                               False, -50.0]
+    csv = tmp_path / "training.csv"
+    log.to_csv(csv, index=False)
+    prov = tmp_path / "provenance.json"
+    prov.write_text(json.dumps({"seed": 7, "steps": steps, "perception": "yolo",
+                                "wall_time_s": 900.0}))
+    inputs = dataclasses.replace(build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5}),
+                                 detector_metrics=detector, td3_training=[csv],
+                                 td3_provenance=[prov])
+    out = tmp_path / "reproduction.md"
+    write_report(report_cfg, inputs, out)
+    text = out.read_text()
+    flat = " ".join(text.split())
+    assert "trained 22 epochs at 416 px in 27.5 min (75.0 s an epoch, 2 CPU threads)" in flat
+    assert "| all | 40 | 0.98 | 0.95 | 0.93 | 0.64 |" in text
+    # 199 seen steps: |s1| alternates 0.1 / 0.2 and ends on 0.1 -> (100 * 0.1 + 99 * 0.2) / 199.
+    mean_s1 = (100 * 0.1 + 99 * 0.2) / 199
+    mean_reward = (199 - 50) / 200
+    assert f"| 7 | 300 | yolo | 15.0 | 99.5 % | {mean_s1:.3g} | 0.3 | {mean_reward:.3g} |" in text
 
 
 def test_report_without_td3_says_so(tmp_path):

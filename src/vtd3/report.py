@@ -39,6 +39,10 @@ BAR_TITLE = "Fig. {n}: PD vs TD3 on the {trajectory} trajectory (mean ± std, do
 PACKAGES_SHOWN = ("vtd3", "torch", "ultralytics", "stable-baselines3", "gymnasium", "pybullet",
                   "snakemake", "numpy", "pandas", "matplotlib")
 DEPARTURE_KEYS = {"topic", "paper", "ours", "reason", "when"}
+# TD3's training outcome is averaged over its last steps: all in stage 3, the pure policy.
+TRAINING_WINDOW = 200
+DETECTOR_SETS = {"overall": "all", "unoccluded": "unoccluded",
+                 "front_occluded": "front half occluded", "rear_occluded": "rear half occluded"}
 
 
 @dataclass(frozen=True)
@@ -190,6 +194,35 @@ def claims_context(claims: pd.DataFrame) -> list[dict[str, Any]]:
     return out
 
 
+def detector_training(metrics_json: Path) -> dict[str, Any]:
+    """The detector's validation metrics per scenario and its training cost (metrics.json of
+    train_detector)."""
+    metrics = json.loads(Path(metrics_json).read_text())
+    rows = [{"validation set": label, "images": metrics[key]["images"],
+             **{m: num(metrics[key][m]) for m in ("precision", "recall", "mAP50", "mAP50-95")}}
+            for key, label in DETECTOR_SETS.items() if key in metrics]
+    return {**metrics["training"], "table": markdown_table(pd.DataFrame(rows))}
+
+
+def td3_training(csvs: Sequence[Path], provenances: Sequence[Path],
+                 window: int = TRAINING_WINDOW) -> dict[str, Any]:
+    """Per seed, how well the trained policy held the target over the last `window` training
+    steps (mean |s1|, |s2| while the car was seen; 0 is on target) and what the training cost."""
+    rows = []
+    for csv, prov in zip(csvs, provenances, strict=True):
+        log = pd.read_csv(csv).tail(window)
+        record = json.loads(Path(prov).read_text())
+        seen = log[log["detected"]]
+        rows.append({"seed": record["seed"], "steps": record["steps"],
+                     "perception": record["perception"],
+                     "wall time (min)": f"{record['wall_time_s'] / 60:.1f}",
+                     "car seen": f"{100 * len(seen) / len(log):.1f} %",
+                     "mean abs s1": num(seen["s1"].abs().mean()),
+                     "mean abs s2": num(seen["s2"].abs().mean()),
+                     "mean reward": num(log["reward"].mean())})
+    return {"window": window, "table": markdown_table(pd.DataFrame(rows))}
+
+
 def _section(markdown: str) -> str:
     """A standalone markdown file as a report section: its title dropped, headings one down."""
     lines = markdown.strip().splitlines()
@@ -214,6 +247,9 @@ class ReportInputs:
     claims_csv: Path
     figures: Sequence[Path]
     provenance: Sequence[Path]
+    detector_metrics: Path | None = None  # where the perception is yolo
+    td3_training: Sequence[Path] = ()  # training.csv of each seed, where td3 runs
+    td3_provenance: Sequence[Path] = ()  # and its provenance.json, in the same order
 
 
 def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
@@ -237,6 +273,10 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
         "figures": [Figure(Path(os.path.relpath(f, out.parent)), figure_title(f))
                     for f in inputs.figures],
         "provenance": summarize_provenance(inputs.provenance),
+        "detector": (detector_training(inputs.detector_metrics)
+                     if inputs.detector_metrics else None),
+        "td3": (td3_training(inputs.td3_training, inputs.td3_provenance)
+                if inputs.td3_training else None),
     }
     with atomic_path(out) as tmp:
         tmp.write_text(render(inputs.template, context))

@@ -121,6 +121,7 @@ rule fig_bars:
 
 rule report:
     input:
+        unpack(training_inputs),
         template="paper/report_template.md",
         departures="paper/departures.yaml",
         metrics_csv=rules.tables.output.metrics_csv,

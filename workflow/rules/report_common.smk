@@ -73,6 +73,18 @@ def provenance_inputs():
     return paths
 
 
+def training_inputs(wildcards):
+    """The training outcomes the report states: the detector's validation metrics where the
+    perception is yolo, each seed's TD3 training log and its provenance where td3 runs."""
+    inputs = {}
+    if CFG.perception == "yolo" and rules.has("train_detector"):
+        inputs["detector_metrics"] = rules.train_detector.output.metrics
+    if "td3" in CONTROLLERS and rules.has("train_td3"):
+        inputs["td3_training"] = expand(rules.train_td3.output.training_csv, seed=SEEDS)
+        inputs["td3_provenance"] = expand(rules.train_td3.output.provenance, seed=SEEDS)
+    return inputs
+
+
 def report_figures():
     return upstream_figures() + comparison_figures()
 

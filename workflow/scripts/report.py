@@ -9,11 +9,15 @@ from vtd3.report import ReportInputs, write_report
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
     cfg = load_config(sm.config)
+    detector = sm.input.get("detector_metrics")  # only where the perception is yolo
     with Provenance(sm.output.provenance, cfg.raw):
         inputs = ReportInputs(
             **{k: Path(sm.input[k]) for k in ("template", "departures", "metrics_csv",
                                               "summary_csv", "summary_md", "claims_csv")},
             figures=[Path(p) for p in sm.input.figures],
             provenance=[Path(p) for p in sm.input.provenance],
+            detector_metrics=Path(detector) if detector else None,
+            td3_training=[Path(p) for p in sm.input.get("td3_training", [])],
+            td3_provenance=[Path(p) for p in sm.input.get("td3_provenance", [])],
         )
         write_report(cfg, inputs, sm.output.md)
