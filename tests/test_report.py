@@ -115,8 +115,8 @@ def test_report_states_the_training_outcomes(tmp_path, report_cfg):
     detector.write_text(json.dumps(metrics))
     steps = 300
     s1 = [0.5] * (steps - 200) + [0.1, -0.2] * 100   # last 200: mean |s1| 0.15
-    log = pd.DataFrame({"step": range(steps), "reward": [1.0] * steps, "s1": s1,
-                        "s2": [-0.3] * steps, "detected": True})
+    log = pd.DataFrame({"step": range(steps), "stage": [1] * 100 + [3] * 200, "episode": 0,
+                        "reward": 1.0, "s1": s1, "s2": -0.3, "detected": True})
     log.loc[steps - 1, ["s1", "s2", "detected", "reward"]] = [float("nan"), float("nan"),
                                                                False, -50.0]
     csv = tmp_path / "training.csv"
@@ -135,7 +135,7 @@ def test_report_states_the_training_outcomes(tmp_path, report_cfg):
     assert "| all | 40 | 0.98 | 0.95 | 0.93 | 0.64 |" in text
     # 199 seen steps: |s1| alternates 0.1 / 0.2 and ends on 0.1 -> (100 * 0.1 + 99 * 0.2) / 199.
     mean_s1 = (100 * 0.1 + 99 * 0.2) / 199
-    mean_reward = (199 - 50) / 200
+    mean_reward = (199 - 50) / 200  # stage 3
     assert f"| 7 | 300 | yolo | 15.0 | 99.5 % | {mean_s1:.3g} | 0.3 | {mean_reward:.3g} |" in text
 
 

@@ -39,8 +39,6 @@ BAR_TITLE = "Fig. {n}: PD vs TD3 on the {trajectory} trajectory (mean ± std, do
 PACKAGES_SHOWN = ("vtd3", "torch", "ultralytics", "stable-baselines3", "gymnasium", "pybullet",
                   "snakemake", "numpy", "pandas", "matplotlib")
 DEPARTURE_KEYS = {"topic", "paper", "ours", "reason", "when"}
-# TD3's training outcome is averaged over its last steps: all in stage 3, the pure policy.
-TRAINING_WINDOW = 200
 DETECTOR_SETS = {"overall": "all", "unoccluded": "unoccluded",
                  "front_occluded": "front half occluded", "rear_occluded": "rear half occluded"}
 
@@ -204,23 +202,26 @@ def detector_training(metrics_json: Path) -> dict[str, Any]:
     return {**metrics["training"], "table": markdown_table(pd.DataFrame(rows))}
 
 
-def td3_training(csvs: Sequence[Path], provenances: Sequence[Path],
-                 window: int = TRAINING_WINDOW) -> dict[str, Any]:
-    """Per seed, how well the trained policy held the target over the last `window` training
-    steps (mean |s1|, |s2| while the car was seen; 0 is on target) and what the training cost."""
+def td3_training(csvs: Sequence[Path], provenances: Sequence[Path]) -> dict[str, Any]:
+    """Per seed, how well the trained policy held the target at the end of training (mean |s1|,
+    |s2| over the last QUALITY_WINDOW steps while the car was seen; 0 is on target) and what the
+    training cost."""
+    # Imported here: the rest of the report needs neither torch nor stable-baselines3.
+    from vtd3.control.td3 import QUALITY_WINDOW, training_summary
+
     rows = []
     for csv, prov in zip(csvs, provenances, strict=True):
-        log = pd.read_csv(csv).tail(window)
+        summary = training_summary(pd.read_csv(csv), QUALITY_WINDOW)
         record = json.loads(Path(prov).read_text())
-        seen = log[log["detected"]]
+        seen = 1 - summary[f"last{QUALITY_WINDOW}_lost"] / QUALITY_WINDOW
         rows.append({"seed": record["seed"], "steps": record["steps"],
                      "perception": record["perception"],
                      "wall time (min)": f"{record['wall_time_s'] / 60:.1f}",
-                     "car seen": f"{100 * len(seen) / len(log):.1f} %",
-                     "mean abs s1": num(seen["s1"].abs().mean()),
-                     "mean abs s2": num(seen["s2"].abs().mean()),
-                     "mean reward": num(log["reward"].mean())})
-    return {"window": window, "table": markdown_table(pd.DataFrame(rows))}
+                     "car seen": f"{100 * seen:.1f} %",
+                     "mean abs s1": num(summary[f"last{QUALITY_WINDOW}_abs_s1"]),
+                     "mean abs s2": num(summary[f"last{QUALITY_WINDOW}_abs_s2"]),
+                     "mean reward": num(summary["stage3_mean_reward"])})
+    return {"window": QUALITY_WINDOW, "table": markdown_table(pd.DataFrame(rows))}
 
 
 def _section(markdown: str) -> str:
