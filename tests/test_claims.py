@@ -108,6 +108,16 @@ def test_smaller_gains_hold_partly_and_one_loss_is_named():
     assert results["square-altitude"].verdict == FAILS
 
 
+def test_outperforming_on_a_minority_of_pairs_does_not_hold():
+    ours = {(m, t): -10.0 for m in METRICS for t in PAPER.trajectories}
+    pairs = sorted(ours)
+    for pair in pairs[:14]:
+        ours[pair] = 10.0
+    assert verdicts(ours)["abstract-outperforms"] == PARTLY  # 14 of 28
+    ours[pairs[0]] = -10.0
+    assert verdicts(ours)["abstract-outperforms"] == FAILS  # 13 of 28
+
+
 def test_largest_trajectory_needs_the_largest_gain():
     ours = {(m, t): 10.0 for m in METRICS for t in PAPER.trajectories}
     ours[("Ydif", "sawtooth")] = 50.0

@@ -6,7 +6,8 @@ An improvement is the relative reduction of a metric from PD to TD3 in percent,
 with three verdicts per check:
 
     improvement         holds: ours >= paper - tolerance;  partly: 0 < ours;  else does not hold
-    better_everywhere   holds: TD3 better on every pair;    partly: on some;   else does not hold
+    better_everywhere   holds: TD3 better on every pair;    partly: on at least half;
+                                                                else does not hold
     largest_metric /    holds: ours > 0 and the largest;    partly: ours > 0;  else does not hold
     largest_trajectory
 
@@ -334,7 +335,8 @@ def _better_everywhere(paper: PaperClaims, check: Check, table: Table,
                        tol: float) -> tuple[str, str]:
     worse = [f"{m} {t} ({_pct(v)})" for (m, t), v in table.items() if v <= 0]
     better = len(table) - len(worse)
-    verdict = HOLDS if not worse else FAILS if better == 0 else PARTLY
+    # "Outperforms" on a minority of the pairs is not a partial confirmation.
+    verdict = HOLDS if not worse else PARTLY if 2 * better >= len(table) else FAILS
     text = f"better on {better} of {len(table)}"
     return verdict, text + ("; not better: " + ", ".join(worse) if worse else "")
 
