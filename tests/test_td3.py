@@ -142,6 +142,25 @@ def test_no_target_hovers_or_holds(trained, tmp_path):
     np.testing.assert_array_equal(hold.act(None), last)
 
 
+def test_stacked_states_reach_the_actor_oldest_first(tmp_path):
+    cfg = short_cfg(frame_stack=2)
+    training = train_td3(cfg, oracle, seed=3, progress=False)
+    assert training.model.observation_space.shape == (4,)
+    training.model.save(tmp_path / "model.zip")
+    controller = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, "hover")
+
+    def expected(stack):
+        action = training.model.predict(np.array(stack, np.float32), deterministic=True)[0]
+        return action * cfg.sim.max_speed
+
+    a, b, c = (0.3, -0.2), (0.1, 0.4), (-0.4, 0.0)
+    np.testing.assert_allclose(controller.act(a), expected([0, 0, *a]), atol=1e-5)
+    np.testing.assert_allclose(controller.act(b), expected([*a, *b]), atol=1e-5)
+    # A loss restarts the stack, as the end of a training episode does.
+    controller.act(None)
+    np.testing.assert_allclose(controller.act(c), expected([0, 0, *c]), atol=1e-5)
+
+
 def test_missing_or_corrupt_model_file_is_named(tmp_path):
     missing = tmp_path / "seed0" / "model.zip"
     with pytest.raises(ModelFileError, match=str(missing)):

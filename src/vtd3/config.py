@@ -247,6 +247,7 @@ class TD3Params:
     policy_delay: int
     target_policy_noise: float
     target_noise_clip: float
+    frame_stack: int
     lost_target: str
 
     @property

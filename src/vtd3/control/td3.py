@@ -28,7 +28,7 @@ import torch
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import ActionNoise
-from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan
+from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, VecFrameStack
 from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
@@ -133,7 +133,7 @@ class _Progress(BaseCallback):
         self.bar.close()
 
 
-def build_model(cfg: Config, env: DummyVecEnv | VecCheckNan, seed: int) -> TD3:
+def build_model(cfg: Config, env: VecEnv, seed: int) -> TD3:
     """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing)."""
     p = cfg.td3
     noise_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
@@ -197,8 +197,8 @@ def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: in
     """Train TD3 for the three stages of `cfg.td3` with one seed; returns the model and the
     per-step training log. Raises NonFiniteTrainingError on a NaN or inf from the env."""
     torch.set_num_threads(threads)
-    env = VecCheckNan(DummyVecEnv([lambda: VisualTrackingEnv(cfg, perception)]),
-                      raise_exception=True)
+    env = VecCheckNan(VecFrameStack(DummyVecEnv([lambda: VisualTrackingEnv(cfg, perception)]),
+                                    cfg.td3.frame_stack), raise_exception=True)
     model = build_model(cfg, env, seed)
     log = TrainingLog(cfg.td3)
     total = cfg.td3.total_steps
@@ -233,6 +233,9 @@ def load_model(path: str | os.PathLike[str]) -> TD3:
 class TD3Controller:
     """(s1, s2) -> (vx, vy) with the trained actor, deterministically (no exploration noise).
 
+    The actor sees the last `frame_stack` states as in training (read from the model's
+    observation size), oldest first, zeros before the first: VecFrameStack's layout. After a
+    loss the stack restarts as at an episode start, since training ends an episode there.
     When perception reports no target, `lost_target` decides as for the PD baseline: `hover`
     commands zero velocity, `hold` keeps the last command.
     """
@@ -242,16 +245,21 @@ class TD3Controller:
         self.model = load_model(model_path)
         self.max_speed = max_speed
         self.lost_target = lost_target
+        self.frames = self.model.observation_space.shape[0] // 2
         self.reset()
 
     def reset(self) -> None:
         self._last = np.zeros(2)
+        self._stack = np.zeros(2 * self.frames, dtype=np.float32)
 
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:
+            self._stack[:] = 0.0
             if self.lost_target == "hover":
                 self._last = np.zeros(2)
             return self._last.copy()
-        action, _ = self.model.predict(np.asarray(state, dtype=np.float32), deterministic=True)
+        self._stack = np.roll(self._stack, -2)
+        self._stack[-2:] = state
+        action, _ = self.model.predict(self._stack, deterministic=True)
         self._last = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.max_speed
         return self._last.copy()
