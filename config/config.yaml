@@ -13,14 +13,10 @@ report:
 # steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts; with 8000 it
 # keeps it in view to the end of all 12, though it chatters and misses the issue's bar on
 # |s1| and |s2| (paper/departures.yaml, "TD3 training budget").
-# The actor and critics see the last two states, not one: the velocity loop lags the 0.3 s step,
-# so (s1, s2) alone does not say whether the drone is already moving (paper/departures.yaml,
-# "TD3 observation").
 td3:
   random_steps: 4000
   noise_steps: 2000
   policy_steps: 2000
-  frame_stack: 2
 
 # Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
 # 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays

@@ -8,4 +8,3 @@ td3:
   random_steps: 1000
   noise_steps: 500
   policy_steps: 500
-  frame_stack: 1  # the state (s1, s2) alone (Section 3.4.3)

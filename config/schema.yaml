@@ -319,6 +319,6 @@ properties:
       policy_delay: {type: integer, minimum: 1, default: 2, description: "Critic updates per actor update; not given by the paper (TD3 default)."}
       target_policy_noise: {type: number, minimum: 0, default: 0.2, description: "Std of the target policy smoothing noise; not given by the paper (TD3 default)."}
       target_noise_clip: {type: number, minimum: 0, default: 0.5, description: "Clip of the target policy smoothing noise; not given by the paper (TD3 default)."}
-      frame_stack: {type: integer, minimum: 1, maximum: 8, default: 1, description: "How many of the last states (s1, s2) the actor and the critics see, oldest first (SB3 VecFrameStack; zeros before the first). Paper: 1, the state alone. With 2 the policy sees how the box moves, as PD's derivative term does."}
+      frame_stack: {type: integer, minimum: 1, maximum: 8, default: 1, description: "How many of the last states (s1, s2) the actor and the critics see, oldest first (SB3 VecFrameStack; zeros before the first). Paper: 1, the state alone. With 2 the policy also sees how the box moved over the last step, as the PD baseline's derivative term does (an ablation; README)."}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "Rollouts: when no target is seen, hover (zero velocity) or hold (keep the last command), as for pd."}
 required: [trajectories]

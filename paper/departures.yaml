@@ -216,14 +216,3 @@
     at the end of all 12, though it chatters (bang-bang) around the target. The Training section
     gives this run's tracking error at the end of training.
   when: {td3.random_steps: 4000}
-- topic: TD3 observation
-  paper: The state (s1, s2) of Eqs. (7)-(8), one control step.
-  ours: >-
-    The last two states, oldest first (td3.frame_stack 2, SB3's VecFrameStack; zeros before the
-    first and after a loss); config/paper.yaml keeps one.
-  reason: >-
-    The PX4-style velocity loop takes over a second to follow a 0.3 s setpoint, so the box alone
-    does not tell the policy whether the drone is already moving toward the target; with one
-    state the trained policies chattered between full-speed commands (bang-bang) around the car.
-    Two states give it what the PD baseline's derivative term sees.
-  when: {td3.frame_stack: 2}
