@@ -187,8 +187,9 @@ def fig09_detections(model: object, index: pd.DataFrame, dataset_dir: str | os.P
             label = _label_box(row)
             boxes = [(label, "yellow", "")]
             scores = result.boxes.conf.numpy()
-            for xyxy, score in zip(result.boxes.xyxy.numpy(), scores, strict=True):
-                boxes.append((tuple(float(v) for v in xyxy), "red", f"car {score:.2f}"))
+            xyxys = result.boxes.xyxy.numpy()
+            for k in np.argsort(scores):  # the best last, so that its label is drawn on top
+                boxes.append((tuple(float(v) for v in xyxys[k]), "red", f"car {scores[k]:.2f}"))
             best = f"best conf {scores.max():.2f}" if len(scores) else "no detection"
             caption = f"{TITLES[scenario]}, {row['distance_m']:.0f} m: {best}"
             _panel(ax, rgb, boxes, label, caption)
