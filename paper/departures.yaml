@@ -188,8 +188,8 @@
     gradient steps per update, tau, the policy delay and the target policy noise are not given;
     Explore_noise 0.15 with decay 0.998 without units.
   ours: >-
-    SB3 TD3 with train_freq 50 and 500 gradient steps per update, starting after the 1000
-    random steps (SB3 learning_starts); tau 0.005, policy delay 2, target noise 0.2 clipped at
+    SB3 TD3 with train_freq 50 and 500 gradient steps per update, starting after the random
+    steps of stage 1 (SB3 learning_starts); tau 0.005, policy delay 2, target noise 0.2 clipped at
     0.5 (TD3 defaults); the exploration noise is in units of the max action, its std decays by
     0.998 per step of stage 2 only, and it is off in stage 3.
   reason: >-
