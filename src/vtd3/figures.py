@@ -89,14 +89,19 @@ def trajectories_figure(trajectories: Sequence[Trajectory], vehicle: VehiclePara
         ax.set_ylabel("Y (m)")
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
+    _shared_legend(fig, axes, top=1.02)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    return fig
+
+
+def _shared_legend(fig: Figure, axes: np.ndarray, top: float) -> None:
+    """One legend above all panels, each label once (the panels share their lines' labels)."""
     handles: dict[str, object] = {}
     for ax in axes.flat:
         for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
             handles.setdefault(label, h)
     fig.legend(handles.values(), handles.keys(), loc="upper center", ncol=len(handles),
-               frameon=False, bbox_to_anchor=(0.5, 1.02))
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
-    return fig
+               frameon=False, bbox_to_anchor=(0.5, top))
 
 
 def fig11_trajectories(trajectories: Sequence[Trajectory], vehicle: VehicleParams,
@@ -145,12 +150,7 @@ def tracking_figure(rollouts: Mapping[str, Mapping[str, pd.DataFrame]], distance
                         rotation=90, va="center", ha="center", fontsize=12, fontweight="bold")
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    handles: dict[str, object] = {}
-    for ax in axes.flat:
-        for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
-            handles.setdefault(label, h)
-    fig.legend(handles.values(), handles.keys(), loc="upper center", ncol=len(handles),
-               frameon=False, bbox_to_anchor=(0.5, 1.01))
+    _shared_legend(fig, axes, top=1.01)
     fig.tight_layout(rect=(0.02, 0, 1, 0.98))
     return fig
 
