@@ -320,5 +320,6 @@ properties:
       target_policy_noise: {type: number, minimum: 0, default: 0.2, description: "Std of the target policy smoothing noise; not given by the paper (TD3 default)."}
       target_noise_clip: {type: number, minimum: 0, default: 0.5, description: "Clip of the target policy smoothing noise; not given by the paper (TD3 default)."}
       frame_stack: {type: integer, minimum: 1, maximum: 8, default: 1, description: "How many of the last states (s1, s2) the actor and the critics see, oldest first (SB3 VecFrameStack; zeros before the first). Paper: 1, the state alone. With 2 the policy also sees how the box moved over the last step, as the PD baseline's derivative term does (an ablation; README)."}
+      observe_command: {type: boolean, default: false, description: "Append the previous command (vx, vy) / Max to the state the actor and the critics see. Paper: false, the state alone. The velocity loop takes about 1.3 s to follow a setpoint, so (s1, s2) alone does not tell a drone that is about to overshoot from one that is still; its own last command does, and it is no sensor (README)."}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "Rollouts: when no target is seen, hover (zero velocity) or hold (keep the last command), as for pd."}
 required: [trajectories]

@@ -121,7 +121,7 @@ def test_saved_model_drives_the_controller_deterministically(trained, tmp_path):
     model, csv = tmp_path / "model.zip", tmp_path / "training.csv"
     training.save(model, csv)
     assert csv.read_text().splitlines()[0] == ",".join(LOG_COLUMNS)
-    controller = TD3Controller(model, cfg.sim.max_speed, "hover")
+    controller = TD3Controller(model, cfg.sim.max_speed, cfg.td3)
     expected = training.model.predict(GRID, deterministic=True)[0] * cfg.sim.max_speed
     actions = np.array([controller.act(tuple(s)) for s in GRID])
     np.testing.assert_allclose(actions, expected, atol=1e-5)  # float32, batched or not
@@ -134,8 +134,9 @@ def test_saved_model_drives_the_controller_deterministically(trained, tmp_path):
 def test_no_target_hovers_or_holds(trained, tmp_path):
     cfg, training = trained
     training.model.save(tmp_path / "model.zip")
-    hover = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, "hover")
-    hold = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, "hold")
+    hover = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, cfg.td3)
+    hold = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed,
+                         short_cfg(lost_target="hold").td3)
     last = hold.act((0.5, -0.5))
     hover.act((0.5, -0.5))
     np.testing.assert_array_equal(hover.act(None), [0.0, 0.0])
@@ -147,7 +148,7 @@ def test_stacked_states_reach_the_actor_oldest_first(tmp_path):
     training = train_td3(cfg, oracle, seed=3, progress=False)
     assert training.model.observation_space.shape == (4,)
     training.model.save(tmp_path / "model.zip")
-    controller = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, "hover")
+    controller = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, cfg.td3)
 
     def expected(stack):
         action = training.model.predict(np.array(stack, np.float32), deterministic=True)[0]
@@ -161,14 +162,44 @@ def test_stacked_states_reach_the_actor_oldest_first(tmp_path):
     np.testing.assert_allclose(controller.act(c), expected([0, 0, *c]), atol=1e-5)
 
 
+def test_previous_command_is_observed_in_training_and_in_rollouts(tmp_path):
+    cfg = short_cfg(observe_command=True)
+    training = train_td3(cfg, oracle, seed=3, progress=False)
+    assert training.model.observation_space.shape == (4,)
+    # In training the last two numbers are the action just flown (in units of Max): the
+    # replay buffer's next observation carries the action stored beside it.
+    buffer = training.model.replay_buffer
+    n = buffer.pos
+    next_command = buffer.next_observations[:n, 0, 2:]
+    np.testing.assert_allclose(next_command, np.clip(buffer.actions[:n, 0], -1, 1), atol=1e-6)
+    # A reset starts from zero (the drone hovers), then the first action shows up.
+    assert np.all(buffer.observations[0, 0, 2:] == 0.0)
+    training.model.save(tmp_path / "model.zip")
+    controller = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, cfg.td3)
+
+    def expected(obs):
+        action = training.model.predict(np.array(obs, np.float32), deterministic=True)[0]
+        return action * cfg.sim.max_speed
+
+    a, b = (0.3, -0.2), (0.1, 0.4)
+    first = controller.act(a)
+    np.testing.assert_allclose(first, expected([*a, 0, 0]), atol=1e-5)
+    np.testing.assert_allclose(controller.act(b), expected([*b, *first / cfg.sim.max_speed]),
+                               atol=1e-5)
+    # A config that expects another layout (here two stacked frames) refuses the model.
+    with pytest.raises(ModelFileError, match="observes 4 numbers.*observe_command=True make 8"):
+        TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, short_cfg(frame_stack=2,
+                      observe_command=True).td3)
+
+
 def test_missing_or_corrupt_model_file_is_named(tmp_path):
     missing = tmp_path / "seed0" / "model.zip"
     with pytest.raises(ModelFileError, match=str(missing)):
-        TD3Controller(missing, 6.0, "hover")
+        TD3Controller(missing, 6.0, short_cfg().td3)
     corrupt = tmp_path / "model.zip"
     corrupt.write_bytes(b"not a zip archive")
     with pytest.raises(ModelFileError, match=str(corrupt)):
-        TD3Controller(corrupt, 6.0, "hover")
+        TD3Controller(corrupt, 6.0, short_cfg().td3)
     with pytest.raises(ValueError, match="inputs\\['model'\\]"):
         make_controller(short_cfg(), "td3", {})
 

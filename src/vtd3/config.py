@@ -248,6 +248,7 @@ class TD3Params:
     target_policy_noise: float
     target_noise_clip: float
     frame_stack: int
+    observe_command: bool
     lost_target: str
 
     @property

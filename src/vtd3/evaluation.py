@@ -25,7 +25,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
         model = inputs.get("model")  # .get: works on dicts and on Snakemake's input list
         if model is None:
             raise ValueError("controller 'td3' needs inputs['model'], the trained model.zip")
-        return TD3Controller(model, cfg.sim.max_speed, cfg.td3.lost_target).act
+        return TD3Controller(model, cfg.sim.max_speed, cfg.td3).act
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, td3")
 
 

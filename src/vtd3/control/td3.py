@@ -12,6 +12,10 @@ train_freq / gradient_steps); SB3 starts them after learning_starts. Actor and b
 2 x 64 ReLU MLPs; the actor's tanh output in [-1, 1] is scaled by the env to +-Max_action.
 `VecCheckNan` stops training on a NaN or inf in an observation, reward or action.
 
+What the actor and the critics see is the paper's state (s1, s2), optionally with the previous
+command appended (`PreviousCommand`, td3.observe_command) and the last few of those stacked
+(SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds the same vector in rollouts.
+
 `TD3Controller` flies a saved policy deterministically in rollouts.
 """
 
@@ -22,11 +26,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import pandas as pd
 import torch
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, VecFrameStack
 from tqdm import tqdm
@@ -90,6 +96,45 @@ class StagedGaussianNoise(ActionNoise):
 
     def reset(self) -> None:
         """Episode ends do not restart the per-step decay."""
+
+
+class PreviousCommand(gym.ObservationWrapper):
+    """Appends the previous command (vx, vy) / Max to the state: (s1, s2, a1, a2).
+
+    The velocity loop lags the setpoint by about a second, so the box alone cannot tell a drone
+    at rest from one about to overshoot; its own last command, which is no sensor reading, can.
+    Zero after a reset, where the drone hovers.
+    """
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        low, high = env.observation_space.low, env.observation_space.high
+        self.observation_space = gym.spaces.Box(
+            np.concatenate([low, -np.ones(2, np.float32)]),
+            np.concatenate([high, np.ones(2, np.float32)]), dtype=np.float32)
+        self._command = np.zeros(2, np.float32)
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
+        self._command = np.zeros(2, np.float32)
+        return super().reset(**kwargs)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        self._command = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
+        return super().step(action)
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return np.concatenate([observation, self._command]).astype(np.float32)
+
+
+def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
+    """The training env as the agent sees it: state, optional command, stacked, NaN-checked."""
+
+    def make() -> gym.Env:
+        env = VisualTrackingEnv(cfg, perception)
+        return PreviousCommand(env) if cfg.td3.observe_command else env
+
+    return VecCheckNan(VecFrameStack(DummyVecEnv([make]), cfg.td3.frame_stack),
+                       raise_exception=True)
 
 
 class TrainingLog(BaseCallback):
@@ -197,9 +242,10 @@ def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: in
     """Train TD3 for the three stages of `cfg.td3` with one seed; returns the model and the
     per-step training log. Raises NonFiniteTrainingError on a NaN or inf from the env."""
     torch.set_num_threads(threads)
-    env = VecCheckNan(VecFrameStack(DummyVecEnv([lambda: VisualTrackingEnv(cfg, perception)]),
-                                    cfg.td3.frame_stack), raise_exception=True)
+    env = make_training_env(cfg, perception)
     model = build_model(cfg, env, seed)
+    # A logger with no outputs: SB3's default makes an empty /tmp/SB3-<date> folder every run.
+    model.set_logger(Logger(folder=None, output_formats=[]))
     log = TrainingLog(cfg.td3)
     total = cfg.td3.total_steps
     try:
@@ -233,24 +279,34 @@ def load_model(path: str | os.PathLike[str]) -> TD3:
 class TD3Controller:
     """(s1, s2) -> (vx, vy) with the trained actor, deterministically (no exploration noise).
 
-    The actor sees the last `frame_stack` states as in training (read from the model's
-    observation size), oldest first, zeros before the first: VecFrameStack's layout. After a
-    loss the stack restarts as at an episode start, since training ends an episode there.
-    When perception reports no target, `lost_target` decides as for the PD baseline: `hover`
-    commands zero velocity, `hold` keeps the last command.
+    The actor sees what it saw in training (`params` = cfg.td3): the state, with the previous
+    command / Max appended if `observe_command`, the last `frame_stack` of those oldest first
+    and zeros before the first (VecFrameStack's layout). After a loss the stack restarts as at
+    an episode start, since training ends an episode there. When perception reports no target,
+    `lost_target` decides as for the PD baseline: `hover` commands zero velocity, `hold` keeps
+    the last command.
     """
 
     def __init__(self, model_path: str | os.PathLike[str], max_speed: float,
-                 lost_target: str) -> None:
+                 params: TD3Params) -> None:
         self.model = load_model(model_path)
         self.max_speed = max_speed
-        self.lost_target = lost_target
-        self.frames = self.model.observation_space.shape[0] // 2
+        self.lost_target = params.lost_target
+        self.observe_command = params.observe_command
+        self.frame = 4 if params.observe_command else 2
+        size = self.frame * params.frame_stack
+        if self.model.observation_space.shape != (size,):
+            raise ModelFileError(
+                f"TD3 model file {model_path} observes {self.model.observation_space.shape[0]} "
+                f"numbers, but td3.frame_stack={params.frame_stack} and "
+                f"td3.observe_command={params.observe_command} make {size}: it was trained "
+                "with other settings"
+            )
         self.reset()
 
     def reset(self) -> None:
         self._last = np.zeros(2)
-        self._stack = np.zeros(2 * self.frames, dtype=np.float32)
+        self._stack = np.zeros(self.model.observation_space.shape, dtype=np.float32)
 
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:
@@ -258,8 +314,9 @@ class TD3Controller:
             if self.lost_target == "hover":
                 self._last = np.zeros(2)
             return self._last.copy()
-        self._stack = np.roll(self._stack, -2)
-        self._stack[-2:] = state
+        frame = [*state, *(self._last / self.max_speed)] if self.observe_command else state
+        self._stack = np.roll(self._stack, -self.frame)
+        self._stack[-self.frame:] = frame
         action, _ = self.model.predict(self._stack, deterministic=True)
         self._last = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.max_speed
         return self._last.copy()
