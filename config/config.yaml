@@ -10,13 +10,22 @@ perception: yolo
 report:
   publish: true
 # TD3 in four times the paper's 2000 steps, the stages in the paper's proportions: with 2000
-# steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts; with 8000 it
-# keeps it in view to the end of all 12, though it chatters and misses the issue's bar on
-# |s1| and |s2| (paper/departures.yaml, "TD3 training budget").
+# steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts. The actor
+# also sees its previous command, and Rstability can be earned: with the paper's state and
+# thresholds the policy chattered between full-speed commands and missed the issue's bar on
+# |s1| and |s2| (paper/departures.yaml; README, "TD3: what we changed and why").
 td3:
   random_steps: 4000
   noise_steps: 2000
   policy_steps: 2000
+  observe_command: true
+reward:
+  near_s1: 0.05
+  near_s2: 0.1
+  still_speed: 0.5
+  stability_axes: each
+  weights: [100.0, 0.1, 1.0]
+  lost_target: -150.0
 
 # Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
 # 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays

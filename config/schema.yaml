@@ -279,7 +279,7 @@ properties:
     description: The TD3 training environment (paper Section 4.2.1; src/vtd3/env.py).
     properties:
       relocate_steps: {type: integer, minimum: 1, default: 100, description: "Control steps between two random placements of the car in the field of view; one placement is one episode. Paper: 100."}
-      distance_range: {$ref: "#/definitions/positive_pair", default: [20.0, 70.0], description: "Distance (m) of a placed car ahead of the drone, drawn uniformly; not given by the paper. Under 25 m the box is 2.5 times S_des (s2 > 1.5), where Rspeed can pay."}
+      distance_range: {$ref: "#/definitions/positive_pair", default: [30.0, 80.0], description: "Distance (m) of a placed car ahead of the drone, drawn uniformly; not given by the paper. s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which covers the rollouts' boxes around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m, so it never pays here; placing cars that near (20-70 m) spread the critic over s2 up to 3 and left it too coarse near the target, and 30-55 m left the policy lost when the car pulled away (README)."}
       lateral_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "Largest lateral offset of a placed car, as a fraction of the half field of view at its distance; not given by the paper."}
 
   reward:
@@ -295,6 +295,7 @@ properties:
       near_s1: {type: number, exclusiveMinimum: 0, default: 0.015, description: "|s1| under which the drone is on target laterally in Rstability; paper: 0.015."}
       near_s2: {type: number, exclusiveMinimum: 0, default: 0.02, description: "|s2| under which the drone is on target in distance in Rstability; paper: 0.02."}
       still_speed: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Command (m/s) under which an on-target axis counts as still in Rstability; paper: 0.1."}
+      stability_axes: {type: string, enum: [any, each], default: any, description: "Rstability: `any` pays +v when either axis is on target and still, -v otherwise (paper, Eq. 12); `each` pays +v/2 or -v/2 per axis, so that a policy gains by settling both axes, not just one (README)."}
       lost_target: {type: number, maximum: 0, default: -50.0, description: "Reward of the step on which perception loses the car; the episode ends there. Not in the paper. Below -(W2 + W3) v / (1 - gamma), the worst return of going on, so that losing the car never pays."}
 
   td3:

@@ -150,7 +150,33 @@
     so backing away costs little Rs, and it can never lose the car. W1 = 100 makes progress
     outweigh that; the +-v terms stay small because they are -v almost everywhere, which forces
     the lost-target penalty below -(W2 + W3) v / (1 - gamma).
-  when: {controllers: td3}
+  when: {controllers: td3, reward.near_s1: 0.015}
+- topic: TD3 reward, Rstability that can be earned
+  paper: >-
+    Eq. (12) pays +v when |s1| < 0.015 or |s2| < 0.02 with that axis's speed under 0.1, and -v
+    otherwise; the weights W and the unit v are not given.
+  ours: >-
+    Rstability pays +v when |s1| < 0.05 (and |vx| < 0.5 m/s) or |s2| < 0.1 (and |vy| < 0.5 m/s),
+    the issue's quality bar; W1 = 100, W2 = 0.1, W3 = 1, v = 1, and the lost-target penalty -150,
+    below -(W2 + W3) v / (1 - gamma) (config reward.*). Rs and Rspeed are the paper's.
+  reason: >-
+    With the paper's thresholds Rstability was earned on 7 to 18 of 8000 training steps, so near
+    the car only Rs shaped the policy. Rs telescopes (an oscillation around the target returns
+    about what holding still does), and the policies learned a bang-bang law that chattered
+    between full-speed commands and missed the bar (README, "TD3: what we changed and why").
+  when: {controllers: td3, reward.near_s1: 0.05}
+- topic: TD3 observation, the previous command
+  paper: The state is (s1, s2) of Eqs. (7)-(8).
+  ours: >-
+    The actor and the critics see (s1, s2, vx / Max, vy / Max): the state and the command of the
+    step before (config td3.observe_command; zero after a reset, when the drone hovers). No
+    sensor is added: the command is the policy's own output.
+  reason: >-
+    The PX4-style velocity loop takes about a second to follow a setpoint, so (s1, s2) alone
+    cannot tell a drone that is still from one about to overshoot, and the critic could not tell
+    one command from another (its values over vx varied by about 1 on a scale of 10 to 30). With
+    the command in view the limit cycles shrank (README, "TD3: what we changed and why").
+  when: {td3.observe_command: true}
 - topic: TD3 reward, which state gates Rspeed and Rstability
   paper: Eqs. (11)-(12) test s1, s2 and the speeds fb, lr without a time index.
   ours: >-
@@ -174,13 +200,16 @@
   ours: >-
     One placement is one gymnasium episode of at most 100 steps (truncated, so TD3 bootstraps
     through its end): the drone restarts hovering at its jittered start and the car is parked
-    20-70 m ahead, within 70 % of the half field of view sideways, at any heading
+    30-80 m ahead, within 70 % of the half field of view sideways, at any heading
     (config env.*). S_des is measured by rendering that car from 40 m behind it. The car does
     not move during training.
   reason: >-
-    Near 20 m the box is 4 times S_des, so Rspeed's s2 > 1.5 branch occurs; 70 m is beyond what
-    the rollouts reach. Measuring S_des per placement makes s2 = 0 mean 40 m whatever the
-    heading.
+    s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which
+    covers the boxes of the rollouts around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m,
+    so it never pays in training. With placements at 20-70 m, where it can, the critic spread
+    over s2 up to 3; with 30-55 m the policies fell 60-75 m behind a car that pulled away, a box
+    smaller than any they had trained on (README). Measuring S_des per placement makes s2 = 0
+    mean 40 m whatever the heading.
   when: {controllers: td3}
 - topic: TD3 updates and constants the paper does not give
   paper: >-
@@ -212,7 +241,7 @@
   reason: >-
     In our PyBullet plant (PX4-style velocity loop lagging the 0.3 s step, pixel-quantised box)
     2000 steps left a policy that fled or lost the car on 8 of 12 rollouts (3 seeds x 4
-    trajectories, measured with the oracle perception); after 8000 steps it had the car in view
-    at the end of all 12, though it chatters (bang-bang) around the target. The Training section
-    gives this run's tracking error at the end of training.
+    trajectories, measured with the oracle perception and the paper's state and reward, at an
+    earlier commit); after 8000 steps it had the car in view at the end of all 12. The Training
+    section gives this run's tracking error at the end of training.
   when: {td3.random_steps: 4000}

@@ -10,10 +10,11 @@ from vtd3.control.reward import TrackingReward
 MAX = 6.0  # m/s
 
 
-def reward(weights=(1.0, 1.0, 1.0), unit=1.0) -> TrackingReward:
+def reward(weights=(1.0, 1.0, 1.0), unit=1.0, stability_axes="any") -> TrackingReward:
     return TrackingReward(RewardParams(weights=weights, unit=unit, far_state=1.5,
                                        fast_fraction=0.9, near_s1=0.015, near_s2=0.02,
-                                       still_speed=0.1, lost_target=-50.0), MAX)
+                                       still_speed=0.1, stability_axes=stability_axes,
+                                       lost_target=-50.0), MAX)
 
 
 def test_distance_term_pays_progress_on_magnitudes():
@@ -46,6 +47,13 @@ def test_stability_term_pays_being_still_on_target():
     assert r.stability([0.01, 0.5], [0.2, 0.0]) == -0.5
     assert r.stability([0.02, 0.03], [0.0, 0.0]) == -0.5
     assert r.stability([0.01, 0.5], [6.0, 0.0]) == -0.5
+
+
+def test_stability_per_axis_pays_half_for_each_settled_axis():
+    r = reward(unit=0.5, stability_axes="each")
+    assert r.stability([0.01, 0.01], [0.05, -0.05]) == 0.5  # both on target and still
+    assert r.stability([0.01, 0.5], [-0.05, 6.0]) == 0.0  # one of two
+    assert r.stability([0.5, 0.01], [0.0, 0.2]) == -0.5  # neither
 
 
 def test_total_is_the_weighted_sum():

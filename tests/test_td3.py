@@ -24,9 +24,10 @@ from vtd3.perception.oracle import OraclePerception
 from vtd3.sim.camera import Box
 
 # A short run: 60 random steps, 40 noisy, 20 pure policy; an update of 10 gradient steps every
-# 20 steps; a new car placement every 30 steps.
+# 20 steps; a new car placement every 30 steps. The actor sees the paper's state (s1, s2) alone;
+# the study's previous-command observation has its own test.
 SHORT = {"random_steps": 60, "noise_steps": 40, "policy_steps": 20, "train_freq": 20,
-         "gradient_steps": 10, "batch_size": 16}
+         "gradient_steps": 10, "batch_size": 16, "observe_command": False}
 GRID = np.array([[s1, s2] for s1 in (-0.5, -0.1, 0.0, 0.1, 0.5) for s2 in (-0.5, 0.0, 0.5, 2.0)],
                 np.float32)
 
@@ -79,7 +80,8 @@ def test_training_log_has_one_row_per_step_and_the_stages(trained):
     assert random_actions.mean().between(2.0, 4.0).all()
     assert log["episode"].max() >= 3  # relocated every 30 steps (or sooner when lost)
     seen = log[log["detected"]]
-    total = 100 * seen["Rs"] + 0.1 * seen["Rspeed"] + 0.2 * seen["Rstability"]
+    W1, W2, W3 = cfg.reward.weights
+    total = W1 * seen["Rs"] + W2 * seen["Rspeed"] + W3 * seen["Rstability"]
     np.testing.assert_allclose(seen["reward"], total, rtol=1e-5)
 
 

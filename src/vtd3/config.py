@@ -224,6 +224,7 @@ class RewardParams:
     near_s1: float
     near_s2: float
     still_speed: float
+    stability_axes: str
     lost_target: float
 
 

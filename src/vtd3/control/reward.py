@@ -6,6 +6,7 @@
                  -v  otherwise                                                             (11)
     Rstability = +v  if (|s1| < 0.015 and |vx| < 0.1) or (|s2| < 0.02 and |vy| < 0.1)
                  -v  otherwise                                                             (12)
+                 (or, with `stability_axes: each`, +-v/2 per axis: both settled pay +v)
 
 Rs pays progress toward the desired state. Rspeed and Rstability judge the command (vx, vy) in
 m/s against the state it was chosen in (s_{t-1}): fly fast when far, be still when there, so
@@ -50,10 +51,13 @@ class TrackingReward:
         return self.p.unit if bool(np.any(far & fast)) else -self.p.unit
 
     def stability(self, prev: np.ndarray, command: np.ndarray) -> float:
-        """Eq. (12): +v when an axis is at its target and its command is nearly still."""
-        near = np.abs(prev) < np.array([self.p.near_s1, self.p.near_s2])
-        still = np.abs(command) < self.p.still_speed
-        return self.p.unit if bool(np.any(near & still)) else -self.p.unit
+        """Eq. (12): +v when an axis is at its target and its command is nearly still; with
+        `stability_axes: each`, +-v/2 per axis instead (settling both axes pays +v)."""
+        settled = (np.abs(prev) < np.array([self.p.near_s1, self.p.near_s2])) & (
+            np.abs(command) < self.p.still_speed)
+        if self.p.stability_axes == "each":
+            return self.p.unit * float(np.mean(np.where(settled, 1.0, -1.0)))
+        return self.p.unit if bool(np.any(settled)) else -self.p.unit
 
     def __call__(self, prev: np.ndarray, command: np.ndarray, state: np.ndarray) -> RewardTerms:
         """The reward of moving from `prev` to `state` under `command` = (vx, vy) in m/s."""
