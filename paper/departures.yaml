@@ -156,14 +156,18 @@
     Eq. (12) pays +v when |s1| < 0.015 or |s2| < 0.02 with that axis's speed under 0.1, and -v
     otherwise; the weights W and the unit v are not given.
   ours: >-
-    Rstability pays +v when |s1| < 0.05 (and |vx| < 0.5 m/s) or |s2| < 0.1 (and |vy| < 0.5 m/s),
-    the issue's quality bar; W1 = 100, W2 = 0.1, W3 = 1, v = 1, and the lost-target penalty -150,
-    below -(W2 + W3) v / (1 - gamma) (config reward.*). Rs and Rspeed are the paper's.
+    Rstability counts each axis: +v/2 when |s1| < 0.05 and |vx| < 0.5 m/s, else -v/2, plus the
+    same for |s2| < 0.1 and |vy| < 0.5 m/s (config reward.near_s1, near_s2, still_speed,
+    stability_axes: each). The thresholds are the issue's quality bar. W1 = 100, W2 = 0.1,
+    W3 = 1, v = 1, and the lost-target penalty -150, below -(W2 + W3) v / (1 - gamma). Rs and
+    Rspeed are the paper's.
   reason: >-
     With the paper's thresholds Rstability was earned on 7 to 18 of 8000 training steps, so near
     the car only Rs shaped the policy. Rs telescopes (an oscillation around the target returns
     about what holding still does), and the policies learned a bang-bang law that chattered
-    between full-speed commands and missed the bar (README, "TD3: what we changed and why").
+    between full-speed commands. With the paper's "either axis", a policy earned +v by settling
+    one axis and crept along the other (seed 2: mean |s2| 0.25 over the last 200 steps, |s1|
+    0.05). README, "TD3: what we changed and why", has the numbers of each variant.
   when: {controllers: td3, reward.near_s1: 0.05}
 - topic: TD3 observation, the previous command
   paper: The state is (s1, s2) of Eqs. (7)-(8).
@@ -173,9 +177,11 @@
     sensor is added: the command is the policy's own output.
   reason: >-
     The PX4-style velocity loop takes about a second to follow a setpoint, so (s1, s2) alone
-    cannot tell a drone that is still from one about to overshoot, and the critic could not tell
-    one command from another (its values over vx varied by about 1 on a scale of 10 to 30). With
-    the command in view the limit cycles shrank (README, "TD3: what we changed and why").
+    cannot tell a drone that is still from one about to overshoot. The critic of the policy
+    trained on (s1, s2) alone (seed 0 of the run published at commit 3649517) ranked vx = -Max
+    best at s1 = 0, 0.1 and 0.3 alike, where s1 > 0 calls for +x; with the command in view and
+    Rstability reachable, the critic (oracle, seed 0) peaked inside, at vx = 0, +0.25 and +0.25
+    Max. README, "TD3: what we changed and why", has the numbers of each variant.
   when: {td3.observe_command: true}
 - topic: TD3 reward, which state gates Rspeed and Rstability
   paper: Eqs. (11)-(12) test s1, s2 and the speeds fb, lr without a time index.

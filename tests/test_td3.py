@@ -207,7 +207,11 @@ def test_missing_or_corrupt_model_file_is_named(tmp_path):
 
 
 def test_config_rejects_a_lost_target_penalty_that_pays():
-    # -(W2 + W3) v / (1 - gamma) = -(0.1 + 0.2) / 0.01 = -30 with the defaults.
+    # -(W2 + W3) v / (1 - gamma) = -(0.1 + 0.2) / 0.01 = -30 with the schema's W3 = 0.2.
+    paper_weights = {"weights": [100.0, 0.1, 0.2]}
     with pytest.raises(ConfigError, match=r"reward/lost_target.*-30"):
-        config_with(reward={"lost_target": -20.0})
-    assert config_with(reward={"lost_target": -31.0}).reward.lost_target == -31.0
+        config_with(reward={**paper_weights, "lost_target": -20.0})
+    assert config_with(reward={**paper_weights, "lost_target": -31.0}).reward.lost_target == -31.0
+    # The study's W3 = 1 moves the bound to -110.
+    with pytest.raises(ConfigError, match=r"reward/lost_target.*-110"):
+        config_with(reward={"lost_target": -100.0})
