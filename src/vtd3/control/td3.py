@@ -48,7 +48,8 @@ QUALITY_WINDOW = 200  # the issue's quality bar is taken over the last 200 train
 
 
 class ModelFileError(RuntimeError):
-    """A TD3 model file is missing or cannot be read; the message names the file."""
+    """A TD3 model file is missing, cannot be read, or observes another layout than the config
+    asks for; the message names the file."""
 
 
 class NonFiniteTrainingError(RuntimeError):
