@@ -11,9 +11,9 @@ report:
   publish: true
 # TD3 in four times the paper's 2000 steps, the stages in the paper's proportions: with 2000
 # steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts. The actor
-# also sees its previous command, and Rstability can be earned: with the paper's state and
-# thresholds the policy chattered between full-speed commands and missed the issue's bar on
-# |s1| and |s2| (paper/departures.yaml; README, "TD3: what we changed and why").
+# also sees its previous command, and Rstability can be earned, on each axis: with the paper's
+# state and thresholds the policy chattered between full-speed commands and missed the issue's
+# bar on |s1| and |s2| (paper/departures.yaml; README, "TD3: what we changed and why").
 td3:
   random_steps: 4000
   noise_steps: 2000
