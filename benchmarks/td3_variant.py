@@ -70,8 +70,8 @@ def main() -> None:
           f"{summary['last200_lost']} lost")
     for s1 in S1_SLICE:
         q = critic_slice(training.model, s1)
-        print(f"critic at s1 = {s1}: Q over vx/Max {np.round(VX, 2).tolist()} = "
-              f"{np.round(q, 1).tolist()}, best vx/Max {VX[q.argmax()]:+.2f}")
+        print(f"critic at s1 = {s1}: Q over vx/Max {[round(float(v), 2) for v in VX]} = "
+              f"{[round(float(v), 1) for v in q]}, best vx/Max {VX[q.argmax()]:+.2f}")
 
     rows = {}
     for trajectory in cfg.evaluate:

@@ -179,9 +179,8 @@
     The PX4-style velocity loop takes about a second to follow a setpoint, so (s1, s2) alone
     cannot tell a drone that is still from one about to overshoot. The critic of the policy
     trained on (s1, s2) alone (seed 0 of the run published at commit 3649517) ranked vx = -Max
-    best at s1 = 0, 0.1 and 0.3 alike, where s1 > 0 calls for +x; with the command in view and
-    Rstability reachable, the critic (oracle, seed 0) peaked inside, at vx = 0, +0.25 and +0.25
-    Max. README, "TD3: what we changed and why", has the numbers of each variant.
+    best at s1 = 0, 0.1 and 0.3 alike, where s1 > 0 calls for +x. README, "TD3: what we changed
+    and why", has the numbers of each variant.
   when: {td3.observe_command: true}
 - topic: TD3 reward, which state gates Rspeed and Rstability
   paper: Eqs. (11)-(12) test s1, s2 and the speeds fb, lr without a time index.
