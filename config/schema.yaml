@@ -281,6 +281,7 @@ properties:
       relocate_steps: {type: integer, minimum: 1, default: 100, description: "Control steps between two random placements of the car in the field of view; one placement is one episode. Paper: 100."}
       distance_range: {$ref: "#/definitions/positive_pair", default: [30.0, 80.0], description: "Distance (m) of a placed car ahead of the drone, drawn uniformly; not given by the paper. s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which covers the rollouts' boxes around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m, so it never pays here; placing cars that near (20-70 m) spread the critic over s2 up to 3 and left it too coarse near the target, and 30-55 m left the policy lost when the car pulled away (README)."}
       lateral_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "Largest lateral offset of a placed car, as a fraction of the half field of view at its distance; not given by the paper."}
+      drive_range: {$ref: "#/definitions/nonneg_pair", default: [0.0, 0.0], description: "Length (m) of the straight drive of a placed car along its heading, drawn uniformly; it drives it as one segment of the evaluation trajectories (vehicle.segment_s) and then stands still. Paper: [0, 0], the car is parked. With up to 60 m the car reaches the 4.6-5.6 m/s of the evaluation trajectories, so the policy learns to follow a car that moves, not only to close on one that stands (README)."}
 
   reward:
     type: object

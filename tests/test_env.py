@@ -11,7 +11,7 @@ from conftest import config_with
 from stable_baselines3.common.env_checker import check_env
 
 from vtd3.control.pd import PDController
-from vtd3.env import ENV_ID, VisualTrackingEnv
+from vtd3.env import ENV_ID, GROUND_MARGIN, VisualTrackingEnv
 from vtd3.perception.oracle import OraclePerception
 
 
@@ -85,6 +85,34 @@ def test_episode_is_truncated_after_relocate_steps():
     finally:
         env.close()
     assert flags == [(False, False)] * 3 + [(False, True)]
+
+
+def test_the_paper_car_is_parked_and_a_driving_car_drives_ahead_then_stops():
+    parked = make()
+    driving = make(env={"drive_range": [40.0, 40.0]})
+    try:
+        for seed in range(4):
+            _, info = parked.reset(seed=seed)
+            car, motion = info["car"], parked.flight.car_motion
+            assert motion(0.0) == motion(20.0) == car
+
+            _, info = driving.reset(seed=seed)
+            car, motion = info["car"], driving.flight.car_motion
+            segment = driving.cfg.vehicle.segment_s
+            end = motion(segment)
+            length = math.dist((car.x, car.y), (end.x, end.y))
+            # 40 m along its heading, or less where the ground's edge is nearer.
+            assert 0.0 < length <= 40.0 + 1e-9
+            assert math.atan2(end.y - car.y, end.x - car.x) == pytest.approx(car.yaw)
+            assert 0.5 < max(motion(t).speed for t in np.linspace(0, segment, 34)) < 40 / 10
+            assert motion(segment + 5.0) == end  # then parked
+            # Shortened drives end at the margin of the 200 m x 200 m ground.
+            inside = np.array([end.x, end.y, 200 - end.x, 200 - end.y]) - GROUND_MARGIN
+            assert inside.min() >= -1e-6
+            assert length == pytest.approx(40.0) or inside.min() == pytest.approx(0.0, abs=1e-6)
+    finally:
+        parked.close()
+        driving.close()
 
 
 def test_lost_target_terminates_with_the_penalty_and_the_last_state(env):

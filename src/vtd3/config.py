@@ -211,6 +211,7 @@ class EnvParams:
     relocate_steps: int
     distance_range: tuple[float, float]
     lateral_fraction: float
+    drive_range: tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -354,9 +355,10 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
         low, high = cfg["dataset"][key]
         if low > high:
             raise ConfigError(f"invalid config at 'dataset/{key}': {low} > {high}")
-    near, far = cfg["env"]["distance_range"]
-    if near > far:
-        raise ConfigError(f"invalid config at 'env/distance_range': {near} > {far}")
+    for key in ("distance_range", "drive_range"):
+        low, high = cfg["env"][key]
+        if low > high:
+            raise ConfigError(f"invalid config at 'env/{key}': {low} > {high}")
     td3 = cfg["td3"]
     if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
         raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")

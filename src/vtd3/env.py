@@ -7,10 +7,16 @@ the observation (s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) (`control/
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
-hovering, and parks the car at a random distance, lateral offset and heading in view;
+hovering, and puts the car at a random distance, lateral offset and heading in view;
 after `relocate_steps` steps the episode is truncated (not terminated, so TD3 bootstraps
 through it) and the next reset places the car anew. S_des is measured by rendering the placed
 car from 40 m behind it, so s2 = 0 means "40 m away" whatever the car's heading.
+
+The car may drive. With `env.drive_range` above zero (the paper's car is parked) it drives a
+random length straight along its heading, as one segment of the evaluation trajectories
+(accelerate, cruise, decelerate in `vehicle.segment_s`), and then stands still. Its heading does
+not change, so S_des stays the reference of the whole episode. The drive stops short of the
+ground's edge.
 
 No target. When perception reports no target the episode terminates: the observation is the
 last state that was seen (the only one the drone has), the reward is `reward.lost_target`, a
@@ -26,16 +32,18 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from vtd3.config import Config
+from vtd3.config import Config, Trajectory
 from vtd3.control.reward import TrackingReward
 from vtd3.control.state import StateReference
 from vtd3.perception.base import Detection
 from vtd3.rollout import PerceptionFactory
-from vtd3.sim.flight import Flight
-from vtd3.sim.trajectories import CarPose
+from vtd3.sim.flight import CarMotion, Flight
+from vtd3.sim.trajectories import CarPath, CarPose
+from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
 
 ENV_ID = "vtd3/VisualTracking-v0"
 MAX_PLACEMENT_TRIES = 20
+GROUND_MARGIN = 10.0  # m between the end of a drive and the ground's edge
 
 
 class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -70,6 +78,18 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         x0, y0, _ = self.cfg.drone.start
         return CarPose(x0 + lateral, y0 + distance, rng.uniform(-math.pi, math.pi), 0.0)
 
+    def _drive(self, car: CarPose, rng: np.random.Generator) -> CarMotion:
+        """The car's motion from its placement: straight ahead along its heading for a random
+        length in `env.drive_range`, shortened to stay on the ground, then parked."""
+        low, high = self.cfg.env.drive_range
+        if high == 0.0:  # the paper's parked car; it draws nothing, so placements stay as they were
+            return lambda t: car
+        length = min(rng.uniform(low, high), _room_ahead(car))
+        if length <= 0.0:
+            return lambda t: car
+        end = (car.x + length * math.cos(car.yaw), car.y + length * math.sin(car.yaw))
+        return CarPath(Trajectory("drive", ((car.x, car.y), end), ()), self.cfg.vehicle).pose
+
     def _observe(self) -> Detection | None:
         return self.sensor.observe(self.flight.render())
 
@@ -80,7 +100,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         rng = self.np_random
         for _ in range(MAX_PLACEMENT_TRIES):
             car = self._place_car(rng)
-            self.flight.reset(lambda t, car=car: car, rng)
+            self.flight.reset(self._drive(car, rng), rng)
             self.reference = StateReference(
                 x_des=self.cfg.camera.width / 2,
                 S_des=self.flight.reference_area(car, self.cfg.sim.desired_distance),
@@ -121,6 +141,18 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def close(self) -> None:
         self.flight.close()
+
+
+def _room_ahead(car: CarPose) -> float:
+    """How far the car can drive along its heading before it comes within GROUND_MARGIN of the
+    ground's edge (0 if it is already there)."""
+    room = math.inf
+    for position, step, centre in ((car.x, math.cos(car.yaw), GROUND_CENTRE[0]),
+                                   (car.y, math.sin(car.yaw), GROUND_CENTRE[1])):
+        limit = centre + math.copysign(GROUND_HALF_SIZE - GROUND_MARGIN, step)
+        if abs(step) > 1e-9:
+            room = min(room, (limit - position) / step)
+    return max(room, 0.0)
 
 
 gym.register(id=ENV_ID, entry_point="vtd3.env:VisualTrackingEnv")

@@ -21,6 +21,7 @@ from vtd3.sim.quadrotor import DroneState, Quadrotor
 from vtd3.sim.vehicle import Vehicle
 
 GROUND_CENTRE = (100.0, 100.0)  # plane100.obj is 200 m x 200 m; this covers every trajectory
+GROUND_HALF_SIZE = 100.0
 
 
 def _ground_texture() -> Path:
