@@ -183,7 +183,8 @@ def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
                           label=LABELS.get(controller, controller) if j == 0 else None)
             bars.patches[0].set_gid(f"{controller}/{metric}")  # found by the tests
             ax.plot(np.full(len(values), x), values, "o", color="black", ms=2.5, zorder=3)
-            ax.annotate(f"{mean:.3g}", (x, mean + std), xytext=(0, 2),
+            # Above the error bar and above every seed's dot (one may lie beyond mean + std).
+            ax.annotate(f"{mean:.3g}", (x, max(mean + std, float(values.max()))), xytext=(0, 3),
                         textcoords="offset points", ha="center", va="bottom", fontsize=7)
     left.axvline(len(LEFT) - 0.5, color="gray", ls=":", lw=1)
     left.set_xticks(range(len(order)),
