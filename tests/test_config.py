@@ -35,6 +35,8 @@ BAD = [
     ({"trajectories": {"loop": {"waypoints": [[0, 0]]}}}, "trajectories/loop/waypoints"),
     ({"vehicle": {"accel_s": 9.0}}, "vehicle/accel_s"),
     ({"unknown_section": 1}, "<top level>"),
+    ({"env": {"drive_range": [60.0, 0.0]}}, "env/drive_range"),
+    ({"env": {"drive_range": [-1.0, 10.0]}}, "env/drive_range/0"),
 ]
 
 
