@@ -193,9 +193,11 @@
 - topic: TD3 training when perception reports no target
   paper: Not described.
   ours: >-
-    The episode terminates on that step with reward reward.lost_target = -50 (below
-    -(W2 + W3) v / (1 - gamma) = -30, so losing the car never pays); the observation is the
-    last state seen. In rollouts the TD3 controller then hovers (td3.lost_target), like the PD.
+    The episode terminates on that step with reward reward.lost_target, which the config check
+    keeps below -(W2 + W3) v / (1 - gamma), the worst return of going on, so that losing the car
+    never pays: -50 against -30 with the paper's weights (config/paper.yaml), -150 against -110
+    with the study's (config/config.yaml). The observation is the last state seen. In rollouts
+    the TD3 controller then hovers (td3.lost_target), like the PD.
   reason: Without a box there is no state; ending the episode keeps the replay buffer free of made-up states.
   when: {controllers: td3}
 - topic: TD3 training episodes and car placements
