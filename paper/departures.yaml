@@ -208,8 +208,9 @@
     One placement is one gymnasium episode of at most 100 steps (truncated, so TD3 bootstraps
     through its end): the drone restarts hovering at its jittered start and the car is parked
     30-80 m ahead, within 70 % of the half field of view sideways, at any heading
-    (config env.*). S_des is measured by rendering that car from 40 m behind it. The car does
-    not move during training.
+    (config env.*). S_des is measured by rendering that car from 40 m behind it. The car stays
+    parked (env.drive_range [0, 0]; a range above zero lets it drive straight ahead, one
+    trajectory segment, before it parks).
   reason: >-
     s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which
     covers the boxes of the rollouts around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m,
