@@ -13,6 +13,7 @@ from vtd3.figures import (
     bars_figure,
     fig12_tracking,
     fig_bars,
+    save,
     tracking_figure,
     trajectories_figure,
 )
@@ -118,3 +119,18 @@ def test_bars_write_png_and_pdf_and_refuse_an_unknown_trajectory(tmp_path):
     assert png.with_suffix(".pdf").exists()
     with pytest.raises(ValueError, match="'square'"):
         bars_figure("square", metrics_frame())
+
+
+def test_a_saved_figure_is_the_same_file_every_time(tmp_path):
+    """No creation date in the PDF, so a rerun on the same data rewrites the same bytes."""
+    def draw() -> plt.Figure:
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [1, 0])
+        return fig
+
+    save(draw(), tmp_path / "a.png", tmp_path / "elsewhere.pdf")
+    save(draw(), tmp_path / "b.png")
+    pdf = (tmp_path / "elsewhere.pdf").read_bytes()
+    assert b"CreationDate" not in pdf
+    assert pdf == (tmp_path / "b.pdf").read_bytes()
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()

@@ -44,10 +44,12 @@ def bar_figure_name(trajectory: str) -> str:
     return f"fig{number}_{trajectory}" if number else f"bars_{trajectory}"
 
 
-def save(fig: Figure, png: str | Path) -> None:
-    """Write `png` and the PDF beside it, each atomically, then close the figure."""
+def save(fig: Figure, png: str | Path, pdf: str | Path | None = None) -> None:
+    """Write `png` and `pdf` (by default the PDF beside it), each atomically, then close the
+    figure. Every figure of the workflow is written here."""
     png = Path(png)
-    for path, fmt in ((png, "png"), (png.with_suffix(".pdf"), "pdf")):
+    pdf = png.with_suffix(".pdf") if pdf is None else Path(pdf)
+    for path, fmt in ((png, "png"), (pdf, "pdf")):
         with atomic_path(path) as tmp:
             # No creation date in the PDF, so a rerun with the same data gives the same file.
             meta = {"CreationDate": None} if fmt == "pdf" else {}

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from vtd3.jobs import atomic_path  # noqa: E402
+from vtd3.figures import save  # noqa: E402
 
 STAGE_NAMES = {1: "random", 2: "noise", 3: "policy"}
 STEP_WINDOW = 50  # steps in the moving average of the per-step reward
@@ -96,7 +96,4 @@ def fig10_td3_training(logs: Mapping[int, pd.DataFrame], png: str | os.PathLike[
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
-    for path in (png, pdf):
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    save(fig, png, pdf)

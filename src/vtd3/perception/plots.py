@@ -24,20 +24,13 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from vtd3.jobs import atomic_path  # noqa: E402
+from vtd3.figures import save  # noqa: E402
 from vtd3.perception.dataset import SCENARIOS  # noqa: E402
 from vtd3.perception.detector import LOSSES, METRICS, read_results  # noqa: E402
 
 TITLES = {"unoccluded": "Unoccluded", "front_occluded": "Front occluded",
           "rear_occluded": "Rear occluded"}
 DISTANCE_QUANTILES = (0.05, 0.35, 0.65, 0.95)
-
-
-def save(fig: plt.Figure, png: str | os.PathLike[str], pdf: str | os.PathLike[str]) -> None:
-    for path in (png, pdf):
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=150, bbox_inches="tight")
-    plt.close(fig)
 
 
 def examples(index: pd.DataFrame, scenario: str, quantiles: Sequence[float]) -> pd.DataFrame:
