@@ -82,9 +82,8 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         """The car's motion from its placement: straight ahead along its heading for a random
         length in `env.drive_range`, shortened to stay on the ground, then parked."""
         low, high = self.cfg.env.drive_range
-        if high == 0.0:  # the paper's parked car; it draws nothing, so placements stay as they were
-            return lambda t: car
-        length = min(rng.uniform(low, high), _room_ahead(car))
+        # The paper's parked car (high == 0) draws nothing, so its placements stay as they were.
+        length = min(rng.uniform(low, high), _room_ahead(car)) if high > 0.0 else 0.0
         if length <= 0.0:
             return lambda t: car
         end = (car.x + length * math.cos(car.yaw), car.y + length * math.sin(car.yaw))
