@@ -317,7 +317,11 @@ def validate(raw: Mapping[str, Any], schema_path: Path = SCHEMA_PATH) -> dict[st
         snakemake_validate(cfg, str(schema_path), set_default=True)
     except WorkflowError as err:
         raise ConfigError(_schema_message(err)) from None
+    from vtd3 import config_checks  # here: it imports ConfigError from this module
+
+    config_checks.check_finite(cfg)  # first, so that no check below computes with a NaN
     _check_cross_references(cfg)
+    config_checks.check_config(cfg)  # trajectories as physics, files named
     return cfg
 
 

@@ -1,0 +1,222 @@
+"""Config checks that a JSON Schema cannot express: finite numbers, trajectories that a car can
+drive and a drone can follow, and the files a config names.
+
+`vtd3.config.validate` calls `check_finite` right after the schema (so that no later check ever
+computes with a NaN) and `check_config` after its own cross-references. Every failure raises
+`ConfigError` whose message starts like the schema's: ``invalid config at 'sim/max_speed': ...``,
+so a user reads one kind of message whatever the check.
+
+Everything here reads the validated mapping (defaults filled), never the dataclasses, so it runs
+before `load_config` freezes anything, and at Snakemake's parse time, before any job.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from vtd3.config import ConfigError
+
+CAR_SPEED_FRACTION = 0.95
+"""A leg's cruise speed may be at most this fraction of `sim.max_speed`.
+
+The drone can only close a gap at the difference between its top speed and the car's. A car
+that cruises at the drone's top speed leaves the drone no way to win back the distance it lost
+while the car accelerated, nor any speed for the lateral (s1) correction on top: the command
+saturates and tracking fails whatever the controller. 5 % (0.3 m/s at 6 m/s) is the least headroom
+we accept; the study's legs use at most 80 % (4.8 m/s)."""
+
+MIN_LEG_M = 1e-3
+"""A leg shorter than this (a millimetre) counts as zero-length: the same waypoint twice. Its
+heading would be noise, and the car would stand still for a whole segment."""
+
+Point = tuple[float, float]
+
+
+def _err(path: Sequence[object], message: str) -> ConfigError:
+    key = "/".join(str(p) for p in path) or "<top level>"
+    return ConfigError(f"invalid config at '{key}': {message}")
+
+
+# ----------------------------------------------------------------------------- finite numbers
+
+
+def _floats(node: object, path: tuple[object, ...]) -> Iterator[tuple[tuple[object, ...], float]]:
+    """Every float in a nested mapping/list, with its key path."""
+    if isinstance(node, Mapping):
+        for key, value in node.items():
+            yield from _floats(value, (*path, key))
+    elif isinstance(node, (list, tuple)):
+        for i, value in enumerate(node):
+            yield from _floats(value, (*path, i))
+    elif isinstance(node, float):
+        yield path, node
+
+
+def check_finite(cfg: Mapping[str, Any]) -> None:
+    """Reject NaN and +-infinity anywhere in the config, naming the key.
+
+    JSON Schema's `minimum`/`maximum` compare with < and >, which are false for NaN, so a NaN
+    passes every range of the schema; an infinity passes every one-sided range. Walking the
+    validated mapping covers every numeric key, present and future, with no list to maintain.
+    """
+    for path, value in _floats(cfg, ()):
+        if not math.isfinite(value):
+            raise _err(path, f"{value} is not a finite number")
+
+
+# ----------------------------------------------------------------------------- trajectories
+
+
+def _ground() -> tuple[Point, float]:
+    """The ground plane's centre and half size, from the one place that builds it."""
+    from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
+
+    return (float(GROUND_CENTRE[0]), float(GROUND_CENTRE[1])), float(GROUND_HALF_SIZE)
+
+
+def _point_segment_distance(p: Point, a: Point, b: Point) -> float:
+    ax, ay = a
+    dx, dy = b[0] - ax, b[1] - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / length2))
+    return math.dist(p, (ax + t * dx, ay + t * dy))
+
+
+def _point_box_distance(p: Point, lo: Point, hi: Point) -> float:
+    dx = max(lo[0] - p[0], 0.0, p[0] - hi[0])
+    dy = max(lo[1] - p[1], 0.0, p[1] - hi[1])
+    return math.hypot(dx, dy)
+
+
+def _segment_crosses_box(a: Point, b: Point, lo: Point, hi: Point) -> bool:
+    """Whether segment a-b meets the axis-aligned box [lo, hi] (Liang-Barsky clipping)."""
+    t0, t1 = 0.0, 1.0
+    for axis in (0, 1):
+        d = b[axis] - a[axis]
+        if d == 0:
+            if not lo[axis] <= a[axis] <= hi[axis]:
+                return False
+            continue
+        ta, tb = (lo[axis] - a[axis]) / d, (hi[axis] - a[axis]) / d
+        t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
+        if t0 > t1:
+            return False
+    return True
+
+
+def segment_box_distance(a: Point, b: Point, lo: Point, hi: Point) -> float:
+    """Shortest distance between segment a-b and the axis-aligned box [lo, hi] (0 if they meet).
+
+    Two disjoint convex shapes are nearest at a vertex of one of them, so the distance is the
+    least of the segment's ends to the box and the box's corners to the segment.
+    """
+    if _segment_crosses_box(a, b, lo, hi):
+        return 0.0
+    corners = [(lo[0], lo[1]), (lo[0], hi[1]), (hi[0], lo[1]), (hi[0], hi[1])]
+    return min(
+        _point_box_distance(a, lo, hi),
+        _point_box_distance(b, lo, hi),
+        *(_point_segment_distance(c, a, b) for c in corners),
+    )
+
+
+def _fmt(p: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in p) + ")"
+
+
+def check_trajectory(
+    name: str, spec: Mapping[str, Any], vehicle: Mapping[str, Any], max_speed: float
+) -> None:
+    """Check one trajectory as physics: legs the car can drive and the drone can follow, on the
+    ground, clear of its own walls. Raises ConfigError naming the trajectory and the leg or wall.
+
+    The car's motion is that of `vtd3.sim.trajectories.CarPath`: each leg takes `segment_s`,
+    accelerating and braking uniformly for `accel_s` each, so its top (cruise) speed is
+    length / (segment_s - accel_s).
+    """
+    (cx, cy), half = _ground()
+    segment_s, accel_s = vehicle["segment_s"], vehicle["accel_s"]
+    length, width = vehicle["length"], vehicle["width"]
+    # The car turns in place at a waypoint, so it needs its half diagonal all around.
+    reach = math.hypot(length, width) / 2
+    limit = CAR_SPEED_FRACTION * max_speed
+    ground = f"the ground plane (x in [{cx - half:g}, {cx + half:g}], y in [{cy - half:g}, " \
+             f"{cy + half:g}] m)"
+    base = ("trajectories", name)
+
+    points: list[Point] = [(float(w[0]), float(w[1])) for w in spec["waypoints"]]
+    for i, (a, b) in enumerate(itertools.pairwise(points)):
+        leg = math.dist(a, b)
+        where = (*base, "waypoints", i + 1)
+        if leg < MIN_LEG_M:
+            raise _err(where, f"leg {i} -> {i + 1} has zero length: waypoint {_fmt(b)} repeats "
+                              f"waypoint {i}")
+        cruise = leg / (segment_s - accel_s)
+        if cruise > limit:
+            raise _err(where,
+                       f"leg {i} -> {i + 1} needs {cruise:.3g} m/s ({leg:.4g} m in a "
+                       f"{segment_s:g} s segment with {accel_s:g} s to accelerate and to brake), "
+                       f"above {CAR_SPEED_FRACTION:.0%} of sim/max_speed ({limit:.3g} of "
+                       f"{max_speed:g} m/s): the drone could not keep up")
+    for i, (x, y) in enumerate(points):
+        if abs(x - cx) + reach > half or abs(y - cy) + reach > half:
+            raise _err((*base, "waypoints", i),
+                       f"waypoint {_fmt((x, y))} puts the car ({reach:.2f} m around its centre) "
+                       f"off {ground}")
+
+    for j, wall in enumerate(spec.get("walls", [])):
+        hx, hy = wall["width"] / 2, wall["thickness"] / 2
+        lo, hi = (wall["x"] - hx, wall["y"] - hy), (wall["x"] + hx, wall["y"] + hy)
+        where = (*base, "walls", j)
+        if lo[0] < cx - half or hi[0] > cx + half or lo[1] < cy - half or hi[1] > cy + half:
+            raise _err(where, f"wall footprint x {lo[0]:g}..{hi[0]:g}, y {lo[1]:g}..{hi[1]:g} "
+                              f"is not on {ground}")
+        for i, (a, b) in enumerate(itertools.pairwise(points)):
+            # The car's footprint sweeps the leg lengthened by half a car at each end (its nose
+            # and tail at the waypoints) and widened by half a car on each side.
+            leg = math.dist(a, b)
+            ux, uy = (b[0] - a[0]) / leg, (b[1] - a[1]) / leg
+            ext = length / 2
+            a2, b2 = (a[0] - ext * ux, a[1] - ext * uy), (b[0] + ext * ux, b[1] + ext * uy)
+            gap = segment_box_distance(a2, b2, lo, hi)
+            if gap < width / 2:
+                raise _err(where,
+                           f"wall at {_fmt((wall['x'], wall['y']))} stands on the car's path: "
+                           f"leg {i} -> {i + 1} ({_fmt(a)} to {_fmt(b)}) passes "
+                           f"{gap:.2f} m from it, less than half the car's width "
+                           f"({width / 2:g} m)")
+
+
+# ----------------------------------------------------------------------------- files
+
+
+def check_readable_file(path: Sequence[object], value: str) -> None:
+    """`value` must name an existing, readable file (relative to the working directory, where
+    Snakemake and every job run). Raises ConfigError naming the key."""
+    file = Path(value)
+    if not file.exists():
+        raise _err(path, f"file {value!r} does not exist (relative paths start at {Path.cwd()})")
+    if not file.is_file():
+        raise _err(path, f"{value!r} is not a file")
+    try:
+        with open(file, "rb") as fh:
+            fh.read(1)
+    except OSError as err:
+        raise _err(path, f"file {value!r} cannot be read: {err}") from err
+
+
+# ----------------------------------------------------------------------------- entry point
+
+
+def check_config(cfg: Mapping[str, Any]) -> None:
+    """The checks after the schema and the cross-references: every trajectory of the config
+    (evaluated or not: a later `evaluate` may name any), and the files it names."""
+    for name, spec in cfg["trajectories"].items():
+        check_trajectory(name, spec, cfg["vehicle"], cfg["sim"]["max_speed"])
+    weights = cfg["detector"]["weights"]
+    if weights is not None:
+        check_readable_file(("detector", "weights"), weights)
