@@ -316,10 +316,13 @@ def line(*waypoints: tuple[float, float], walls: list | None = None) -> dict[str
 def test_the_study_trajectories_pass_with_their_margins(cfg):
     # Default vehicle: 16.5 s segments, 4 s accelerating -> cruise = length / 12.5 s; the
     # longest leg (60 m, triangular) needs 4.8 m/s, 80 % of the 6 m/s drone.
+    cruise_s = cfg.vehicle.segment_s - cfg.vehicle.accel_s
     limit = config_checks.CAR_SPEED_FRACTION * cfg.sim.max_speed
-    for trajectory in cfg.trajectories.values():
-        for a, b in zip(trajectory.waypoints, trajectory.waypoints[1:], strict=False):
-            assert math.dist(a, b) / 12.5 <= 4.8 < limit
+    speeds = [math.dist(a, b) / cruise_s for trajectory in cfg.trajectories.values()
+              for a, b in zip(trajectory.waypoints, trajectory.waypoints[1:], strict=False)]
+    assert max(speeds) == pytest.approx(4.8)
+    assert limit == pytest.approx(5.7)
+    assert max(speeds) < limit
 
 
 def test_speed_margin_boundary():
