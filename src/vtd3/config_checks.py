@@ -26,8 +26,9 @@ CAR_SPEED_FRACTION = 0.95
 The drone can only close a gap at the difference between its top speed and the car's. A car
 that cruises at the drone's top speed leaves the drone no way to win back the distance it lost
 while the car accelerated, nor any speed for the lateral (s1) correction on top: the command
-saturates and tracking fails whatever the controller. 5 % (0.3 m/s at 6 m/s) is the least headroom
-we accept; the study's legs use at most 80 % (4.8 m/s)."""
+saturates and tracking fails whatever the controller. 5 % (0.3 m/s at 6 m/s) is a chosen floor,
+not a derived one: it refuses only paths that cannot be followed, and leaves the study's legs,
+at most 80 % (4.8 m/s), and any user path up to 5.7 m/s free."""
 
 MIN_LEG_M = 1e-3
 """A leg shorter than this (a millimetre) counts as zero-length: the same waypoint twice. Its
