@@ -31,5 +31,9 @@ rule all:
             rules.fig08_detector_training.output.png,
             rules.fig09_detections.output.png,
         ],
-        figure_td3=[rules.fig10_td3_training.output.png] if "td3" in CONTROLLERS else [],
+        figures_td3=(
+            [rules.fig10_td3_training.output.png, rules.fig17_policy_map.output.png]
+            if "td3" in CONTROLLERS
+            else []
+        ),
         report=report_targets(),

@@ -1,86 +1,148 @@
-"""Train one TD3 variant and fly it on the evaluation trajectories: the README's variant table.
+"""Train one TD3 variant on several seeds and fly it against PD: one row of the README's table.
 
-    nice -n 10 python benchmarks/td3_variant.py --seed 0 [--perception oracle]
-        [--set '{td3: {observe_command: false}}'] [--weights results/detector/weights/best.pt]
-        [--out DIR]
+    nice -n 10 python benchmarks/td3_variant.py --name NAME [--set '{td3: {...}}']
+        [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
+        [--weights results/detector/weights/best.pt] [--box-noise results/detector/box_noise.json]
+        [--out results/variants]
 
-The variant is config/config.yaml with the YAML mapping of --set merged on top. Prints the
-issue's quality numbers (mean |s1|, |s2| over the last 200 training steps), the critic's Q over
-vx at s1 = 0, 0.1 and 0.3 (everything else zero) with its best vx, and the tracking metrics of
-the four rollouts. Writes model.zip, training.csv and rollouts.csv to --out (default: a
-temporary folder). One run takes about 8 minutes with the oracle on one core.
+The variant is config/config.yaml with the YAML mapping of --set merged on top. Every seed
+trains with that seed (on the fast path where the variant's env.box is projected) and flies
+the evaluation trajectories with the same seed and the rollout perception; PD flies the same
+trajectories with the same seeds once per perception (cached under OUT/pd_<perception>).
+Written to OUT/NAME: seed{N}/model.zip, training.csv, metrics.csv per seed, and summary.csv,
+the mean over seeds beside PD's. Printed: training time per 1000 steps, the mean of each
+metric and diagnostic per trajectory for TD3 and PD, and the issue's bar on each trajectory
+(TD3 Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 % above).
 """
 
 from __future__ import annotations
 
 import argparse
-import tempfile
+import json
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
-import torch
 import yaml
 
 from vtd3.config import load_config, merge, read_yaml
-from vtd3.control.td3 import train_td3
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.metrics import tracking_metrics
-from vtd3.rollout import run_rollout
+from vtd3.metrics import command_diagnostics, tracking_metrics
 
 ROOT = Path(__file__).resolve().parents[1]
-S1_SLICE = (0.0, 0.1, 0.3)
-VX = np.linspace(-1.0, 1.0, 9)
+SHOWN = ["Xdif", "Ydif", "JvX", "JvY", "JrmsX", "JrmsY", "chatter_x", "chatter_y", "flips_x",
+         "flips_y", "seen_visible"]
+# The issue's bar: TD3's mean over seeds against PD's, on every trajectory.
+BAR = {"Xdif": 1.0, "Ydif": 1.10, "JvX": 1.25, "JvY": 1.25}
 
 
-def critic_slice(model, s1: float) -> np.ndarray:
-    """Q1(s, (vx, 0)) over VX, with s1 given and every other observed number zero."""
-    obs = np.zeros((len(VX), model.observation_space.shape[0]), np.float32)
-    obs[:, 0] = s1
-    actions = np.stack([VX, np.zeros_like(VX)], axis=1).astype(np.float32)
-    with torch.no_grad():
-        q = model.critic.q1_forward(torch.from_numpy(obs), torch.from_numpy(actions))
-    return q.numpy().ravel()
+def variant_config(overlay: dict, perception: str):
+    return load_config(merge(read_yaml(ROOT / "config/config.yaml"),
+                             {**overlay, "perception": perception}))
+
+
+def fly(cfg, controller: str, inputs: dict, seed: int) -> pd.DataFrame:
+    """The metrics and diagnostics of one controller on every evaluation trajectory."""
+    from vtd3.evaluation import make_controller, make_perception
+    from vtd3.rollout import run_rollout
+
+    perception = make_perception(cfg, cfg.perception, inputs)
+    rows = []
+    for trajectory in cfg.evaluate:
+        log = run_rollout(cfg, trajectory, make_controller(cfg, controller, inputs), perception,
+                          seed, progress=False)
+        per_step = cfg.physics_steps_per_control // cfg.physics_steps_per_log
+        rows.append({"trajectory": trajectory, "seed": seed,
+                     **tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp),
+                     **command_diagnostics(log, per_step)})
+    return pd.DataFrame(rows)
+
+
+def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path) -> dict:
+    """Train and fly one seed (in a worker process, on one thread)."""
+    import torch
+
+    from vtd3.control.td3 import train_td3
+    from vtd3.evaluation import make_training_perception, training_box_noise
+    from vtd3.perception.projected import state_noise_std
+
+    torch.set_num_threads(1)
+    cfg = variant_config(overlay, perception)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    noise = training_box_noise(cfg, inputs)
+    training = train_td3(cfg, make_training_perception(cfg, inputs, seed), seed, progress=False,
+                         caps_sigma=None if noise is None else state_noise_std(cfg, noise))
+    seconds = time.perf_counter() - start
+    training.save(out / "model.zip", out / "training.csv")
+    metrics = fly(cfg, "td3", {**inputs, "model": str(out / "model.zip")}, seed)
+    metrics.to_csv(out / "metrics.csv", index=False)
+    return {"seed": seed, "train_s": seconds, "steps": cfg.td3.total_steps,
+            **training.summary()}
+
+
+def run_pd(perception: str, inputs: dict, seed: int, out: Path) -> None:
+    import torch
+
+    torch.set_num_threads(1)
+    cfg = variant_config({}, perception)
+    out.mkdir(parents=True, exist_ok=True)
+    fly(cfg, "pd", inputs, seed).to_csv(out / "metrics.csv", index=False)
+
+
+def mean_by_trajectory(folder: Path, seeds: list[int]) -> pd.DataFrame:
+    tables = [pd.read_csv(folder / f"seed{s}" / "metrics.csv") for s in seeds]
+    return pd.concat(tables).groupby("trajectory", sort=False).mean(numeric_only=True)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
+    parser.add_argument("--name", required=True)
     parser.add_argument("--set", default="{}", help="YAML mapping merged onto config.yaml")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
     parser.add_argument("--weights", default=str(ROOT / "results/detector/weights/best.pt"))
-    parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
+    parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
     args = parser.parse_args()
 
     overlay = yaml.safe_load(args.set) or {}
-    cfg = load_config(merge(read_yaml(ROOT / "config/config.yaml"),
-                            {**overlay, "perception": args.perception}))
-    out = args.out or Path(tempfile.mkdtemp(prefix="td3_variant_"))
-    out.mkdir(parents=True, exist_ok=True)
-    perception = make_perception(cfg, args.perception, {"weights": args.weights})
+    inputs = {"weights": args.weights, "box_noise": args.box_noise}
+    out = args.out / args.name
+    pd_out = args.out / f"pd_{args.perception}"
+    with ProcessPoolExecutor(args.jobs) as pool:
+        pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")
+                   for s in args.seeds if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
+        jobs = [pool.submit(run_seed, overlay, args.perception, inputs, s, out / f"seed{s}")
+                for s in args.seeds]
+        trainings = [job.result() for job in jobs]
+        for job in pd_jobs:
+            job.result()
 
-    start = time.perf_counter()
-    training = train_td3(cfg, perception, args.seed, progress=False)
-    training.save(out / "model.zip", out / "training.csv")
-    summary = training.summary()
-    print(f"variant {overlay}, seed {args.seed}, {args.perception}: trained "
-          f"{cfg.td3.total_steps} steps in {time.perf_counter() - start:.0f} s; last 200 steps: "
-          f"mean |s1| {summary['last200_abs_s1']:.3f}, mean |s2| {summary['last200_abs_s2']:.3f}, "
-          f"{summary['last200_lost']} lost")
-    for s1 in S1_SLICE:
-        q = critic_slice(training.model, s1)
-        print(f"critic at s1 = {s1}: Q over vx/Max {[round(float(v), 2) for v in VX]} = "
-              f"{[round(float(v), 1) for v in q]}, best vx/Max {VX[q.argmax()]:+.2f}")
-
-    rows = {}
-    for trajectory in cfg.evaluate:
-        act = make_controller(cfg, "td3", {"model": str(out / "model.zip")})
-        log = run_rollout(cfg, trajectory, act, perception, args.seed, progress=False)
-        rows[trajectory] = {**tracking_metrics(log), "seen": float(log["detected"].mean())}
-    table = pd.DataFrame(rows).T
-    table.to_csv(out / "rollouts.csv")
-    print(table.round(3).to_string())
+    td3 = mean_by_trajectory(out, args.seeds)
+    pd_ = mean_by_trajectory(pd_out, args.seeds)
+    summary = pd.concat({"td3": td3, "pd": pd_}, axis=1)
+    summary.to_csv(out / "summary.csv")
+    (out / "variant.json").write_text(json.dumps(
+        {"name": args.name, "set": overlay, "seeds": args.seeds, "perception": args.perception,
+         "trainings": trainings}, indent=2, default=float))
+    steps = trainings[0]["steps"]
+    per_k = [t["train_s"] / steps * 1000 for t in trainings]
+    print(f"variant {args.name} {overlay}: {steps} steps, {min(per_k):.1f}-{max(per_k):.1f} s "
+          f"per 1000 steps (one worker of {args.jobs}); rollouts with {args.perception}, seeds "
+          f"{args.seeds}")
+    for name, table in (("TD3", td3), ("PD", pd_)):
+        print(f"{name}, mean over seeds:")
+        print(table[SHOWN].round(3).to_string())
+    passed = 0
+    for trajectory in td3.index:
+        checks = {m: td3.loc[trajectory, m] / pd_.loc[trajectory, m] for m in BAR}
+        ok = {m: (r < 1.0 if m == "Xdif" else r <= BAR[m]) for m, r in checks.items()}
+        passed += sum(ok.values())
+        print(f"bar {trajectory}: " + ", ".join(
+            f"{m} {100 * (r - 1):+.0f} % {'ok' if ok[m] else 'MISS'}" for m, r in checks.items()))
+    print(f"bar: {passed} of {len(BAR) * len(td3)} checks met")
     print(f"written to {out}")
 
 

@@ -281,7 +281,21 @@ properties:
       relocate_steps: {type: integer, minimum: 1, default: 100, description: "Control steps between two random placements of the car in the field of view; one placement is one episode. Paper: 100."}
       distance_range: {$ref: "#/definitions/positive_pair", default: [30.0, 80.0], description: "Distance (m) of a placed car ahead of the drone, drawn uniformly; not given by the paper. s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which covers the rollouts' boxes around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m, so it never pays here; placing cars that near (20-70 m) spread the critic over s2 up to 3 and left it too coarse near the target, and 30-55 m left the policy lost when the car pulled away (README)."}
       lateral_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "Largest lateral offset of a placed car, as a fraction of the half field of view at its distance; not given by the paper."}
-      drive_range: {$ref: "#/definitions/nonneg_pair", default: [0.0, 0.0], description: "Length (m) of the straight drive of a placed car along its heading, drawn uniformly; it drives it as one segment of the evaluation trajectories (vehicle.segment_s) and then stands still. Paper: [0, 0], the car is parked. With up to 60 m the car reaches the 4.6-5.6 m/s of the evaluation trajectories; an ablation, not the study's setting (README, TD3 variants)."}
+      box:
+        type: string
+        enum: [perception, projected]
+        default: perception
+        description: "Where a training step's box comes from. perception: render the frame and run the configured `perception` (oracle or yolo), the paper's end-to-end setting. projected: the training fast path, the car's shape projected into the camera with no frame rendered (within a pixel of the mask box; src/vtd3/perception/projected.py), so a step costs its physics alone. Rollouts always render."
+      box_noise:
+        type: string
+        enum: [detector, none]
+        default: detector
+        description: "With `box: projected`: detector perturbs every box with the trained YOLO's box error, fitted on the dataset's validation images (results/detector/box_noise.json); none keeps the exact projected box (the smoke run, whose one-epoch detector finds nothing to fit)."
+      moving_fraction: {type: number, minimum: 0, maximum: 1, default: 0.0, description: "Share of the episodes in which the car drives a random multi-leg path (the evaluation's speed profile: accelerate, cruise, decelerate, stop and turn) instead of standing parked. Paper: 0, the car is parked; it never drives the evaluation trajectories themselves."}
+      legs: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2, default: [1, 3], description: "Fewest and most legs of a moving car's path, drawn uniformly."}
+      leg_length: {$ref: "#/definitions/positive_pair", default: [20.0, 60.0], description: "Length (m) of each leg, drawn uniformly; driven in vehicle.segment_s like the evaluation legs, so 20-60 m is 1.8-4.8 m/s at cruise (the evaluation: 4.0-5.6)."}
+      max_turn_deg: {type: number, minimum: 0, maximum: 180, default: 150.0, description: "Largest turn (deg) between two legs, drawn uniformly either way (the evaluation turns by 90 to 180)."}
+      pause_range: {$ref: "#/definitions/nonneg_pair", default: [0.5, 4.0], description: "Stop (s) between two legs while the car turns, drawn per episode (the evaluation: vehicle.pause_s, 2 s)."}
 
   reward:
     type: object
@@ -297,7 +311,9 @@ properties:
       near_s2: {type: number, exclusiveMinimum: 0, default: 0.02, description: "|s2| under which the drone is on target in distance in Rstability; paper: 0.02."}
       still_speed: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Command (m/s) under which an on-target axis counts as still in Rstability; paper: 0.1."}
       stability_axes: {type: string, enum: [any, each], default: any, description: "Rstability: `any` pays +v when either axis is on target and still, -v otherwise (paper, Eq. 12); `each` pays +v/2 or -v/2 per axis, so that a policy gains by settling both axes, not just one (README)."}
-      lost_target: {type: number, maximum: 0, default: -50.0, description: "Reward of the step on which perception loses the car; the episode ends there. Not in the paper. Below -(W2 + W3) v / (1 - gamma), the worst return of going on, so that losing the car never pays."}
+      form: {type: string, enum: [paper, dense], default: paper, description: "paper: Eqs. (9)-(12) with `weights`. dense: We Rerror + Wc Rchange with `dense_weights`, a penalty on |s1| and |s2| on every step and on the change of command (not in the paper; src/vtd3/control/reward.py)."}
+      dense_weights: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [1.0, 1.0], description: "We, Wc of the dense form: the tracking error (mean of |s1| and min(|s2|, 1)) and the squared change of command (in units of Max, over 8); each term lies in [-1, 0]."}
+      lost_target: {type: number, maximum: 0, default: -50.0, description: "Reward of the step on which perception loses the car; the episode ends there. Not in the paper. Below the worst return of going on, -(W2 + W3) v / (1 - gamma) for the paper form and -(We + Wc) / (1 - gamma) for the dense one, so that losing the car never pays."}
 
   td3:
     type: object
@@ -324,4 +340,12 @@ properties:
       frame_stack: {type: integer, minimum: 1, maximum: 8, default: 1, description: "How many of the last states (s1, s2) the actor and the critics see, oldest first (SB3 VecFrameStack; zeros before the first). Paper: 1, the state alone. With 2 the policy also sees how the box moved over the last step, as the PD baseline's derivative term does (an ablation; README)."}
       observe_command: {type: boolean, default: false, description: "Append the previous command (vx, vy) / Max to the state the actor and the critics see. Paper: false, the state alone. The velocity loop takes about 1.3 s to follow a setpoint, so (s1, s2) alone does not tell a drone that is about to overshoot from one that is still; its own last command does, and it is no sensor (README)."}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "Rollouts: when no target is seen, hover (zero velocity) or hold (keep the last command), as for pd."}
+      caps_temporal: {type: number, minimum: 0, default: 0.0, description: "lambda_T of CAPS (Mysore et al., ICRA 2021): weight of the mean |pi(s_t) - pi(s_t+1)| added to the actor loss, so that successive states get similar commands. Paper: 0 (not used)."}
+      caps_spatial: {type: number, minimum: 0, default: 0.0, description: "lambda_S of CAPS: weight of the mean |pi(s) - pi(s + noise)| added to the actor loss, the noise on (s1, s2) only, with `caps_sigma`. Paper: 0 (not used)."}
+      caps_sigma:
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/definitions/positive_pair"}
+        default: null
+        description: "Std of the spatial CAPS noise on s1 and s2. null: the std that the fitted detector box noise gives a car at the following distance (needs env.box_noise: detector); a pair overrides it."
 required: [trajectories]

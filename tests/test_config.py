@@ -35,8 +35,11 @@ BAD = [
     ({"trajectories": {"loop": {"waypoints": [[0, 0]]}}}, "trajectories/loop/waypoints"),
     ({"vehicle": {"accel_s": 9.0}}, "vehicle/accel_s"),
     ({"unknown_section": 1}, "<top level>"),
-    ({"env": {"drive_range": [60.0, 0.0]}}, "env/drive_range"),
-    ({"env": {"drive_range": [-1.0, 10.0]}}, "env/drive_range/0"),
+    ({"env": {"leg_length": [60.0, 20.0]}}, "env/leg_length"),
+    ({"env": {"legs": [0, 2]}}, "env/legs/0"),
+    ({"env": {"box": "mesh"}}, "env/box"),
+    ({"reward": {"form": "dense", "lost_target": -150.0}}, "reward/lost_target"),
+    ({"td3": {"caps_spatial": 1.0}}, "td3/caps_sigma"),
 ]
 
 

@@ -87,32 +87,84 @@ def test_episode_is_truncated_after_relocate_steps():
     assert flags == [(False, False)] * 3 + [(False, True)]
 
 
-def test_the_paper_car_is_parked_and_a_driving_car_drives_ahead_then_stops():
+def test_the_paper_car_is_parked_and_a_moving_car_drives_a_random_path_on_the_ground():
     parked = make()
-    driving = make(env={"drive_range": [40.0, 40.0]})
+    moving = make(env={"moving_fraction": 1.0, "legs": [2, 3], "leg_length": [20.0, 60.0]})
     try:
-        for seed in range(4):
+        headings = []
+        for seed in range(6):
             _, info = parked.reset(seed=seed)
             car, motion = info["car"], parked.flight.car_motion
             assert motion(0.0) == motion(20.0) == car
 
-            _, info = driving.reset(seed=seed)
-            car, motion = info["car"], driving.flight.car_motion
-            segment = driving.cfg.vehicle.segment_s
-            end = motion(segment)
-            length = math.dist((car.x, car.y), (end.x, end.y))
-            # 40 m along its heading, or less where the ground's edge is nearer.
-            assert 0.0 < length <= 40.0 + 1e-9
-            assert math.atan2(end.y - car.y, end.x - car.x) == pytest.approx(car.yaw)
-            assert 0.5 < max(motion(t).speed for t in np.linspace(0, segment, 34)) < 40 / 10
-            assert motion(segment + 5.0) == end  # then parked
-            # Shortened drives end at the margin of the 200 m x 200 m ground.
-            inside = np.array([end.x, end.y, 200 - end.x, 200 - end.y]) - GROUND_MARGIN
-            assert inside.min() >= -1e-6
-            assert length == pytest.approx(40.0) or inside.min() == pytest.approx(0.0, abs=1e-6)
+            _, info = moving.reset(seed=seed)
+            car, motion = info["car"], moving.flight.car_motion
+            poses = [motion(t) for t in np.arange(0.0, 80.0, 0.3)]
+            assert poses[0] == car
+            speeds = np.array([pose.speed for pose in poses])
+            # The evaluation's profile: up to cruise (at most 60 m in 12.5 s), then a stop.
+            assert 1.0 < speeds.max() <= 60.0 / 12.5 + 1e-9
+            assert speeds.min() == 0.0
+            headings.append(len({round(pose.yaw, 3) for pose in poses if pose.speed > 0.5}))
+            xy = np.array([(pose.x, pose.y) for pose in poses])
+            assert (np.abs(xy - 100.0) <= 100.0 - GROUND_MARGIN + 1e-6).all()
+        assert max(headings) >= 2  # at least one path turns
     finally:
         parked.close()
-        driving.close()
+        moving.close()
+
+
+def test_moving_fraction_mixes_parked_and_moving_episodes():
+    env = make(env={"moving_fraction": 0.5})
+    try:
+        moving = 0
+        for seed in range(20):
+            _, info = env.reset(seed=seed)
+            moving += env.flight.car_motion(15.0) != info["car"]
+    finally:
+        env.close()
+    assert 4 <= moving <= 16
+
+
+def test_fast_path_renders_nothing_and_sees_what_the_camera_would():
+    from vtd3.evaluation import make_training_perception
+
+    cfg = config_with(camera={"width": 320, "height": 180}, env={"box": "projected",
+                                                                  "box_noise": "none"})
+    fast = VisualTrackingEnv(cfg, make_training_perception(cfg, {}, seed=0))
+    slow = VisualTrackingEnv(cfg, oracle)
+    try:
+        check_env(fast, warn=True)
+        calls = []
+        fast.flight.render = lambda: calls.append(1)  # must never be called
+        obs_fast, _ = fast.reset(seed=4)
+        obs_slow, _ = slow.reset(seed=4)
+        for _ in range(8):
+            action = np.array([0.3, -0.2], np.float32)
+            obs_fast = fast.step(action)[0]
+            obs_slow = slow.step(action)[0]
+        assert calls == []
+        # The same placement and flight: within a pixel of the mask box, so s1 within
+        # 2 / x_des and s2 within a few per cent.
+        assert obs_fast[0] == pytest.approx(obs_slow[0], abs=2 / 160)
+        assert obs_fast[1] == pytest.approx(obs_slow[1], abs=0.06)
+    finally:
+        fast.close()
+        slow.close()
+
+
+def test_dense_reward_penalises_the_error_and_the_change_of_command():
+    env = make(reward={"form": "dense", "lost_target": -250.0})
+    try:
+        env.reset(seed=0)
+        _, r1, *_, info1 = env.step(np.array([0.5, 0.0], np.float32))
+        _, r2, *_, info2 = env.step(np.array([-0.5, 0.0], np.float32))
+    finally:
+        env.close()
+    assert r1 == pytest.approx(info1["Rerror"] + info1["Rchange"])
+    assert info1["Rchange"] == pytest.approx(-(0.5**2) / 8)  # from hover (zero) to 0.5 Max
+    assert info2["Rchange"] == pytest.approx(-(1.0**2) / 8)  # from +0.5 to -0.5 Max
+    assert r2 == pytest.approx(info2["Rerror"] + info2["Rchange"])
 
 
 def test_lost_target_terminates_with_the_penalty_and_the_last_state(env):

@@ -8,7 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtd3.metrics import METRICS, jerk_rms, tracking_metrics, velocity_jitter
+from vtd3.metrics import (
+    METRICS,
+    command_diagnostics,
+    jerk_rms,
+    sign_flips,
+    tracking_metrics,
+    velocity_jitter,
+)
 
 DT = 0.1
 
@@ -64,3 +71,33 @@ def test_rejects_nonuniform_or_short_logs():
         tracking_metrics(bad)
     with pytest.raises(ValueError, match="3 rows"):
         tracking_metrics(log(2))
+
+
+def command_log(vx: np.ndarray, vy: np.ndarray, detected=None, visible=None) -> pd.DataFrame:
+    """A log with three rows per control step, the command held over each step."""
+    n = 3 * len(vx)
+    return log(n, cmd_vx=np.repeat(vx, 3), cmd_vy=np.repeat(vy, 3),
+               detected=np.ones(n, bool) if detected is None else detected,
+               visible_fraction=np.ones(n) if visible is None else visible)
+
+
+def test_an_alternating_command_chatters_with_every_change_a_flip():
+    k = 100
+    vx = np.where(np.arange(k) % 2, 1.0, -1.0)  # -1, +1, -1, ...: changes of 2 m/s
+    vy = np.linspace(0.0, 3.0, k)  # a smooth ramp: small changes, never a flip
+    d = command_diagnostics(command_log(vx, vy), rows_per_step=3)
+    assert d["chatter_x"] == pytest.approx(2.0)
+    assert d["flips_x"] == 1.0
+    assert d["chatter_y"] == pytest.approx(3.0 / (k - 1))
+    assert d["flips_y"] == 0.0
+    assert sign_flips(np.zeros(5)) != sign_flips(np.zeros(5))  # NaN: nothing changed
+
+
+def test_seen_visible_does_not_count_what_a_wall_hides():
+    k = 10
+    n = 3 * k
+    hidden = np.arange(n) < 9  # the first 9 rows behind a wall, and unseen
+    d = command_diagnostics(command_log(np.zeros(k), np.zeros(k), detected=~hidden,
+                                        visible=np.where(hidden, 0.0, 1.0)), rows_per_step=3)
+    assert d["seen"] == pytest.approx(21 / 30)
+    assert d["seen_visible"] == 1.0

@@ -10,7 +10,7 @@ import pytest
 from conftest import ROOT
 
 from vtd3.claims import load_claims
-from vtd3.metrics import METRICS
+from vtd3.metrics import DIAGNOSTICS, METRICS
 from vtd3.tables import (
     Run,
     TableFiles,
@@ -18,6 +18,7 @@ from vtd3.tables import (
     improvement_range,
     improvements,
     markdown_table,
+    quality_bar,
     read_metrics,
     summary_table,
     write_tables,
@@ -105,7 +106,8 @@ def test_read_metrics_names_a_json_missing_a_metric(tmp_path):
     good.write_text(json.dumps({m: 1.0 for m in METRICS}))
     bad.write_text(json.dumps({"Xdif": 1.0}))
     table = read_metrics([(Run("square", "pd", 3), good)])
-    assert table.columns.tolist() == ["trajectory", "controller", "seed", *METRICS]
+    assert table.columns.tolist() == ["trajectory", "controller", "seed", *METRICS,
+                                      *DIAGNOSTICS]
     assert table.loc[0, "seed"] == 3
     with pytest.raises(ValueError, match="bad.json.*Ydif"):
         read_metrics([(Run("square", "pd", 0), bad)])
@@ -132,3 +134,19 @@ def test_write_tables_writes_every_file(tmp_path):
     assert "| sawtooth | JrmsX (m/s^3) | 1 | 2 | 1 | +50.0 % | 1/1 | +60.64 % |" in md
     assert len(pd.read_csv(files.range_csv)) == len(METRICS)
     assert not list(tmp_path.glob(".*tmp*"))  # atomic writes leave no temporary files
+
+
+def test_quality_bar_compares_td3_means_with_pd_within_the_issue_margins():
+    rows = []
+    for seed in (0, 1):
+        base = {"trajectory": "square", "seed": seed, **dict.fromkeys(METRICS, 1.0)}
+        rows.append({**base, "controller": "pd", "seen_visible": 1.0})
+        # TD3: Xdif just below PD, Ydif 9 % above, JvX 30 % above, JvY 25 % above; it misses
+        # 1.5 % of the visible frames (mean over the two seeds).
+        rows.append({**base, "controller": "td3", "Xdif": 0.99, "Ydif": 1.09, "JvX": 1.3,
+                     "JvY": 1.25, "seen_visible": 0.97 if seed else 1.0})
+    bar = quality_bar(pd.DataFrame(rows)).set_index("check")
+    assert bar["met"].to_dict() == {"Xdif": True, "Ydif": True, "JvX": False, "JvY": True,
+                                    "seen_visible": False}
+    assert bar.loc["Ydif", "limit"] == pytest.approx(1.1)
+    assert bar.loc["seen_visible", "td3"] == pytest.approx(0.985)

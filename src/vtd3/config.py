@@ -206,12 +206,19 @@ class TrackerParams:
 
 @dataclass(frozen=True)
 class EnvParams:
-    """The TD3 training environment: where the car is placed, and how often (Section 4.2.1)."""
+    """The TD3 training environment: where the car is placed, how often and whether it drives
+    (Section 4.2.1), and where its boxes come from."""
 
     relocate_steps: int
     distance_range: tuple[float, float]
     lateral_fraction: float
-    drive_range: tuple[float, float]
+    box: str
+    box_noise: str
+    moving_fraction: float
+    legs: tuple[int, int]
+    leg_length: tuple[float, float]
+    max_turn_deg: float
+    pause_range: tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -226,6 +233,8 @@ class RewardParams:
     near_s2: float
     still_speed: float
     stability_axes: str
+    form: str
+    dense_weights: tuple[float, float]
     lost_target: float
 
 
@@ -252,6 +261,9 @@ class TD3Params:
     frame_stack: int
     observe_command: bool
     lost_target: str
+    caps_temporal: float
+    caps_spatial: float
+    caps_sigma: tuple[float, float] | None
 
     @property
     def total_steps(self) -> int:
@@ -359,7 +371,7 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
         low, high = cfg["dataset"][key]
         if low > high:
             raise ConfigError(f"invalid config at 'dataset/{key}': {low} > {high}")
-    for key in ("distance_range", "drive_range"):
+    for key in ("distance_range", "legs", "leg_length", "pause_range"):
         low, high = cfg["env"][key]
         if low > high:
             raise ConfigError(f"invalid config at 'env/{key}': {low} > {high}")
@@ -367,11 +379,23 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
     if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
         raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")
     rew = cfg["reward"]
-    worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
+    if rew["form"] == "dense":
+        worst = -sum(rew["dense_weights"]) / (1 - td3["gamma"])
+        bound = "-(We + Wc) / (1 - gamma)"
+    else:
+        worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
+        bound = "-(W2 + W3) v / (1 - gamma)"
     if rew["lost_target"] >= worst:
         raise ConfigError(
             f"invalid config at 'reward/lost_target': {rew['lost_target']} must be below "
-            f"-(W2 + W3) v / (1 - gamma) = {worst:.4g}, or losing the car would pay"
+            f"{bound} = {worst:.4g} for reward.form {rew['form']}, or losing the car would pay"
+        )
+    if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
+            cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):
+        raise ConfigError(
+            "invalid config at 'td3/caps_sigma': null takes the spatial CAPS noise from the "
+            "fitted detector box noise, which needs env.box: projected and env.box_noise: "
+            "detector; give the std of s1 and s2 as a pair instead"
         )
 
 

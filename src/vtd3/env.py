@@ -3,7 +3,8 @@
 One step is one control period (0.3 s): the action in [-1, 1]^2 is scaled to the max speed as
 the setpoint (vx, vy), `Flight.fly` holds it for the period, the camera frame goes through the
 configured perception (oracle or yolo, the same objects the rollouts use) and the box becomes
-the observation (s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) (`control/reward.py`).
+the observation (s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) or the dense form
+(`control/reward.py`).
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
@@ -12,11 +13,16 @@ after `relocate_steps` steps the episode is truncated (not terminated, so TD3 bo
 through it) and the next reset places the car anew. S_des is measured by rendering the placed
 car from 40 m behind it, so s2 = 0 means "40 m away" whatever the car's heading.
 
-The car may drive. With `env.drive_range` above zero (the paper's car is parked) it drives a
-random length straight along its heading, as one segment of the evaluation trajectories
-(accelerate, cruise, decelerate in `vehicle.segment_s`), and then stands still. Its heading does
-not change, so S_des stays the reference of the whole episode. The drive stops short of the
-ground's edge.
+The car may drive. With `env.moving_fraction` above zero (the paper's car is parked) that share
+of the episodes gives the car a random multi-leg path from its placement (`random_waypoints`:
+random leg lengths and turns, a random stop at each corner), driven with the evaluation
+trajectories' speed profile (`CarPath`: accelerate, cruise, decelerate, stop and turn), never
+one of the evaluation trajectories itself. S_des stays the one of the placement, as a rollout's
+stays the one of its start. Paths keep `GROUND_MARGIN` inside the ground.
+
+Boxes. With `env.box: projected` no frame is rendered: the perception is the car's projected
+shape with the detector's fitted box error (`perception/projected.py`), and S_des is projected
+too, so a training step costs its physics alone.
 
 No target. When perception reports no target the episode terminates: the observation is the
 last state that was seen (the only one the drone has), the reward is `reward.lost_target`, a
@@ -26,6 +32,7 @@ then holds NaN for s1, s2 and the three terms, which are undefined without a box
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -33,21 +40,21 @@ import gymnasium as gym
 import numpy as np
 
 from vtd3.config import Config, Trajectory
-from vtd3.control.reward import TrackingReward
+from vtd3.control.reward import TERMS, TrackingReward
 from vtd3.control.state import StateReference
 from vtd3.perception.base import Detection
 from vtd3.rollout import PerceptionFactory
 from vtd3.sim.flight import CarMotion, Flight
-from vtd3.sim.trajectories import CarPath, CarPose
+from vtd3.sim.trajectories import CarPath, CarPose, random_waypoints
 from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
 
 ENV_ID = "vtd3/VisualTracking-v0"
 MAX_PLACEMENT_TRIES = 20
-GROUND_MARGIN = 10.0  # m between the end of a drive and the ground's edge
+GROUND_MARGIN = 10.0  # m between a moving car's path and the ground's edge
 
 
 class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
-    """Follow a parked car from its camera image: observation (s1, s2), action (vx, vy) / Max."""
+    """Follow a car from its camera image: observation (s1, s2), action (vx, vy) / Max."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
@@ -66,6 +73,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.sensor = perception(self.flight)
         self.reference = StateReference(x_des=cfg.camera.width / 2, S_des=1.0)
         self._state = np.zeros(2)
+        self._command = np.zeros(2)
         self._steps = 0
 
     def _place_car(self, rng: np.random.Generator) -> CarPose:
@@ -78,19 +86,23 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         x0, y0, _ = self.cfg.drone.start
         return CarPose(x0 + lateral, y0 + distance, rng.uniform(-math.pi, math.pi), 0.0)
 
-    def _drive(self, car: CarPose, rng: np.random.Generator) -> CarMotion:
-        """The car's motion from its placement: straight ahead along its heading for a random
-        length in `env.drive_range`, shortened to stay on the ground, then parked."""
-        low, high = self.cfg.env.drive_range
-        # The paper's parked car (high == 0) draws nothing, so its placements stay as they were.
-        length = min(rng.uniform(low, high), _room_ahead(car)) if high > 0.0 else 0.0
-        if length <= 0.0:
+    def _motion(self, car: CarPose, rng: np.random.Generator) -> CarMotion:
+        """The car's motion from its placement: parked, or with probability
+        `moving_fraction` along a random multi-leg path (see the module doc)."""
+        env = self.cfg.env
+        # The paper's parked car draws nothing, so its placements stay as they were.
+        if env.moving_fraction == 0.0 or rng.random() >= env.moving_fraction:
             return lambda t: car
-        end = (car.x + length * math.cos(car.yaw), car.y + length * math.sin(car.yaw))
-        return CarPath(Trajectory("drive", ((car.x, car.y), end), ()), self.cfg.vehicle).pose
+        waypoints = random_waypoints(
+            car, int(rng.integers(env.legs[0], env.legs[1] + 1)), env.leg_length,
+            math.radians(env.max_turn_deg), _on_ground, rng)
+        if len(waypoints) < 2:
+            return lambda t: car
+        vehicle = dataclasses.replace(self.cfg.vehicle, pause_s=rng.uniform(*env.pause_range))
+        return CarPath(Trajectory("random", waypoints, ()), vehicle).pose
 
     def _observe(self) -> Detection | None:
-        return self.sensor.observe(self.flight.render())
+        return self.sensor.observe(self.flight.render() if self.sensor.renders else None)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -99,10 +111,13 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         rng = self.np_random
         for _ in range(MAX_PLACEMENT_TRIES):
             car = self._place_car(rng)
-            self.flight.reset(self._drive(car, rng), rng)
+            motion = self._motion(car, rng)
+            car = motion(0.0)  # a path may start in another heading than the placement's
+            self.flight.reset(motion, rng)
             self.reference = StateReference(
                 x_des=self.cfg.camera.width / 2,
-                S_des=self.flight.reference_area(car, self.cfg.sim.desired_distance),
+                S_des=self.flight.reference_area(car, self.cfg.sim.desired_distance,
+                                                 projected=not self.sensor.renders),
             )
             self.sensor.reset()
             detection = self._observe()
@@ -115,6 +130,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
                 f"env.lateral_fraction={self.cfg.env.lateral_fraction})"
             )
         self._state = np.array(self.reference.state(detection.box))
+        self._command = np.zeros(2)  # the drone hovers at the start
         self._steps = 0
         return self._state.astype(np.float32), {"car": car}
 
@@ -127,14 +143,13 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self._steps += 1
         truncated = self._steps >= self.cfg.env.relocate_steps
         info: dict[str, Any] = {"command": command, "detected": detection is not None}
+        prev_command, self._command = self._command, command
         if detection is None:
-            nan = math.nan
-            info.update(s1=nan, s2=nan, Rs=nan, Rspeed=nan, Rstability=nan)
+            info.update(s1=math.nan, s2=math.nan, **dict.fromkeys(TERMS, math.nan))
             return self._state.astype(np.float32), self.cfg.reward.lost_target, True, False, info
         state = np.array(self.reference.state(detection.box))
-        terms = self.reward(self._state, command, state)
-        info.update(s1=state[0], s2=state[1], Rs=terms.Rs, Rspeed=terms.Rspeed,
-                    Rstability=terms.Rstability)
+        terms = self.reward(self._state, prev_command, command, state)
+        info.update(s1=state[0], s2=state[1], **{term: getattr(terms, term) for term in TERMS})
         self._state = state
         return state.astype(np.float32), terms.total, False, truncated, info
 
@@ -142,16 +157,10 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.flight.close()
 
 
-def _room_ahead(car: CarPose) -> float:
-    """How far the car can drive along its heading before it comes within GROUND_MARGIN of the
-    ground's edge (0 if it is already there)."""
-    room = math.inf
-    for position, step, centre in ((car.x, math.cos(car.yaw), GROUND_CENTRE[0]),
-                                   (car.y, math.sin(car.yaw), GROUND_CENTRE[1])):
-        limit = centre + math.copysign(GROUND_HALF_SIZE - GROUND_MARGIN, step)
-        if abs(step) > 1e-9:
-            room = min(room, (limit - position) / step)
-    return max(room, 0.0)
+def _on_ground(x: float, y: float) -> bool:
+    """Whether (x, y) lies on the ground, at least GROUND_MARGIN inside its edge."""
+    reach = GROUND_HALF_SIZE - GROUND_MARGIN
+    return abs(x - GROUND_CENTRE[0]) <= reach and abs(y - GROUND_CENTRE[1]) <= reach
 
 
 gym.register(id=ENV_ID, entry_point="vtd3.env:VisualTrackingEnv")

@@ -1,7 +1,7 @@
 """Build the controller and the perception a rollout job asks for, by name.
 
-The one place that maps the config's names (`pd`, `td3`; `oracle`, `yolo`) to objects, so the
-rollout job and the tests pick them the same way.
+The one place that maps the config's names (`pd`, `td3`; `oracle`, `yolo`; the training's
+`env.box`) to objects, so the jobs, the benchmarks and the tests pick them the same way.
 """
 
 from __future__ import annotations
@@ -9,9 +9,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from vtd3.config import Config
 from vtd3.control.pd import PDController
+from vtd3.perception.box_noise import BoxNoise, load_box_noise
 from vtd3.perception.oracle import OraclePerception
+from vtd3.perception.projected import ProjectedPerception
 from vtd3.rollout import Controller, PerceptionFactory
 
 
@@ -45,3 +49,26 @@ def make_perception(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Percep
                                 cfg.tracker.track_low_thresh)
         return lambda flight: YoloPerception(detector, cfg.tracker)
     raise ValueError(f"unknown perception {name!r}; expected one of: oracle, yolo")
+
+
+def training_box_noise(cfg: Config, inputs: Mapping[str, Any]) -> BoxNoise | None:
+    """The fitted detector box noise the training fast path draws from, or None where the
+    training renders (env.box: perception) or keeps exact boxes (env.box_noise: none)."""
+    if cfg.env.box != "projected" or cfg.env.box_noise == "none":
+        return None
+    path = inputs.get("box_noise")
+    if path is None:
+        raise ValueError("env.box_noise: detector needs inputs['box_noise'], the fitted model")
+    return load_box_noise(path)
+
+
+def make_training_perception(cfg: Config, inputs: Mapping[str, Any],
+                             seed: int) -> PerceptionFactory:
+    """What the TD3 training env sees: the configured perception on rendered frames, or with
+    env.box: projected the projected box, perturbed by the detector's noise drawn from a
+    generator of `seed`'s own."""
+    if cfg.env.box == "perception":
+        return make_perception(cfg, cfg.perception, inputs)
+    noise = training_box_noise(cfg, inputs)
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
+    return lambda flight: ProjectedPerception(flight, noise, rng)

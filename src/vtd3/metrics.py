@@ -6,7 +6,14 @@
     Jv    = sqrt( sum (v[i+1] - v[i])^2 / (N - 1) )            velocity jitter (m/s)
     Jrms  = sqrt( sum ((v[i+2] - 2 v[i+1] + v[i]) / dt^2)^2 / (N - 2) )   jerk RMS (m/s^3)
 
-Jv and Jrms are taken on the drone's measured x and y velocity. The paper calls Ydif a
+Jv and Jrms are taken on the drone's measured x and y velocity.
+
+Diagnostics beside them (not the paper's; `command_diagnostics`), on the command the controller
+gave at each control step: its RMS change per step on each axis (chatter_x, chatter_y, m/s)
+and the share of successive changes that flip sign (flips_x, flips_y; a command alternating
+between two values scores 1, a random walk about 0.5, a smooth one near 0), and the share of
+log rows with the target seen (seen) and seen while at least half of the car was visible
+(seen_visible: what a wall does not excuse). The paper calls Ydif a
 "deviation from 40 m" but prints |y_drone - y_vehicle - 40|, which with the drone behind the car
 (y_drone < y_vehicle) would be about 80 m; we use the deviation it describes.
 """
@@ -17,6 +24,8 @@ import numpy as np
 import pandas as pd
 
 METRICS = ("Xdif", "Ydif", "Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
+DIAGNOSTICS = ("chatter_x", "chatter_y", "flips_x", "flips_y", "seen", "seen_visible")
+VISIBLE = 0.5  # visible fraction of the car above which a lost target counts against perception
 
 
 def velocity_jitter(v: np.ndarray) -> float:
@@ -49,3 +58,26 @@ def tracking_metrics(
         "JrmsX": jerk_rms(log["drone_vx"].to_numpy(), dt),
         "JrmsY": jerk_rms(log["drone_vy"].to_numpy(), dt),
     }
+
+
+def sign_flips(changes: np.ndarray) -> float:
+    """Share of successive nonzero changes whose signs differ (NaN with fewer than two)."""
+    nonzero = changes[np.abs(changes) > 1e-9]
+    if len(nonzero) < 2:
+        return float("nan")
+    return float(np.mean(np.sign(nonzero[1:]) != np.sign(nonzero[:-1])))
+
+
+def command_diagnostics(log: pd.DataFrame, rows_per_step: int) -> dict[str, float]:
+    """Chatter and visibility of one rollout; the command is read on the first row of every
+    control step (`rows_per_step` = control period / log period), where it was set."""
+    out: dict[str, float] = {}
+    for axis in ("x", "y"):
+        changes = np.diff(log[f"cmd_v{axis}"].to_numpy()[::rows_per_step])
+        out[f"chatter_{axis}"] = float(np.sqrt(np.mean(changes**2))) if len(changes) else 0.0
+        out[f"flips_{axis}"] = sign_flips(changes)
+    detected = log["detected"].astype(bool)
+    visible = log["visible_fraction"] >= VISIBLE
+    out["seen"] = float(detected.mean())
+    out["seen_visible"] = float(detected[visible].mean()) if visible.any() else float("nan")
+    return out

@@ -34,6 +34,7 @@ FIGURE_TITLES = {
     "fig10_td3_training": "Fig. 10: TD3 training reward per episode and its moving average",
     "fig11_trajectories": "Fig. 11: the car's four trajectories (red) and the walls (gray)",
     "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, PD green",
+    "fig17_policy_map": "Fig. 17 (ours): each TD3 policy's command over (s1, s2)",
 }
 BAR_TITLE = "Fig. {n}: PD vs TD3 on the {trajectory} trajectory (mean ± std, dots: seeds)"
 PACKAGES_SHOWN = ("vtd3", "torch", "ultralytics", "stable-baselines3", "gymnasium", "pybullet",
@@ -224,6 +225,21 @@ def td3_training(csvs: Sequence[Path], provenances: Sequence[Path]) -> dict[str,
     return {"window": QUALITY_WINDOW, "table": markdown_table(pd.DataFrame(rows))}
 
 
+def box_noise_summary(model_json: Path, errors_csv: Path) -> dict[str, Any]:
+    """The detector box noise the TD3 fast path trained with: how many validation cars it
+    was fitted on, the share missed, and its std per quantity at three distances."""
+    from vtd3.perception.box_noise import load_box_noise, noise_summary
+
+    model = load_box_noise(model_json)
+    summary = noise_summary(model, pd.read_csv(errors_csv))
+    rows = [{"validation car": at["label"], "distance (m)": f"{at['distance_m']:.0f}",
+             **{f"std {q} (px)": f"{at[f'std_{q}']:.2f}" for q in ("cx", "cy", "w", "h")}}
+            for at in summary["at"]]
+    bias = ", ".join(f"{q} {100 * model.errors[q].bias:+.1f} %" for q in ("cx", "cy", "w", "h"))
+    return {"samples": model.samples, "miss_pct": f"{100 * model.miss_rate:.1f}",
+            "bias": bias, "table": markdown_table(pd.DataFrame(rows))}
+
+
 def _section(markdown: str) -> str:
     """A standalone markdown file as a report section: its title dropped, headings one down."""
     lines = markdown.strip().splitlines()
@@ -251,6 +267,8 @@ class ReportInputs:
     detector_metrics: Path | None = None  # where the perception is yolo
     td3_training: Sequence[Path] = ()  # training.csv of each seed, where td3 runs
     td3_provenance: Sequence[Path] = ()  # and its provenance.json, in the same order
+    box_noise: Path | None = None  # the fitted detector box noise, where TD3 trained with it
+    box_errors: Path | None = None  # and the validation errors it was fitted on
 
 
 def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
@@ -278,6 +296,8 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
                      if inputs.detector_metrics else None),
         "td3": (td3_training(inputs.td3_training, inputs.td3_provenance)
                 if inputs.td3_training else None),
+        "box_noise": (box_noise_summary(inputs.box_noise, inputs.box_errors)
+                      if inputs.box_noise else None),
     }
     with atomic_path(out) as tmp:
         tmp.write_text(render(inputs.template, context))

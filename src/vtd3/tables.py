@@ -1,11 +1,16 @@
 """The comparison's tables (paper Section 4.3.3): one row per run, the mean and spread over seeds
 of each metric, TD3's improvement over PD and, beside it, the paper's.
 
-    metrics.csv            trajectory, controller, seed, the seven metrics
+    metrics.csv            trajectory, controller, seed, the seven metrics and the command
+                           diagnostics (metrics.DIAGNOSTICS; NaN where a run lacks them)
     summary.csv            trajectory x metric: n_seeds, {controller}_mean / _std, improvement_pct,
                            td3_better_seeds, paper_improvement_pct, paper_source
     improvement_range.csv  metric: our min / max / mean improvement over the paper's trajectories
                            (with the trajectory of each extreme) beside the paper's
+
+summary.md also holds the TD3 quality bar: per trajectory, TD3's mean over seeds against PD's
+(Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 % above, and the car seen
+whenever at least half of it is visible as often as PD sees it, within a point).
 
 The improvement is 100 (PD - TD3) / PD of the means over seeds: positive when TD3 is better.
 `td3_better_seeds` counts the seeds on which TD3 is below PD, pairing the runs of one seed (the
@@ -25,7 +30,7 @@ import pandas as pd
 
 from vtd3.claims import Improvements, PaperClaims
 from vtd3.jobs import atomic_path
-from vtd3.metrics import METRICS
+from vtd3.metrics import DIAGNOSTICS, METRICS
 
 BASELINE, CANDIDATE = "pd", "td3"
 UNITS = {"Xdif": "m", "Ydif": "m", "Zdif": "m", "JvX": "m/s", "JvY": "m/s",
@@ -49,10 +54,12 @@ def read_metrics(runs: Sequence[tuple[Run, str | Path]]) -> pd.DataFrame:
         if missing:
             raise ValueError(f"{path}: metrics json lacks {', '.join(missing)}")
         rows.append({"trajectory": run.trajectory, "controller": run.controller,
-                     "seed": run.seed, **{m: float(values[m]) for m in METRICS}})
+                     "seed": run.seed, **{m: float(values[m]) for m in METRICS},
+                     **{d: float(values.get(d, math.nan)) for d in DIAGNOSTICS}})
     if not rows:
         raise ValueError("no runs given for the metrics table")
-    return pd.DataFrame(rows, columns=["trajectory", "controller", "seed", *METRICS])
+    return pd.DataFrame(rows, columns=["trajectory", "controller", "seed", *METRICS,
+                                       *DIAGNOSTICS])
 
 
 def improvement(baseline: float, candidate: float) -> float:
@@ -99,6 +106,49 @@ def summary_table(metrics: pd.DataFrame, paper: PaperClaims) -> pd.DataFrame:
     out = pd.DataFrame(rows)
     out["td3_better_seeds"] = out["td3_better_seeds"].astype("Int64")
     return out
+
+
+# The bar of issue 11 on TD3's mean over seeds: the largest ratio to PD's mean each metric may
+# reach (Xdif strictly below), and how far the seen share may fall below PD's.
+QUALITY_BAR = {"Xdif": 1.0, "Ydif": 1.10, "JvX": 1.25, "JvY": 1.25}
+SEEN_SLACK = 0.01
+
+
+def quality_bar(metrics: pd.DataFrame) -> pd.DataFrame:
+    """One row per trajectory and check of the bar: TD3's and PD's means, the limit and
+    whether TD3 meets it. Empty unless both controllers ran."""
+    if not {BASELINE, CANDIDATE} <= set(metrics["controller"]):
+        return pd.DataFrame(columns=["trajectory", "check", "pd", "td3", "limit", "met"])
+    means = metrics.groupby(["trajectory", "controller"], sort=False).mean(numeric_only=True)
+    rows = []
+    for trajectory in _ordered(metrics["trajectory"]):
+        pd_, td3 = means.loc[(trajectory, BASELINE)], means.loc[(trajectory, CANDIDATE)]
+        for metric, ratio in QUALITY_BAR.items():
+            limit = ratio * pd_[metric]
+            met = td3[metric] < limit if ratio == 1.0 else td3[metric] <= limit
+            rows.append({"trajectory": trajectory, "check": metric, "pd": pd_[metric],
+                         "td3": td3[metric], "limit": limit, "met": bool(met)})
+        limit = pd_["seen_visible"] - SEEN_SLACK
+        rows.append({"trajectory": trajectory, "check": "seen_visible",
+                     "pd": pd_["seen_visible"], "td3": td3["seen_visible"], "limit": limit,
+                     "met": bool(td3["seen_visible"] >= limit)})
+    return pd.DataFrame(rows)
+
+
+def bar_markdown(bar: pd.DataFrame) -> str:
+    if bar.empty:
+        return "TD3 and PD did not both run: no bar to check.\n"
+    rule = {**{m: f"< {r:g} x PD" if r == 1.0 else f"<= {r:g} x PD"
+               for m, r in QUALITY_BAR.items()},
+            "seen_visible": f">= PD - {SEEN_SLACK:g}"}
+    show = pd.DataFrame({
+        "trajectory": bar["trajectory"], "check": bar["check"],
+        "rule": [rule[c] for c in bar["check"]],
+        "PD": [num(x) for x in bar["pd"]], "TD3": [num(x) for x in bar["td3"]],
+        "limit": [num(x) for x in bar["limit"]],
+        "met": ["yes" if m else "**no**" for m in bar["met"]]})
+    return (f"{int(bar['met'].sum())} of {len(bar)} checks met.\n\n"
+            + markdown_table(show))
 
 
 def improvements(summary: pd.DataFrame) -> Improvements:
@@ -203,8 +253,8 @@ def range_markdown(ranges: pd.DataFrame) -> str:
 
 
 def summary_document(summary: pd.DataFrame, ranges: pd.DataFrame,
-                     controllers: Sequence[str]) -> str:
-    """summary.md: both tables with a line on how to read them."""
+                     controllers: Sequence[str], bar: pd.DataFrame) -> str:
+    """summary.md: the tables with a line on how to read them."""
     return (
         "# Comparison summary\n\n"
         "Mean ± sample standard deviation over seeds. TD3 vs PD: 100 (PD - TD3) / PD of the "
@@ -214,6 +264,11 @@ def summary_document(summary: pd.DataFrame, ranges: pd.DataFrame,
         + summary_markdown(summary, controllers)
         + "\n## Improvement over the paper's four trajectories\n\n"
         + range_markdown(ranges)
+        + "\n## TD3 quality bar\n\n"
+        "TD3's mean over seeds against PD's on each trajectory: Xdif below PD's, Ydif at most "
+        "10 % above it, JvX and JvY at most 25 % above, and the car seen, whenever at least half "
+        "of it is visible, as often as PD sees it (within a point).\n\n"
+        + bar_markdown(bar)
     )
 
 
@@ -236,5 +291,6 @@ def write_tables(runs: Sequence[tuple[Run, str | Path]], paper: PaperClaims,
         with atomic_path(path) as tmp:
             df.to_csv(tmp, index=False)
     with atomic_path(files.summary_md) as tmp:
-        tmp.write_text(summary_document(summary, ranges, _ordered(metrics["controller"])))
+        tmp.write_text(summary_document(summary, ranges, _ordered(metrics["controller"]),
+                                        quality_bar(metrics)))
     return summary

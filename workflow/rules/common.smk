@@ -47,6 +47,16 @@ def perception_inputs(wildcards):
     return {}
 
 
+def training_box_inputs(wildcards):
+    """Files a TD3 training needs for its boxes: those of the configured perception where it
+    renders (env.box: perception), the fitted detector box noise on the fast path."""
+    if CFG.env.box == "perception":
+        return perception_inputs(wildcards)
+    if CFG.env.box_noise == "detector":
+        return {"box_noise": f"{RESULTS}/detector/box_noise.json"}
+    return {}
+
+
 def controller_inputs(wildcards):
     """Files a rollout needs for its controller: the TD3 policy trained with the same seed."""
     if wildcards.controller == "td3":

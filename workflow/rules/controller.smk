@@ -1,5 +1,6 @@
 # TD3 trained as the paper trains it (Section 4.2): one training per seed in the vision-in-the-loop
-# environment, with the configured perception, and Fig. 10 of its training reward.
+# environment (with the configured perception, or on the fast path's projected boxes with the
+# detector's noise, env.box), Fig. 10 of its training reward and Fig. 17 of the policy it learned.
 
 TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception",
                  "tracker")
@@ -7,7 +8,7 @@ TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehic
 
 rule train_td3:
     input:
-        unpack(perception_inputs),
+        unpack(training_box_inputs),
     output:
         model=f"{RESULTS}/controller/td3/seed{{seed}}/model.zip",
         training_csv=f"{RESULTS}/controller/td3/seed{{seed}}/training.csv",
@@ -22,7 +23,7 @@ rule train_td3:
     conda:
         "../envs/vtd3.yaml"
     params:
-        perception=CFG.perception,
+        perception=CFG.perception if CFG.env.box == "perception" else "projected",
         # What the training depends on, so that Snakemake retrains when any of it changes.
         settings={key: CFG.raw[key] for key in TRAINING_KEYS},
     script:
@@ -46,3 +47,22 @@ rule fig10_td3_training:
         seeds=SEEDS,
     script:
         "../scripts/fig10_td3_training.py"
+
+
+rule fig17_policy_map:
+    input:
+        models=expand(rules.train_td3.output.model, seed=SEEDS),
+    output:
+        png=f"{RESULTS}/figures/fig17_policy_map.png",
+        pdf=f"{RESULTS}/figures/fig17_policy_map.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig17_policy_map.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig17_policy_map.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        seeds=SEEDS,
+    script:
+        "../scripts/fig17_policy_map.py"

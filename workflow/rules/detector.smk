@@ -1,5 +1,6 @@
 # YOLOv8 trained from scratch on the rendered dataset (paper Section 4.1.2), its validation
-# metrics overall and per scenario, and the figures of its training (Fig. 8) and detections (Fig. 9).
+# metrics overall and per scenario, its box error (the noise of the TD3 training fast path), and
+# the figures of its training (Fig. 8) and detections (Fig. 9).
 
 
 rule train_detector:
@@ -24,6 +25,29 @@ rule train_detector:
         detector=CFG.raw["detector"],
     script:
         "../scripts/train_detector.py"
+
+
+rule fit_box_noise:
+    input:
+        weights=rules.train_detector.output.weights,
+        index=rules.render_dataset.output.index,
+        images=rules.render_dataset.output.images,
+    output:
+        json=f"{RESULTS}/detector/box_noise.json",
+        errors=f"{RESULTS}/detector/box_errors.csv",
+        provenance=f"{RESULTS}/detector/box_noise.provenance.json",
+    log:
+        f"{RESULTS}/logs/detector/fit_box_noise.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/detector/fit_box_noise.tsv"
+    threads: 1
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        # The detector's confidence floor and input size decide which boxes it reports.
+        settings={"imgsz": CFG.raw["detector"]["imgsz"], "tracker": CFG.raw["tracker"]},
+    script:
+        "../scripts/fit_box_noise.py"
 
 
 rule fig08_detector_training:

@@ -41,13 +41,13 @@ def _seed_expanded(pattern):
 
 def upstream_figures(ext="png"):
     """The figures of the stages the rollouts used (paper Figs. 7 to 10: the detector's where
-    the perception is yolo, TD3's training where td3 runs), where a rule of that name exists
-    with an output of that extension."""
+    the perception is yolo; TD3's training and its policy map, Fig. 17, where td3 runs), where a
+    rule of that name exists with an output of that extension."""
     wanted = []
     if CFG.perception == "yolo":
         wanted += ["fig07_dataset", "fig08_detector_training", "fig09_detections"]
     if "td3" in CONTROLLERS:
-        wanted.append("fig10_td3_training")
+        wanted += ["fig10_td3_training", "fig17_policy_map"]
     return [
         path
         for name in wanted
@@ -75,13 +75,17 @@ def provenance_inputs():
 
 def training_inputs(wildcards):
     """The training outcomes the report states: the detector's validation metrics where the
-    perception is yolo, each seed's TD3 training log and its provenance where td3 runs."""
+    perception is yolo, each seed's TD3 training log and its provenance where td3 runs, and
+    the detector box noise it trained with on the fast path."""
     inputs = {}
     if CFG.perception == "yolo" and rules.has("train_detector"):
         inputs["detector_metrics"] = rules.train_detector.output.metrics
     if "td3" in CONTROLLERS and rules.has("train_td3"):
         inputs["td3_training"] = expand(rules.train_td3.output.training_csv, seed=SEEDS)
         inputs["td3_provenance"] = expand(rules.train_td3.output.provenance, seed=SEEDS)
+        if CFG.env.box == "projected" and CFG.env.box_noise == "detector":
+            inputs["box_noise"] = rules.fit_box_noise.output.json
+            inputs["box_errors"] = rules.fit_box_noise.output.errors
     return inputs
 
 

@@ -10,6 +10,7 @@ sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
     cfg = load_config(sm.config)
     detector = sm.input.get("detector_metrics")  # only where the perception is yolo
+    noise = sm.input.get("box_noise")  # only where TD3 trained on the fast path with it
     with Provenance(sm.output.provenance, cfg.raw):
         inputs = ReportInputs(
             **{k: Path(sm.input[k]) for k in ("template", "departures", "metrics_csv",
@@ -19,5 +20,7 @@ with job_log(sm.log[0]):
             detector_metrics=Path(detector) if detector else None,
             td3_training=[Path(p) for p in sm.input.get("td3_training", [])],
             td3_provenance=[Path(p) for p in sm.input.get("td3_provenance", [])],
+            box_noise=Path(noise) if noise else None,
+            box_errors=Path(sm.input.box_errors) if noise else None,
         )
         write_report(cfg, inputs, sm.output.md)

@@ -3,16 +3,19 @@ training.csv)"""
 
 from vtd3.config import load_config
 from vtd3.control.td3 import train_td3
-from vtd3.evaluation import make_perception
+from vtd3.evaluation import make_training_perception, training_box_noise
 from vtd3.jobs import Provenance, job_log
+from vtd3.perception.projected import state_noise_std
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
     cfg = load_config(sm.config)
     seed = int(sm.wildcards.seed)
     with Provenance(sm.output.provenance, cfg.raw, seed, perception=sm.params.perception,
-                    steps=cfg.td3.total_steps):
-        training = train_td3(cfg, make_perception(cfg, sm.params.perception, sm.input), seed,
-                             threads=sm.threads)
+                    box=cfg.env.box, steps=cfg.td3.total_steps):
+        noise = training_box_noise(cfg, sm.input)
+        training = train_td3(cfg, make_training_perception(cfg, sm.input, seed), seed,
+                             threads=sm.threads,
+                             caps_sigma=None if noise is None else state_noise_std(cfg, noise))
         training.save(sm.output.model, sm.output.training_csv)
     log.info("%s", training.summary())

@@ -38,12 +38,14 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, V
 from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
+from vtd3.control.caps import CapsTD3
+from vtd3.control.reward import TERMS
 from vtd3.env import VisualTrackingEnv
 from vtd3.jobs import atomic_path
 from vtd3.rollout import PerceptionFactory
 
-LOG_COLUMNS = ["step", "stage", "episode", "reward", "Rs", "Rspeed", "Rstability", "s1", "s2",
-               "action_vx", "action_vy", "detected"]
+LOG_COLUMNS = ["step", "stage", "episode", "reward", *TERMS, "s1", "s2", "action_vx",
+               "action_vy", "detected"]
 QUALITY_WINDOW = 200  # the issue's quality bar is taken over the last 200 training steps
 
 
@@ -153,7 +155,7 @@ class TrainingLog(BaseCallback):
         command = info["command"]
         self.rows.append([
             step, stage_of(step, self.params), self.episode, float(self.locals["rewards"][0]),
-            info["Rs"], info["Rspeed"], info["Rstability"], info["s1"], info["s2"],
+            *(info[term] for term in TERMS), info["s1"], info["s2"],
             float(command[0]), float(command[1]), info["detected"],
         ])
         if self.locals["dones"][0]:
@@ -179,11 +181,23 @@ class _Progress(BaseCallback):
         self.bar.close()
 
 
-def build_model(cfg: Config, env: VecEnv, seed: int) -> TD3:
-    """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing)."""
+def observed_state_dims(params: TD3Params) -> list[int]:
+    """Where (s1, s2) sit in the observation: first in every stacked frame."""
+    frame = 4 if params.observe_command else 2
+    return [k * frame + i for k in range(params.frame_stack) for i in (0, 1)]
+
+
+def build_model(cfg: Config, env: VecEnv, seed: int,
+                caps_sigma: tuple[float, float] | None = None) -> TD3:
+    """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing);
+    `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise on (s1, s2)."""
     p = cfg.td3
     noise_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
-    return TD3(
+    caps = {}
+    if p.caps_temporal > 0 or p.caps_spatial > 0:
+        caps = {"caps_temporal": p.caps_temporal, "caps_spatial": p.caps_spatial,
+                "caps_sigma": caps_sigma or (0.0, 0.0), "state_dims": observed_state_dims(p)}
+    return (CapsTD3 if caps else TD3)(
         "MlpPolicy",
         env,
         learning_rate=p.learning_rate,
@@ -201,6 +215,7 @@ def build_model(cfg: Config, env: VecEnv, seed: int) -> TD3:
         policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU},
         seed=seed,
         device="cpu",
+        **caps,
     )
 
 
@@ -239,12 +254,14 @@ def training_summary(log: pd.DataFrame, window: int = QUALITY_WINDOW) -> dict[st
 
 
 def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: int = 1,
-              progress: bool = True) -> Training:
+              progress: bool = True, caps_sigma: tuple[float, float] | None = None) -> Training:
     """Train TD3 for the three stages of `cfg.td3` with one seed; returns the model and the
-    per-step training log. Raises NonFiniteTrainingError on a NaN or inf from the env."""
+    per-step training log. `caps_sigma` is the std of the spatial CAPS noise on (s1, s2) where
+    td3.caps_sigma leaves it to the box-noise model. Raises NonFiniteTrainingError on a NaN or
+    inf from the env."""
     torch.set_num_threads(threads)
     env = make_training_env(cfg, perception)
-    model = build_model(cfg, env, seed)
+    model = build_model(cfg, env, seed, cfg.td3.caps_sigma or caps_sigma)
     # A logger with no outputs: SB3's default makes an empty /tmp/SB3-<date> folder every run.
     model.set_logger(Logger(folder=None, output_formats=[]))
     log = TrainingLog(cfg.td3)

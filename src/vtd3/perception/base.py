@@ -2,7 +2,8 @@
 
 The rollout (and the training environment) calls `observe` once per control step with the
 rendered frame; it returns the target's box or None for "no target". Implementations:
-`oracle` (the ground-truth box of the car's visible pixels) and `yolo` (YOLOv8 + BoT-SORT).
+`oracle` (the ground-truth box of the car's visible pixels), `yolo` (YOLOv8 + BoT-SORT), and
+for training only `projected` (the car's shape projected into the camera, no frame rendered).
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ class Detection:
 
 
 class Perception(Protocol):
+    renders: bool  # whether `observe` looks at the frame; the training env renders none if not
+
     def reset(self) -> None:
         """Forget every track: called at the start of an episode."""
 
-    def observe(self, frame: Frame) -> Detection | None:
-        """The target in this frame, or None when it is not seen."""
+    def observe(self, frame: Frame | None) -> Detection | None:
+        """The target in this frame (None when `renders` is False), or None when not seen."""

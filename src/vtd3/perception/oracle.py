@@ -11,6 +11,8 @@ from vtd3.sim.camera import Frame, mask_box
 
 
 class OraclePerception:
+    renders = True
+
     def __init__(self, target_uid: int, min_pixels: int = 4) -> None:
         self.target_uid = target_uid
         self.min_pixels = min_pixels

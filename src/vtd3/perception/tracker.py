@@ -89,6 +89,8 @@ class YoloDetector:
 class YoloPerception:
     """Detector + BoT-SORT + target lock, behind the `Perception` protocol."""
 
+    renders = True
+
     def __init__(self, detector: Detector, params: TrackerParams) -> None:
         import_ultralytics()
         from ultralytics.trackers.bot_sort import BOTSORT

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import pybullet as p
 
@@ -95,6 +96,41 @@ class Camera:
             ahead = R[:, 0]
         eye = state.position + self.params.forward_offset * ahead
         return eye, forward, up
+
+    def project(self, points: np.ndarray, state: DroneState) -> Box | None:
+        """The pixel box of world `points` (N, 3) seen from `state`, in whole pixels and clipped
+        to the image as the rasteriser draws them; None when a point is behind the near plane or the
+        box has no pixel inside the image.
+
+        The pinhole of `render`'s OpenGL projection: u = W/2 + f x_c / z_c, v = H/2 - f y_c / z_c
+        with f = focal_px on both axes (the vertical field of view follows from the aspect).
+        """
+        eye, forward, up = self.axes(state)
+        right = np.cross(forward, up)
+        rel = np.asarray(points, dtype=float) - eye
+        depth = rel @ forward
+        if np.any(depth <= self.params.near):
+            return None
+        u = self.width / 2 + self.focal_px * (rel @ right) / depth
+        v = self.height / 2 - self.focal_px * (rel @ up) / depth
+        if u.min() < 0 or u.max() > self.width or v.min() < 0 or v.max() > self.height:
+            # Cut by the image edge: what is drawn is the car's outline inside the frame, so
+            # clip its convex hull to the image and take the box of what is left.
+            hull = cv2.convexHull(np.stack([u, v], axis=1).astype(np.float32))
+            frame = np.array([[0, 0], [self.width, 0], [self.width, self.height],
+                              [0, self.height]], np.float32)
+            area, clipped = cv2.intersectConvexConvex(hull, frame)
+            if area <= 0.0 or clipped is None:
+                return None
+            u, v = clipped[:, 0, 0], clipped[:, 0, 1]
+        # TinyRenderer's pixel grid sits half a pixel right of and above the pinhole's: over
+        # placements 30-80 m ahead its mask boxes span [ceil(u_min), ceil(u_max)) in columns
+        # and [floor(v_min), floor(v_max)) in rows (tests/test_projected.py holds the error).
+        x1, x2 = max(math.ceil(u.min()), 0), min(math.ceil(u.max()), self.width)
+        y1, y2 = max(math.floor(v.min()), 0), min(math.floor(v.max()), self.height)
+        if x2 <= x1 or y2 <= y1:
+            return None
+        return Box(float(x1), float(y1), float(x2), float(y2))
 
     def render(
         self, state: DroneState, lighting: Lighting | None = None, segmentation_only: bool = False

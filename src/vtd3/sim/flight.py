@@ -20,6 +20,7 @@ from vtd3.sim.camera import Frame, mask_box
 from vtd3.sim.px4 import PX4Controller
 from vtd3.sim.quadrotor import DroneState
 from vtd3.sim.trajectories import CarPose
+from vtd3.sim.vehicle import car_points, car_to_world
 from vtd3.sim.world import World
 
 CarMotion = Callable[[float], CarPose]
@@ -77,19 +78,26 @@ class Flight:
         self.world.vehicle.place(self.car_motion(self.time))
         return self.world.camera.render(self.world.drone.state())
 
-    def reference_area(self, car: CarPose, distance: float) -> float:
+    def reference_area(self, car: CarPose, distance: float, projected: bool = False) -> float:
         """S_des: area (px^2) of the car's box seen from the ideal start, `distance` behind it
-        along -y at the configured altitude, level. Measured by rendering, never typed.
+        along -y at the configured altitude, level. Measured by rendering, never typed; with
+        `projected`, by projecting the car's shape as the training fast path sees every box.
 
         The drone's own body (at its jittered start, which may be right in front of the ideal
         eye) is moved out of sight for this render and put back exactly as it was.
         """
+        eye = np.array([car.x, car.y - distance, self.cfg.px4.altitude_sp])
+        if projected:
+            points = car_to_world(car_points(self.cfg.vehicle), car)
+            box = self.world.camera.project(points, level_state(eye, self.yaw))
+            if box is None:
+                raise RuntimeError(f"the car at {car} is not in view from {eye.tolist()}")
+            return box.area
         uid, client = self.world.drone.uid, self.world.client
         pose = p.getBasePositionAndOrientation(uid, client)
         velocity = p.getBaseVelocity(uid, client)
         p.resetBasePositionAndOrientation(uid, [0.0, 0.0, -50.0], pose[1], client)
         self.world.vehicle.place(car)
-        eye = np.array([car.x, car.y - distance, self.cfg.px4.altitude_sp])
         frame = self.world.camera.render(level_state(eye, self.yaw), segmentation_only=True)
         p.resetBasePositionAndOrientation(uid, *pose, client)
         p.resetBaseVelocity(uid, *velocity, client)

@@ -56,14 +56,21 @@ def _quat_from_rotation(R: np.ndarray) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors: np.cross's own products, without its axis handling, which
+    costs more than the arithmetic on vectors this small (the cascade runs at 240 Hz)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _quat_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Shortest rotation taking unit vector u to unit vector v."""
     w = 1.0 + float(u @ v)
-    axis = np.cross(u, v)
+    axis = _cross(u, v)
     if w < 1e-9:  # opposite vectors: rotate about any axis orthogonal to u
-        axis = np.cross(u, [1.0, 0.0, 0.0])
+        axis = _cross(u, [1.0, 0.0, 0.0])
         if np.linalg.norm(axis) < 1e-6:
-            axis = np.cross(u, [0.0, 1.0, 0.0])
+            axis = _cross(u, [0.0, 1.0, 0.0])
         w = 0.0
     q = np.array([w, *axis])
     return q / np.linalg.norm(q)
@@ -161,9 +168,9 @@ def attitude_from_thrust(thr_sp: np.ndarray, yaw_sp: float) -> tuple[np.ndarray,
     collective = float(np.linalg.norm(thr_sp))
     body_z = thr_sp / collective if collective > 1e-9 else np.array([0.0, 0.0, 1.0])
     x_c = np.array([math.cos(yaw_sp), math.sin(yaw_sp), 0.0])
-    body_y = np.cross(body_z, x_c)
+    body_y = _cross(body_z, x_c)
     body_y /= np.linalg.norm(body_y)
-    body_x = np.cross(body_y, body_z)
+    body_x = _cross(body_y, body_z)
     R_sp = np.column_stack([body_x, body_y, body_z])
     return _quat_from_rotation(R_sp), collective
 

@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+
+import numpy as np
 
 from vtd3.config import Trajectory, VehicleParams
 
@@ -70,11 +73,45 @@ class CarPath:
         i = min(int(t // period), len(self._lengths) - 1)
         tau = t - i * period
         (x0, y0), heading = self._starts[i], self._headings[i]
-        if tau <= self._T:
-            s, v = self._distance(tau, self._cruise[i])
+        if tau <= self._T or i == len(self._lengths) - 1:  # the last leg ends with no pause
+            s, v = self._distance(min(tau, self._T), self._cruise[i])
             return CarPose(x0 + s * math.cos(heading), y0 + s * math.sin(heading), heading, v)
         # Pause: stand at the segment end and turn smoothly (cosine blend) to the next heading.
         x1, y1 = self._ends[i]
         turn = _wrap(self._headings[i + 1] - heading)
         blend = 0.5 - 0.5 * math.cos(math.pi * (tau - self._T) / self._pause)
         return CarPose(x1, y1, _wrap(heading + blend * turn), 0.0)
+
+
+def random_waypoints(
+    start: CarPose,
+    legs: int,
+    leg_length: tuple[float, float],
+    max_turn: float,
+    inside: Callable[[float, float], bool],
+    rng: np.random.Generator,
+    tries: int = 50,
+) -> tuple[tuple[float, float], ...]:
+    """A random multi-leg path from `start`: `legs` legs of lengths drawn in `leg_length` (m),
+    the first along the start heading, each next one turned by up to `max_turn` (rad) either
+    way; every corner satisfies `inside(x, y)` (the ground, less a margin). A corner that would
+    leave it is drawn again up to `tries` times, the first leg then in any direction, after
+    which the path ends there (so a car placed near the edge may drive fewer legs)."""
+    points = [(start.x, start.y)]
+    heading = start.yaw
+    for leg in range(legs):
+        for attempt in range(tries):
+            if leg == 0:
+                turn = 0.0 if attempt == 0 else rng.uniform(-math.pi, math.pi)
+            else:
+                turn = rng.uniform(-max_turn, max_turn)
+            length = rng.uniform(*leg_length)
+            x = points[-1][0] + length * math.cos(heading + turn)
+            y = points[-1][1] + length * math.sin(heading + turn)
+            if inside(x, y):
+                points.append((x, y))
+                heading += turn
+                break
+        else:
+            break
+    return tuple(points)
