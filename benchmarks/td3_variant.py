@@ -1,18 +1,21 @@
-"""Train one TD3 variant on several seeds and fly it against PD: one row of the README's table.
+"""Train TD3 variants on several seeds and fly them against PD: the rows of the README's table.
 
     nice -n 10 python benchmarks/td3_variant.py --name NAME [--set '{td3: {...}}']
-        [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
+    nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
+        [--only NAME ...] [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
         [--weights results/detector/weights/best.pt] [--box-noise results/detector/box_noise.json]
         [--out results/variants]
 
-The variant is config/config.yaml with the YAML mapping of --set merged on top. Every seed
-trains with that seed (on the fast path where the variant's env.box is projected) and flies
-the evaluation trajectories with the same seed and the rollout perception; PD flies the same
-trajectories with the same seeds once per perception (cached under OUT/pd_<perception>).
-Written to OUT/NAME: seed{N}/model.zip, training.csv, metrics.csv per seed, and summary.csv,
-the mean over seeds beside PD's. Printed: training time per 1000 steps, the mean of each
-metric and diagnostic per trajectory for TD3 and PD, and the issue's bar on each trajectory
-(TD3 Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 % above).
+A variant is config/config.yaml with the YAML mapping of its `set` merged on top; --variants
+reads a list of {name, set}. Every seed trains with that seed (on the fast path where the
+variant's env.box is projected) and flies the evaluation trajectories with the same seed and
+the rollout perception; PD flies the same trajectories with the same seeds once per
+perception (cached under OUT/pd_<perception>). All (variant, seed) jobs share one pool of
+--jobs worker processes, one thread each. Written to OUT/NAME: seed{N}/model.zip, training.csv
+and metrics.csv per seed, summary.csv (the mean over seeds beside PD's) and variant.json.
+Printed per variant: training time per 1000 steps, the mean of each metric and diagnostic per
+trajectory for TD3 and PD, and the issue's bar on each trajectory (TD3 Xdif below PD's, Ydif
+at most 10 % above, JvX and JvY at most 25 % above).
 """
 
 from __future__ import annotations
@@ -95,45 +98,21 @@ def mean_by_trajectory(folder: Path, seeds: list[int]) -> pd.DataFrame:
     return pd.concat(tables).groupby("trajectory", sort=False).mean(numeric_only=True)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--name", required=True)
-    parser.add_argument("--set", default="{}", help="YAML mapping merged onto config.yaml")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
-    parser.add_argument("--weights", default=str(ROOT / "results/detector/weights/best.pt"))
-    parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
-    parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
-    args = parser.parse_args()
-
-    overlay = yaml.safe_load(args.set) or {}
-    inputs = {"weights": args.weights, "box_noise": args.box_noise}
-    out = args.out / args.name
-    pd_out = args.out / f"pd_{args.perception}"
-    with ProcessPoolExecutor(args.jobs) as pool:
-        pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")
-                   for s in args.seeds if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
-        jobs = [pool.submit(run_seed, overlay, args.perception, inputs, s, out / f"seed{s}")
-                for s in args.seeds]
-        trainings = [job.result() for job in jobs]
-        for job in pd_jobs:
-            job.result()
-
-    td3 = mean_by_trajectory(out, args.seeds)
-    pd_ = mean_by_trajectory(pd_out, args.seeds)
-    summary = pd.concat({"td3": td3, "pd": pd_}, axis=1)
-    summary.to_csv(out / "summary.csv")
+def report(name: str, overlay: dict, trainings: list[dict], seeds: list[int], out: Path,
+           pd_out: Path, perception: str, jobs: int) -> None:
+    """Write the variant's summary and print its table and bar."""
+    td3 = mean_by_trajectory(out, seeds)
+    pd_ = mean_by_trajectory(pd_out, seeds)
+    pd.concat({"td3": td3, "pd": pd_}, axis=1).to_csv(out / "summary.csv")
     (out / "variant.json").write_text(json.dumps(
-        {"name": args.name, "set": overlay, "seeds": args.seeds, "perception": args.perception,
+        {"name": name, "set": overlay, "seeds": seeds, "perception": perception,
          "trainings": trainings}, indent=2, default=float))
     steps = trainings[0]["steps"]
     per_k = [t["train_s"] / steps * 1000 for t in trainings]
-    print(f"variant {args.name} {overlay}: {steps} steps, {min(per_k):.1f}-{max(per_k):.1f} s "
-          f"per 1000 steps (one worker of {args.jobs}); rollouts with {args.perception}, seeds "
-          f"{args.seeds}")
-    for name, table in (("TD3", td3), ("PD", pd_)):
-        print(f"{name}, mean over seeds:")
+    print(f"\nvariant {name} {overlay}: {steps} steps, {min(per_k):.1f}-{max(per_k):.1f} s per "
+          f"1000 steps (one worker of {jobs}); rollouts with {perception}, seeds {seeds}")
+    for label, table in (("TD3", td3), ("PD", pd_)):
+        print(f"{label}, mean over seeds:")
         print(table[SHOWN].round(3).to_string())
     passed = 0
     for trajectory in td3.index:
@@ -142,8 +121,45 @@ def main() -> None:
         passed += sum(ok.values())
         print(f"bar {trajectory}: " + ", ".join(
             f"{m} {100 * (r - 1):+.0f} % {'ok' if ok[m] else 'MISS'}" for m, r in checks.items()))
-    print(f"bar: {passed} of {len(BAR) * len(td3)} checks met")
-    print(f"written to {out}")
+    print(f"bar: {passed} of {len(BAR) * len(td3)} checks met; written to {out}", flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--name")
+    parser.add_argument("--set", default="{}", help="YAML mapping merged onto config.yaml")
+    parser.add_argument("--variants", type=Path, help="YAML list of {name, set}")
+    parser.add_argument("--only", nargs="+", help="with --variants: these names only")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
+    parser.add_argument("--weights", default=str(ROOT / "results/detector/weights/best.pt"))
+    parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
+    parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
+    args = parser.parse_args()
+    if args.variants:
+        variants = yaml.safe_load(args.variants.read_text())
+        variants = [v for v in variants if not args.only or v["name"] in args.only]
+    elif args.name:
+        variants = [{"name": args.name, "set": yaml.safe_load(args.set) or {}}]
+    else:
+        parser.error("give --name (and --set) or --variants")
+
+    inputs = {"weights": args.weights, "box_noise": args.box_noise}
+    pd_out = args.out / f"pd_{args.perception}"
+    with ProcessPoolExecutor(args.jobs) as pool:
+        pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")
+                   for s in args.seeds if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
+        jobs = {v["name"]: [pool.submit(run_seed, v["set"] or {}, args.perception, inputs, s,
+                                        args.out / v["name"] / f"seed{s}")
+                            for s in args.seeds]
+                for v in variants}
+        for job in pd_jobs:
+            job.result()
+        for v in variants:
+            trainings = [job.result() for job in jobs[v["name"]]]
+            report(v["name"], v["set"] or {}, trainings, args.seeds, args.out / v["name"],
+                   pd_out, args.perception, args.jobs)
 
 
 if __name__ == "__main__":

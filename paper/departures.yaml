@@ -208,9 +208,9 @@
     One placement is one gymnasium episode of at most 100 steps (truncated, so TD3 bootstraps
     through its end): the drone restarts hovering at its jittered start and the car is parked
     30-80 m ahead, within 70 % of the half field of view sideways, at any heading
-    (config env.*). S_des is measured by rendering that car from 40 m behind it. The car stays
-    parked (env.drive_range [0, 0]; a range above zero lets it drive straight ahead, one
-    trajectory segment, before it parks).
+    (config env.*). S_des is measured from 40 m behind that car (rendered, or projected on the
+    fast path). With env.moving_fraction above zero, that share of the episodes gives the car a
+    random path of env.legs legs from there instead (see "TD3 training with moving cars").
   reason: >-
     s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which
     covers the boxes of the rollouts around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m,
@@ -253,3 +253,58 @@
     earlier commit); after 8000 steps it had the car in view at the end of all 12. The Training
     section gives this run's tracking error at the end of training.
   when: {td3.random_steps: 4000}
+- topic: TD3 training boxes, the fast path
+  paper: Every training step renders the simulator's frame and runs YOLOv8 + BoT-SORT on it.
+  ours: >-
+    No frame is rendered in training (env.box: projected): the car's shape (its part corners
+    and wheel rims) is projected into the camera, which gives the box of its rendered mask
+    within a pixel (tests/test_projected.py, 100 placements), and each box gets one draw of the
+    trained detector's box error, fitted on the dataset's validation images where the whole car
+    is visible (results/detector/box_noise.json; the Training section states it). The rollouts
+    render and run YOLO + BoT-SORT as the paper does; env.box: perception puts the paper's
+    setting back.
+  reason: >-
+    A training step with YOLO in the loop costs a render (about 38 ms) and a detection with
+    tracking (about 43 ms) beside its 9 ms of physics, so 8000 steps took 10 to 21 min and every
+    variant could be tried on one to three seeds only. The training env has no walls, so the box
+    of the visible pixels is the box of the whole car, which projection gives without rendering.
+    The detector's misses are not drawn: BoT-SORT carries a track through a missed detection in
+    the rollouts, while a training episode ends on a loss.
+  when: {controllers: td3, env.box: projected}
+- topic: TD3 training with moving cars
+  paper: The car stands still while the drone trains; it is moved to a new place every 100 steps.
+  ours: >-
+    In a share env.moving_fraction of the episodes the car drives a random path of env.legs
+    legs from its placement, each env.leg_length long and turned by up to env.max_turn_deg
+    from the one before, with the evaluation's speed profile (accelerate, cruise, decelerate,
+    a stop of env.pause_range while it turns); the other episodes keep the paper's parked car.
+    None of the paths is an evaluation trajectory.
+  reason: >-
+    Training on parked cars only, the policy never met the lag of following a car that drives
+    at 4-5.6 m/s, which is all the evaluation asks; a velocity-form PI controller that removes
+    that lag halves PD's Xdif, so there is room to learn it.
+  when: {controllers: td3, env.moving_fraction: 0.5}
+- topic: TD3 reward, the dense form
+  paper: R = W1 Rs + W2 Rspeed + W3 Rstability, Eqs. (9)-(12).
+  ours: >-
+    R = We Rerror + Wc Rchange (reward.form: dense): Rerror = -(|s1| + min(|s2|, 1)) / 2 on
+    every step and Rchange = -|(a_t - a_t-1) / Max|^2 / 8, the change of command, with
+    We, Wc = reward.dense_weights; the lost-target penalty stays below -(We + Wc) / (1 - gamma).
+  reason: >-
+    Rs is a potential difference (Ng et al. 1999): over an episode it sums to |s_0| - |s_T|, so
+    a policy that chatters around the target earns what one that holds still does, and at gamma
+    0.99 the error itself is priced at only 1 - gamma per step. In the published run the command
+    changed by 2.0-5.7 m/s RMS per step against PD's 0.17-0.70. A dense error penalty with a
+    cost on the change of command prices both.
+  when: {controllers: td3, reward.form: dense}
+- topic: TD3 actor, smoothness regularisers (CAPS)
+  paper: The actor maximises Q alone.
+  ours: >-
+    The actor loss adds CAPS' temporal and spatial terms (Mysore et al., ICRA 2021):
+    td3.caps_temporal times the mean |pi(s_t) - pi(s_t+1)| over successive states of one
+    episode, and td3.caps_spatial times the mean |pi(s) - pi(s + eps)|, eps drawn on (s1, s2)
+    with the std that the fitted detector box noise gives a car at 40 m.
+  reason: >-
+    A policy whose command swings between two values for nearly the same state chatters with
+    period two, as the published run's did; CAPS asks for similar commands for similar states.
+  when: {controllers: td3, td3.caps_temporal: 0.5}

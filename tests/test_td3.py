@@ -98,6 +98,8 @@ def test_same_seed_same_policy_other_seed_other_policy(trained):
 class NanAfter:
     """Perception that reports a box of NaN coordinates from its n-th frame on."""
 
+    renders = True
+
     def __init__(self, flight, n: int) -> None:
         self.inner, self.n, self.frames = OraclePerception(flight.uid), n, 0
 

@@ -22,9 +22,13 @@ from vtd3.config import PX4Params
 from vtd3.sim.quadrotor import GRAVITY, DroneState, Quadrotor
 
 
+# The quaternion and vector helpers unpack to Python floats: the same float64 arithmetic, bit
+# for bit, without numpy's per-scalar overhead, which dominated the 240 Hz cascade's cost.
+
+
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
+    aw, ax, ay, az = a.tolist()
+    bw, bx, by, bz = b.tolist()
     return np.array([
         aw * bw - ax * bx - ay * by - az * bz,
         aw * bx + ax * bw + ay * bz - az * by,
@@ -57,10 +61,10 @@ def _quat_from_rotation(R: np.ndarray) -> np.ndarray:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b of two 3-vectors: np.cross's own products, without its axis handling, which
-    costs more than the arithmetic on vectors this small (the cascade runs at 240 Hz)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    """a x b of two 3-vectors: np.cross's own products, without its axis handling."""
+    a0, a1, a2 = np.asarray(a, dtype=float).tolist()
+    b0, b1, b2 = np.asarray(b, dtype=float).tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def _quat_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -206,7 +210,7 @@ class AttitudeControl:
 
 
 def _rotation(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = q
+    w, x, y, z = q.tolist()
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],

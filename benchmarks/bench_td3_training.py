@@ -1,0 +1,62 @@
+"""What 1000 TD3 training steps cost on one thread: the fast path beside the rendered paths.
+
+    python benchmarks/bench_td3_training.py [--steps 1000] [--paths projected oracle yolo]
+        [--weights results/detector/weights/best.pt] [--box-noise results/detector/box_noise.json]
+
+Each path trains the study's TD3 (config/config.yaml: its updates, observation and reward)
+for --steps steps from scratch with seed 0, the first half random and every later step updated
+as the study updates, and prints the wall time per 1000 steps:
+
+    projected   env.box: projected with the fitted detector box noise (the study's fast path)
+    oracle      rendered frames, the mask box (ground truth)
+    yolo        rendered frames, YOLOv8 + BoT-SORT (the paper's setting)
+
+All run in this process, one after the other, so they share the machine's state.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import torch
+
+from vtd3.config import load_config, merge, read_yaml
+from vtd3.control.td3 import train_td3
+from vtd3.evaluation import make_training_perception, training_box_noise
+from vtd3.perception.projected import state_noise_std
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--weights", default=str(ROOT / "results/detector/weights/best.pt"))
+    parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
+    parser.add_argument("--paths", nargs="+", default=["projected", "oracle", "yolo"])
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    inputs = {"weights": args.weights, "box_noise": args.box_noise}
+    half = args.steps // 2
+    for path in args.paths:
+        env = ({"box": "projected"} if path == "projected"
+               else {"box": "perception"})
+        overlay = {"env": env, "perception": "oracle" if path == "oracle" else "yolo",
+                   "td3": {"random_steps": half, "noise_steps": args.steps - half,
+                           "policy_steps": 0}}
+        cfg = load_config(merge(read_yaml(ROOT / "config/config.yaml"), overlay))
+        noise = training_box_noise(cfg, inputs)
+        sigma = None if noise is None else state_noise_std(cfg, noise)
+        start = time.perf_counter()
+        train_td3(cfg, make_training_perception(cfg, inputs, 0), 0, progress=False,
+                  caps_sigma=sigma)
+        seconds = time.perf_counter() - start
+        print(f"{path:>10}: {1000 * seconds / args.steps:6.1f} s per 1000 steps "
+              f"({args.steps} steps, updates of {cfg.td3.gradient_steps} gradient steps every "
+              f"{cfg.td3.train_freq} from step {half})", flush=True)
+
+
+if __name__ == "__main__":
+    main()
