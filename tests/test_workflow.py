@@ -9,6 +9,7 @@ executed once in all; the tests below read what it left.
 from __future__ import annotations
 
 import base64
+import json
 import os
 import re
 import shutil
@@ -131,6 +132,7 @@ class SmokeRun:
     killed: list[set[str]] = field(default_factory=list)
     kept: list[dict[str, int]] = field(default_factory=list)
     resumed_jobs: int = 0
+    resumed_output: str = ""
     locked_message: str = ""
 
 
@@ -149,7 +151,8 @@ def smoke(tmp_path_factory) -> SmokeRun:
     result.locked_message = locked.stdout + locked.stderr if locked.returncode else ""
     run(repo, "--unlock", timeout=120)
     # 3. The same command again finishes the run.
-    result.resumed_jobs = total_jobs(run(repo))
+    result.resumed_output = run(repo)
+    result.resumed_jobs = total_jobs(result.resumed_output)
     return result
 
 
@@ -210,3 +213,71 @@ def test_a_figure_builds_alone(smoke):
     assert re.search(r"^fig12_tracking\s+1$", rebuilt, flags=re.MULTILINE)
     assert total_jobs(rebuilt) == 1
     assert (repo / target).exists()
+
+
+def report_data(html: str, name: str) -> object:
+    """One of the data objects Snakemake's report page embeds: `var NAME = {...};`."""
+    found = re.search(rf'<script id="\w+">\s*var {name} = (.*?);\n', html)
+    assert found, f"no {name} in the report"
+    return json.loads(found.group(1))
+
+
+def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
+    repo = smoke.repo
+    run(repo, "--report", "results/report.html", timeout=300)
+    html = (repo / "results" / "report.html").read_text()
+    results = report_data(html, "results")
+    categories = report_data(html, "categories")
+    shown = {path: category for category, subs in categories.items()
+             for files in subs.values() for path in files}
+    figures = sorted((repo / "results" / "figures").glob("*.png"))
+    tables = sorted((repo / "results" / "tables").glob("*.csv")) + [
+        repo / "results" / "tables" / "summary.md"]
+    assert len(figures) >= 11 and len(tables) == 5
+    for path in [*figures, *tables, repo / "results" / "report" / "reproduction.md"]:
+        rel = path.relative_to(repo).as_posix()
+        assert rel in results, f"{rel} is not in the report"
+        entry = results[rel]
+        assert len(entry["caption"]) > 80, rel
+        # Embedded, so the page is self-contained: the file's bytes are in it.
+        data = entry["data_uri"].split("base64,", 1)[1]
+        assert base64.b64decode(data) == path.read_bytes(), rel
+    # The categories follow the paper; each trajectory has its own bar figure's subcategory.
+    cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
+    assert set(categories) == {"Reproduction report", "Section 4.1 Perception",
+                               "Section 4.2 TD3 training", "Section 4.3 Comparison"}
+    assert shown["results/figures/fig09_detections.png"] == "Section 4.1 Perception"
+    assert shown["results/figures/fig10_td3_training.png"] == "Section 4.2 TD3 training"
+    assert shown["results/tables/summary.csv"] == "Section 4.3 Comparison"
+    assert len(categories["Section 4.3 Comparison"]) == 1 + len(cfg.evaluate)
+    for trajectory in cfg.evaluate:
+        assert shown[f"results/figures/{bar_figure_name(trajectory)}.png"] == \
+            "Section 4.3 Comparison"
+    # Captions carry the run's numbers; the summary table is shown in its caption.
+    assert f"seed {cfg.seeds[0]}" in results["results/figures/fig12_tracking.png"]["caption"]
+    assert "| triangular | Xdif (m) |" in results["results/tables/summary.md"]["caption"]
+    # The front page links the reproduction report.
+    assert "showResultInfo('results/report/reproduction.md')" in html
+    # Snakemake's runtime statistics: every job of the run, with its time.
+    runtimes = report_data(html, "runtimes_spec")["data"]["values"]
+    timed = {row["rule"] for row in runtimes if row["runtime"] > 0}
+    assert {"rollout", "train_td3", "metrics", "tables", "report"} <= timed
+    assert sum(row["rule"] == "rollout" for row in runtimes) == \
+        len(cfg.evaluate) * len(cfg.controllers) * len(cfg.seeds)
+
+
+def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke):
+    # The finishing run ran rollouts and trainings two at a time: none of their tqdm bars
+    # reached the terminal, which shows Snakemake's own job progress.
+    terminal = smoke.resumed_output
+    assert re.search(r"^\d+ of \d+ steps \(\d+%\) done$", terminal, flags=re.MULTILINE)
+    assert not re.search(r"\d+/\d+ \[[\d:]+<", terminal), "a progress bar reached the terminal"
+    assert "it/s]" not in terminal
+    logs = sorted((smoke.repo / "results" / "logs" / "rollout").glob("*.log"))
+    assert logs
+    for log in logs:
+        # The bar's refreshes, in order, up to the last it drew (the bar is cleared at its end).
+        text = log.read_text()
+        steps = [int(n) for n in re.findall(r"rollout \w+:\s+\d+%\|[^|]*\| (\d+)/\d+", text)]
+        assert len(steps) > 5 and steps == sorted(steps), log
+        assert "rows, detected in" in text

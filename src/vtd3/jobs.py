@@ -23,7 +23,14 @@ PACKAGES = ("vtd3", "torch", "ultralytics", "pybullet", "stable-baselines3", "gy
 
 @contextlib.contextmanager
 def job_log(path: str | os.PathLike[str]) -> Iterator[logging.Logger]:
-    """Send Python logging and uncaught tracebacks of the job to its Snakemake log file."""
+    """Send everything the job writes to its Snakemake log file: Python logging, uncaught
+    tracebacks, and its standard output and error, where tqdm draws its progress bars.
+
+    Snakemake passes a job's own streams to its terminal, so the bars of two parallel jobs would
+    interleave with each other and with Snakemake's job progress. In the log a bar refreshes in
+    place (`tail -f` shows it live). The streams are redirected at the file descriptor level, so
+    what C libraries print (PyBullet, OpenMP) and what a library's handler bound to the original
+    sys.stdout writes (ultralytics) land there too; they are restored when the block ends."""
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     handler = logging.FileHandler(path, mode="w")
     handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
@@ -31,13 +38,36 @@ def job_log(path: str | os.PathLike[str]) -> Iterator[logging.Logger]:
     root.addHandler(handler)
     root.setLevel(logging.INFO)
     try:
-        yield logging.getLogger("vtd3")
-    except Exception:
-        logging.getLogger("vtd3").exception("job failed")
-        raise
+        with _streams_to(handler.stream):
+            try:
+                yield logging.getLogger("vtd3")
+            except Exception:
+                logging.getLogger("vtd3").exception("job failed")
+                raise
     finally:
         root.removeHandler(handler)
         handler.close()
+
+
+@contextlib.contextmanager
+def _streams_to(stream: Any) -> Iterator[None]:
+    """Point file descriptors 1 and 2 at `stream`'s file for the block. They share its open file
+    (one offset), so the log handler's lines and the streams' bytes never overwrite each other."""
+    for out in (sys.stdout, sys.stderr):
+        with contextlib.suppress(AttributeError, ValueError, OSError):
+            out.flush()
+    saved = [os.dup(fd) for fd in (1, 2)]
+    try:
+        for fd in (1, 2):
+            os.dup2(stream.fileno(), fd)
+        yield
+    finally:
+        for out in (sys.stdout, sys.stderr):
+            with contextlib.suppress(AttributeError, ValueError, OSError):
+                out.flush()
+        for fd, copy in zip((1, 2), saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
 
 
 @contextlib.contextmanager

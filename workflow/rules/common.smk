@@ -62,3 +62,16 @@ def controller_inputs(wildcards):
     if wildcards.controller == "td3":
         return {"model": f"{RESULTS}/controller/td3/seed{wildcards.seed}/model.zip"}
     return {}
+
+
+# Memory and time limits of every rule, for a cluster (profiles/slurm).
+include: "resources.smk"
+
+# The categories of the HTML report (`snakemake --report`), after the paper's sections. Its menu
+# sorts them by name, so these put the write-up first and the sections in the paper's order (no
+# colon: a category's name is also a link target in the captions' reStructuredText).
+REPORT_DOCUMENT = "Reproduction report"
+REPORT_PERCEPTION = "Section 4.1 Perception"
+REPORT_TD3 = "Section 4.2 TD3 training"
+REPORT_COMPARISON = "Section 4.3 Comparison"
+REPORT_ALL_TRAJECTORIES = "All trajectories"

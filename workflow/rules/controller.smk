@@ -18,6 +18,9 @@ rule train_td3:
     benchmark:
         f"{RESULTS}/benchmarks/train_td3/seed{{seed}}.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=td3_runtime,
     # The trainings are the longest jobs after the detector: start them before the rollouts.
     priority: 10
     conda:
@@ -34,13 +37,20 @@ rule fig10_td3_training:
     input:
         training_csv=expand(rules.train_td3.output.training_csv, seed=SEEDS),
     output:
-        png=f"{RESULTS}/figures/fig10_td3_training.png",
+        png=report(
+            f"{RESULTS}/figures/fig10_td3_training.png",
+            caption="../report/fig10_td3_training.rst",
+            category=REPORT_TD3,
+        ),
         pdf=f"{RESULTS}/figures/fig10_td3_training.pdf",
     log:
         f"{RESULTS}/logs/figures/fig10_td3_training.log",
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig10_td3_training.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -53,13 +63,20 @@ rule fig17_policy_map:
     input:
         models=expand(rules.train_td3.output.model, seed=SEEDS),
     output:
-        png=f"{RESULTS}/figures/fig17_policy_map.png",
+        png=report(
+            f"{RESULTS}/figures/fig17_policy_map.png",
+            caption="../report/fig17_policy_map.rst",
+            category=REPORT_TD3,
+        ),
         pdf=f"{RESULTS}/figures/fig17_policy_map.pdf",
     log:
         f"{RESULTS}/logs/figures/fig17_policy_map.log",
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig17_policy_map.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:

@@ -13,6 +13,9 @@ rule render_dataset:
     benchmark:
         f"{RESULTS}/benchmarks/dataset/render_dataset.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=dataset_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -27,13 +30,21 @@ rule fig07_dataset:
         index=rules.render_dataset.output.index,
         images=rules.render_dataset.output.images,
     output:
-        png=f"{RESULTS}/figures/fig07_dataset.png",
+        png=report(
+            f"{RESULTS}/figures/fig07_dataset.png",
+            caption="../report/fig07_dataset.rst",
+            category=REPORT_PERCEPTION,
+            subcategory="Dataset",
+        ),
         pdf=f"{RESULTS}/figures/fig07_dataset.pdf",
     log:
         f"{RESULTS}/logs/figures/fig07_dataset.log",
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig07_dataset.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     script:

@@ -19,6 +19,9 @@ rule train_detector:
     benchmark:
         f"{RESULTS}/benchmarks/detector/train_detector.tsv"
     threads: CFG.detector.threads
+    resources:
+        mem_mb=detector_mem_mb,
+        runtime=detector_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -41,6 +44,9 @@ rule fit_box_noise:
     benchmark:
         f"{RESULTS}/benchmarks/detector/fit_box_noise.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=detection_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -54,13 +60,21 @@ rule fig08_detector_training:
     input:
         results_csv=rules.train_detector.output.results_csv,
     output:
-        png=f"{RESULTS}/figures/fig08_detector_training.png",
+        png=report(
+            f"{RESULTS}/figures/fig08_detector_training.png",
+            caption="../report/fig08_detector_training.rst",
+            category=REPORT_PERCEPTION,
+            subcategory="Detector",
+        ),
         pdf=f"{RESULTS}/figures/fig08_detector_training.pdf",
     log:
         f"{RESULTS}/logs/figures/fig08_detector_training.log",
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig08_detector_training.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     script:
@@ -73,13 +87,21 @@ rule fig09_detections:
         index=rules.render_dataset.output.index,
         images=rules.render_dataset.output.images,
     output:
-        png=f"{RESULTS}/figures/fig09_detections.png",
+        png=report(
+            f"{RESULTS}/figures/fig09_detections.png",
+            caption="../report/fig09_detections.rst",
+            category=REPORT_PERCEPTION,
+            subcategory="Detector",
+        ),
         pdf=f"{RESULTS}/figures/fig09_detections.pdf",
     log:
         f"{RESULTS}/logs/figures/fig09_detections.log",
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig09_detections.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     script:

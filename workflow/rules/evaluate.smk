@@ -13,6 +13,9 @@ rule rollout:
     benchmark:
         f"{RESULTS}/benchmarks/rollout/{{trajectory}}_{{controller}}_seed{{seed}}.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=rollout_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -31,6 +34,9 @@ rule metrics:
     benchmark:
         f"{RESULTS}/benchmarks/metrics/{{trajectory}}_{{controller}}_seed{{seed}}.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     script:

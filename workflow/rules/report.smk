@@ -4,21 +4,49 @@
 include: "report_common.smk"
 
 
+# The front page of the HTML report, `snakemake --report results/report.html`; the figures and
+# tables it shows are flagged with report() in each stage's rules.
+report: "../report/workflow.rst"
+
+
 rule tables:
     input:
         metrics=metrics_files(),
         claims="paper/claims.yaml",
     output:
-        metrics_csv=f"{RESULTS}/tables/metrics.csv",
-        summary_csv=f"{RESULTS}/tables/summary.csv",
-        summary_md=f"{RESULTS}/tables/summary.md",
-        range_csv=f"{RESULTS}/tables/improvement_range.csv",
+        metrics_csv=report(
+            f"{RESULTS}/tables/metrics.csv",
+            caption="../report/metrics_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
+        summary_csv=report(
+            f"{RESULTS}/tables/summary.csv",
+            caption="../report/summary_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
+        summary_md=report(
+            f"{RESULTS}/tables/summary.md",
+            caption="../report/summary_md.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
+        range_csv=report(
+            f"{RESULTS}/tables/improvement_range.csv",
+            caption="../report/improvement_range_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
         provenance=f"{RESULTS}/tables/tables.provenance.json",
     log:
         f"{RESULTS}/logs/report/tables.log",
     benchmark:
         f"{RESULTS}/benchmarks/report/tables.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -32,13 +60,21 @@ rule claims_check:
         summary_csv=rules.tables.output.summary_csv,
         claims="paper/claims.yaml",
     output:
-        csv=f"{RESULTS}/tables/claims.csv",
+        csv=report(
+            f"{RESULTS}/tables/claims.csv",
+            caption="../report/claims_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
         provenance=f"{RESULTS}/tables/claims.provenance.json",
     log:
         f"{RESULTS}/logs/report/claims_check.log",
     benchmark:
         f"{RESULTS}/benchmarks/report/claims_check.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -49,7 +85,12 @@ rule claims_check:
 
 rule fig11_trajectories:
     output:
-        png=f"{RESULTS}/figures/fig11_trajectories.png",
+        png=report(
+            f"{RESULTS}/figures/fig11_trajectories.png",
+            caption="../report/fig11_trajectories.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
         pdf=f"{RESULTS}/figures/fig11_trajectories.pdf",
         provenance=f"{RESULTS}/figures/fig11_trajectories.provenance.json",
     log:
@@ -57,6 +98,9 @@ rule fig11_trajectories:
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig11_trajectories.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -80,7 +124,12 @@ rule fig12_tracking:
             seed=[TRACKING_SEED] * len(tracking_runs()),
         ),
     output:
-        png=f"{RESULTS}/figures/fig12_tracking.png",
+        png=report(
+            f"{RESULTS}/figures/fig12_tracking.png",
+            caption="../report/fig12_tracking.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
         pdf=f"{RESULTS}/figures/fig12_tracking.pdf",
         provenance=f"{RESULTS}/figures/fig12_tracking.provenance.json",
     log:
@@ -88,6 +137,9 @@ rule fig12_tracking:
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig12_tracking.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -101,7 +153,12 @@ rule fig_bars:
     input:
         metrics_csv=rules.tables.output.metrics_csv,
     output:
-        png=f"{RESULTS}/figures/{{bar_figure}}.png",
+        png=report(
+            f"{RESULTS}/figures/{{bar_figure}}.png",
+            caption="../report/fig_bars.rst",
+            category=REPORT_COMPARISON,
+            subcategory=bar_subcategory,
+        ),
         pdf=f"{RESULTS}/figures/{{bar_figure}}.pdf",
         provenance=f"{RESULTS}/figures/{{bar_figure}}.provenance.json",
     log:
@@ -111,6 +168,9 @@ rule fig_bars:
     wildcard_constraints:
         bar_figure="|".join(BAR_FIGURES),
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -131,13 +191,20 @@ rule report:
         figures=report_figures(),
         provenance=provenance_inputs(),
     output:
-        md=f"{RESULTS}/report/reproduction.md",
+        md=report(
+            f"{RESULTS}/report/reproduction.md",
+            caption="../report/reproduction.rst",
+            category=REPORT_DOCUMENT,
+        ),
         provenance=f"{RESULTS}/report/reproduction.provenance.json",
     log:
         f"{RESULTS}/logs/report/report.log",
     benchmark:
         f"{RESULTS}/benchmarks/report/report.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     script:
@@ -154,6 +221,9 @@ rule publish:
     benchmark:
         f"{RESULTS}/benchmarks/report/publish.tsv"
     threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
     script:

@@ -28,6 +28,14 @@ def tracking_runs():
     return [[t, c] for t in TRAJECTORIES for c in CONTROLLERS]
 
 
+def bar_subcategory(wildcards):
+    """A bar figure's subcategory in the HTML report: its paper figure and trajectory, so that
+    the menu, sorted by name, lists them in the paper's order (Fig. 13: triangular, ...)."""
+    name, trajectory = wildcards.bar_figure, BAR_FIGURES[wildcards.bar_figure]
+    label = trajectory.replace("_", " ")
+    return f"Fig. {name[3:5]}: {label}" if name.startswith("fig") else label
+
+
 def comparison_figures():
     return [
         f"{RESULTS}/figures/{name}.png"

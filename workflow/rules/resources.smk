@@ -1,0 +1,111 @@
+# What each job asks a cluster scheduler for beyond its threads (set on each rule): memory (mem_mb)
+# and a time limit (runtime, minutes). Both follow the config's sizes, from the times and memory
+# measured on the 2-core reference machine (README, "Performance"), so that profiles/slurm needs
+# no edit per job and config/paper.yaml asks for more than the study. A local run ignores them
+# (no --resources caps mem_mb or runtime there).
+#
+# None of the jobs asks for a GPU. The config has no device key, and the detector, the tracker
+# and TD3 run on device "cpu" (src/vtd3/perception/detector.py, src/vtd3/control/td3.py).
+import math
+import re
+
+from vtd3.sim.trajectories import CarPath  # noqa: E402
+
+# A cluster node may be slower or busier than the reference machine: a time limit is this many
+# times the measured time plus a start-up allowance (imports, model loading, a slow file system),
+# and each retry (the profile's `retries`) multiplies time and memory by its attempt number.
+TIME_MARGIN = 3.0
+START_S = 600.0
+MEM_MARGIN = 1.5
+# Measured on the reference machine (README and benchmarks/): one control step's physics and PX4
+# cascade, one 640 x 360 render, one YOLOv8n detection at 416 px plus BoT-SORT, one TD3 gradient
+# step (2 x 64 networks, batch 64), one rendered dataset image, and one YOLOv8n training image
+# (an epoch of 360 images at 416 px, batch 16, took 30.7 s with validation on 2 threads).
+PHYSICS_S = 0.009
+RENDER_S = 0.038
+DETECT_S = 0.044
+GRADIENT_S = 0.002
+DATASET_IMAGE_S = 0.22
+TRAIN_IMAGE_S = 0.085
+# Python, torch, PyBullet and ultralytics loaded (MB), and what a YOLOv8n training at 416 px adds
+# per image of its batch: 2.5 GB resident for batch 16.
+BASE_MB = 1500
+TRAIN_IMAGE_MB = 65
+# A YOLOv8 size against YOLOv8n: compute (ultralytics' GFLOPs) and activation memory. An unknown
+# model yaml is taken as the largest.
+YOLO_SCALES = {"n": (1.0, 1.0), "s": (3.3, 1.5), "m": (9.1, 2.5), "l": (19.0, 4.0),
+               "x": (29.6, 5.0)}
+
+
+def _yolo_scale():
+    """(compute, memory) of the configured detector model against YOLOv8n at 416 px."""
+    found = re.match(r"yolov?\d+([nsmlx])\b", Path(CFG.detector.model).stem)
+    compute, memory = YOLO_SCALES[found.group(1) if found else "x"]
+    pixels = (CFG.detector.imgsz / 416) ** 2
+    return compute * pixels, memory * pixels
+
+
+def _frame_pixels():
+    """Camera pixels against the 640 x 360 frames the render time was measured on."""
+    return CFG.camera.width * CFG.camera.height / (640 * 360)
+
+
+def _perception_step_s(perception):
+    """One closed-loop step's perception: a render, plus YOLO and BoT-SORT for yolo."""
+    detect = DETECT_S * _yolo_scale()[0] if perception == "yolo" else 0.0
+    return RENDER_S * _frame_pixels() + detect
+
+
+def _minutes(seconds, attempt):
+    return math.ceil((START_S + TIME_MARGIN * seconds) * attempt / 60)
+
+
+def _mem(mb, attempt):
+    return math.ceil(MEM_MARGIN * mb * attempt / 100) * 100
+
+
+def dataset_runtime(wildcards, attempt):
+    return _minutes(CFG.dataset.images * DATASET_IMAGE_S * _frame_pixels(), attempt)
+
+
+def detector_runtime(wildcards, attempt):
+    epochs = CFG.detector.epochs * CFG.dataset.images * TRAIN_IMAGE_S * _yolo_scale()[0]
+    return _minutes(epochs, attempt)
+
+
+def detector_mem_mb(wildcards, attempt):
+    return _mem(BASE_MB + TRAIN_IMAGE_MB * CFG.detector.batch * _yolo_scale()[1], attempt)
+
+
+def detection_runtime(wildcards, attempt):
+    """A pass of the trained detector over the dataset (box noise, Fig. 9)."""
+    return _minutes(CFG.dataset.images * DETECT_S * _yolo_scale()[0], attempt)
+
+
+def td3_runtime(wildcards, attempt):
+    td3 = CFG.td3
+    step = PHYSICS_S + GRADIENT_S * td3.gradient_steps / td3.train_freq
+    if CFG.env.box == "perception":
+        step += _perception_step_s(CFG.perception)
+    return _minutes(td3.total_steps * step, attempt)
+
+
+def rollout_steps(trajectory):
+    """Control steps of one rollout on `trajectory`, as src/vtd3/rollout.py counts them."""
+    duration = CarPath(CFG.trajectories[trajectory], CFG.vehicle).duration
+    return math.ceil((duration + CFG.sim.end_hold_s) / CFG.sim.control_period_s)
+
+
+def rollout_runtime(wildcards, attempt):
+    step = PHYSICS_S + _perception_step_s(CFG.perception)
+    return _minutes(rollout_steps(wildcards.trajectory) * step, attempt)
+
+
+def job_mem_mb(wildcards, attempt):
+    """A job that loads the libraries, a policy or the detector, and small tables or frames."""
+    return _mem(BASE_MB, attempt)
+
+
+def light_runtime(wildcards, attempt):
+    """Figures, metrics, tables and the report: seconds on the reference machine."""
+    return _minutes(0, attempt)
