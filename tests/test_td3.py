@@ -217,3 +217,20 @@ def test_config_rejects_a_lost_target_penalty_that_pays():
     # The study's W3 = 1 moves the bound to -110.
     with pytest.raises(ConfigError, match=r"reward/lost_target.*-110"):
         config_with(reward={"lost_target": -100.0})
+
+
+def test_policy_map_is_the_controller_over_the_state_grid(trained, tmp_path):
+    from vtd3.control.policy_map import S1, S2, fig17_policy_map, policy_map
+
+    cfg, training = trained
+    training.model.save(tmp_path / "model.zip")
+    grid = policy_map(tmp_path / "model.zip", cfg.td3, cfg.sim.max_speed)
+    assert grid.shape == (2, len(S2), len(S1))
+    i, j = 10, 50
+    controller = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, cfg.td3)
+    np.testing.assert_allclose(grid[:, i, j] * cfg.sim.max_speed,
+                               controller.act((float(S1[j]), float(S2[i]))), atol=1e-6)
+    assert np.abs(grid).max() <= 1.0
+    fig17_policy_map({7: tmp_path / "model.zip"}, cfg.td3, cfg.sim.max_speed,
+                     tmp_path / "fig17.png", tmp_path / "fig17.pdf")
+    assert (tmp_path / "fig17.png").stat().st_size > 10_000

@@ -185,7 +185,7 @@ def detect_validation(weights: str | os.PathLike[str], index: pd.DataFrame,
     rows = full_view_validation(index)
     truths, found = [], []
     for _, row in rows.iterrows():
-        image = cv2.imread(str(Path(dataset_dir) / "images" / "val" / row["image"]))
+        image = cv2.imread(str(Path(dataset_dir) / row["image"]))
         if image is None:
             raise BoxNoiseError(f"validation image {row['image']} cannot be read")
         result = model.predict(image, imgsz=imgsz, conf=conf, device="cpu", verbose=False)[0]
