@@ -24,7 +24,7 @@ MEM_MARGIN = 1.5
 PHYSICS_S = 0.009
 RENDER_S = 0.038
 DETECT_S = 0.044
-GRADIENT_S = 0.002
+GRADIENT_S = 0.003
 DATASET_IMAGE_S = 0.22
 TRAIN_IMAGE_S = 0.085
 # Python, torch, PyBullet and ultralytics loaded (MB), and what a YOLOv8n training at 416 px adds
