@@ -129,7 +129,7 @@ def main() -> None:
     parser.add_argument("--name")
     parser.add_argument("--set", default="{}", help="YAML mapping merged onto config.yaml")
     parser.add_argument("--variants", type=Path, help="YAML list of {name, set}")
-    parser.add_argument("--only", nargs="+", help="with --variants: these names only")
+    parser.add_argument("--only", nargs="+", help="with --variants: these, in this order")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
@@ -139,7 +139,9 @@ def main() -> None:
     args = parser.parse_args()
     if args.variants:
         variants = yaml.safe_load(args.variants.read_text())
-        variants = [v for v in variants if not args.only or v["name"] in args.only]
+        if args.only:  # in the order given
+            by_name = {v["name"]: v for v in variants}
+            variants = [by_name[name] for name in args.only]
     elif args.name:
         variants = [{"name": args.name, "set": yaml.safe_load(args.set) or {}}]
     else:
