@@ -20,12 +20,85 @@ log rows with the target seen (seen) and seen while at least half of the car was
 
 from __future__ import annotations
 
+import math
+import os
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
 METRICS = ("Xdif", "Ydif", "Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
 DIAGNOSTICS = ("chatter_x", "chatter_y", "flips_x", "flips_y", "seen", "seen_visible")
 VISIBLE = 0.5  # visible fraction of the car above which a lost target counts against perception
+# The rollout log's columns the metrics read, and those of them that are never NaN (s1, s2 and
+# the box are NaN while the car is not seen, so a NaN there is no sign of a cut row).
+LOG_COLUMNS = ("t", "vehicle_x", "vehicle_y", "drone_x", "drone_y", "drone_z", "drone_vx",
+               "drone_vy", "cmd_vx", "cmd_vy", "detected", "visible_fraction")
+
+
+class RolloutLogError(ValueError):
+    """A rollout CSV is missing, empty, cut short or not a rollout log; the message names it."""
+
+
+def _numbers(values: pd.Series) -> np.ndarray:
+    """A column as floats, NaN where a cell is no number; `detected` is written True / False,
+    which pandas reads as text once a cut row leaves a NaN among them."""
+    if not (pd.api.types.is_numeric_dtype(values) or pd.api.types.is_bool_dtype(values)):
+        words = {"True": 1.0, "False": 0.0}
+        values = pd.to_numeric(values.map(lambda v: words.get(v, v) if isinstance(v, str)
+                                          else v), errors="coerce")
+    return values.to_numpy(dtype=float)
+
+
+def rollout_rows(duration_s: float, end_hold_s: float, control_period_s: float,
+                 rows_per_step: int) -> int:
+    """Rows of a whole rollout log: `run_rollout` flies ceil((duration + hold) / period) control
+    steps and logs `rows_per_step` rows in each, so a shorter file lost its tail."""
+    return math.ceil((duration_s + end_hold_s) / control_period_s) * rows_per_step
+
+
+def read_rollout_log(path: str | os.PathLike[str], expected_rows: int | None = None
+                     ) -> pd.DataFrame:
+    """Read one rollout log for the metrics, refusing a file that a finished rollout cannot have
+    written: none, empty, without the columns the metrics read, with a non-numeric or NaN value
+    in them (a row cut mid-line), a t column that is not one uniform step from 0, or (with
+    `expected_rows`) fewer or more rows than the rollout logs. The metrics of such a file would
+    be numbers that look right, so each raises RolloutLogError naming the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise RolloutLogError(f"rollout log {path} does not exist")
+    if path.stat().st_size == 0:
+        raise RolloutLogError(f"rollout log {path} is empty (0 bytes)")
+    try:
+        log = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        raise RolloutLogError(
+            f"rollout log {path} is not a readable CSV: {' '.join(str(err).split())}") from err
+    missing = [c for c in LOG_COLUMNS if c not in log.columns]
+    if missing:
+        raise RolloutLogError(f"rollout log {path} lacks the column(s) {', '.join(missing)}")
+    if len(log) < 3:
+        raise RolloutLogError(f"rollout log {path} has {len(log)} rows; the jerk metric needs 3")
+    for column in LOG_COLUMNS:
+        bad = np.flatnonzero(~np.isfinite(_numbers(log[column])))
+        if len(bad):
+            raise RolloutLogError(
+                f"rollout log {path}: column {column} is not a finite number on {len(bad)} "
+                f"row(s), first on data row {bad[0] + 1} ({str(log[column].iloc[bad[0]])!r}); "
+                "the file was cut or damaged")
+    t = log["t"].to_numpy(dtype=float)
+    steps = np.diff(t)
+    dt = float(np.median(steps))
+    uneven = np.flatnonzero(~np.isclose(steps, dt, rtol=1e-6, atol=1e-9))
+    if t[0] != 0.0 or dt <= 0 or len(uneven):
+        where = f"data row {uneven[0] + 2} (t = {t[uneven[0] + 1]:g})" if len(uneven) else \
+            f"its start (t = {t[0]:g})"
+        raise RolloutLogError(f"rollout log {path}: t is not sampled uniformly from 0 (step "
+                              f"{dt:g} s) at {where}")
+    if expected_rows is not None and len(log) != expected_rows:
+        raise RolloutLogError(f"rollout log {path} has {len(log)} rows, the rollout logs "
+                              f"{expected_rows}: the file was cut short or is another run's")
+    return log
 
 
 def velocity_jitter(v: np.ndarray) -> float:

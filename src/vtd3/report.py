@@ -208,12 +208,14 @@ def td3_training(csvs: Sequence[Path], provenances: Sequence[Path]) -> dict[str,
     |s2| over the last QUALITY_WINDOW steps while the car was seen; 0 is on target) and what the
     training cost."""
     # Imported here: the rest of the report needs neither torch nor stable-baselines3.
+    from vtd3.control.plots import read_training_log
     from vtd3.control.td3 import QUALITY_WINDOW, training_summary
 
     rows = []
     for csv, prov in zip(csvs, provenances, strict=True):
-        summary = training_summary(pd.read_csv(csv), QUALITY_WINDOW)
         record = json.loads(Path(prov).read_text())
+        # A training.csv cut short is refused with its name, not summarised over its head.
+        summary = training_summary(read_training_log(csv, record["steps"]), QUALITY_WINDOW)
         seen = 1 - summary[f"last{QUALITY_WINDOW}_lost"] / QUALITY_WINDOW
         rows.append({"seed": record["seed"], "steps": record["steps"],
                      "perception": record["perception"],

@@ -45,17 +45,50 @@ class Run:
     seed: int
 
 
+class MetricsFileError(ValueError):
+    """A run's metrics json is missing, empty, not JSON or lacks a metric; the message names it."""
+
+
+def _read_metrics_json(path: Path) -> dict[str, float]:
+    """The metrics and diagnostics of one run's json. A metric must be a finite number (the
+    metrics job writes one for every valid log); a diagnostic may be NaN (no sign flips to
+    count, no visible frame) or absent (older runs), and is NaN then."""
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        raise MetricsFileError(f"metrics json {path} cannot be read: {err}") from err
+    if not text.strip():
+        raise MetricsFileError(f"metrics json {path} is empty")
+    try:
+        values = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise MetricsFileError(f"metrics json {path} is not JSON (cut or damaged?): {err}") \
+            from err
+    if not isinstance(values, dict):
+        raise MetricsFileError(f"metrics json {path} holds a {type(values).__name__}, not an "
+                               "object of metric: value")
+    missing = [m for m in METRICS if m not in values]
+    if missing:
+        raise MetricsFileError(f"metrics json {path} lacks {', '.join(missing)}")
+    out = {}
+    for key in (*METRICS, *DIAGNOSTICS):
+        value = values.get(key, math.nan)
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or (key in METRICS and not math.isfinite(value)):
+            wanted = "a finite number" if key in METRICS else "a number"
+            raise MetricsFileError(f"metrics json {path}: {key} is {value!r}, not {wanted}")
+        out[key] = float(value)
+    return out
+
+
 def read_metrics(runs: Sequence[tuple[Run, str | Path]]) -> pd.DataFrame:
-    """metrics.csv from the metrics json of each run, in the order given."""
+    """metrics.csv from the metrics json of each run, in the order given; a missing, empty or
+    damaged json raises MetricsFileError naming it."""
     rows = []
     for run, path in runs:
-        values = json.loads(Path(path).read_text())
-        missing = [m for m in METRICS if m not in values]
-        if missing:
-            raise ValueError(f"{path}: metrics json lacks {', '.join(missing)}")
+        values = _read_metrics_json(Path(path))
         rows.append({"trajectory": run.trajectory, "controller": run.controller,
-                     "seed": run.seed, **{m: float(values[m]) for m in METRICS},
-                     **{d: float(values.get(d, math.nan)) for d in DIAGNOSTICS}})
+                     "seed": run.seed, **values})
     if not rows:
         raise ValueError("no runs given for the metrics table")
     return pd.DataFrame(rows, columns=["trajectory", "controller", "seed", *METRICS,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Mapping
+from pathlib import Path
 
 import matplotlib
 
@@ -23,8 +24,60 @@ import pandas as pd  # noqa: E402
 from vtd3.figures import save  # noqa: E402
 
 STAGE_NAMES = {1: "random", 2: "noise", 3: "policy"}
+# The training.csv columns that Fig. 10 and the report's training summary read; of these only
+# s1 and s2 may be NaN (steps that lost the car).
+TRAINING_COLUMNS = ("step", "stage", "episode", "reward", "s1", "s2", "detected")
+NEVER_NAN = ("step", "stage", "episode", "reward")
 STEP_WINDOW = 50  # steps in the moving average of the per-step reward
 EPISODE_WINDOW = 5  # episodes in the moving average of the per-episode reward
+
+
+class TrainingLogError(ValueError):
+    """A training.csv is missing, empty, cut short or not a training log; the message names it."""
+
+
+def read_training_log(path: str | os.PathLike[str], expected_steps: int | None = None
+                      ) -> pd.DataFrame:
+    """Read one seed's training.csv for Fig. 10 or the report, refusing what a finished training
+    cannot have written: no file, no bytes or no rows, a missing column, a step, stage, episode
+    or reward that is not a number (a row cut mid-line), a `detected` that is not True / False,
+    steps that do not count 0, 1, 2, ... and (with `expected_steps`, td3.total_steps) fewer or
+    more steps than the training ran. A figure or a summary of such a log would still look
+    plausible, so each raises TrainingLogError naming the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise TrainingLogError(f"training log {path} does not exist")
+    if path.stat().st_size == 0:
+        raise TrainingLogError(f"training log {path} is empty (0 bytes)")
+    try:
+        log = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        raise TrainingLogError(
+            f"training log {path} is not a readable CSV: {' '.join(str(err).split())}") from err
+    missing = [c for c in TRAINING_COLUMNS if c not in log.columns]
+    if missing:
+        raise TrainingLogError(f"training log {path} lacks the column(s) {', '.join(missing)}")
+    if log.empty:
+        raise TrainingLogError(f"training log {path} has a header and no rows")
+    for column in NEVER_NAN:
+        values = pd.to_numeric(log[column], errors="coerce").to_numpy(dtype=float)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if len(bad):
+            raise TrainingLogError(
+                f"training log {path}: {column} is not a finite number on data row {bad[0] + 1} "
+                f"({str(log[column].iloc[bad[0]])!r}); the file was cut or damaged")
+    if not pd.api.types.is_bool_dtype(log["detected"]):
+        raise TrainingLogError(f"training log {path}: detected holds values other than True / "
+                               "False; the file was cut or damaged")
+    steps = log["step"].to_numpy(dtype=float)
+    gaps = np.flatnonzero(steps != np.arange(len(steps)))
+    if len(gaps):
+        raise TrainingLogError(f"training log {path}: data row {gaps[0] + 1} has step "
+                               f"{steps[gaps[0]]:g}, not {gaps[0]}: steps must count 0, 1, 2, ...")
+    if expected_steps is not None and len(log) != expected_steps:
+        raise TrainingLogError(f"training log {path} has {len(log)} steps, the training ran "
+                               f"{expected_steps}: the file was cut short or is another run's")
+    return log
 
 
 def episode_totals(log: pd.DataFrame) -> pd.DataFrame:
