@@ -1,20 +1,41 @@
-# Overlay with the paper's own sizes (Table 2, YOLOv8l, 1280x720, 300 epochs), for a GPU:
+# Overlay with the paper's own recipe and sizes, for a GPU or a cluster (README, "Run it on a
+# cluster"): merged on config/config.yaml, it puts back every choice the study made for a 2-core
+# CPU where the paper states its own.
 #   snakemake --cores 8 --configfile config/paper.yaml
 camera:
   width: 1280
   height: 720
-# Table 2: MAX_STEPS 2000 = RANDOM_STEPS 1000 + TD3_NOISE_STEPS 500 + TD3_STEPS 500, and the
-# paper's state (s1, s2) alone.
+# Section 4.1.2: YOLOv8l at 640 px for 300 epochs, batch 4. From scratch here (nothing is
+# downloaded): name COCO weights you own in detector.weights, as the paper started from them.
+detector:
+  model: yolov8l.yaml
+  imgsz: 640
+  epochs: 300
+  batch: 4
+  nbs: 64
+# Section 4.2.1: every training frame rendered and seen by YOLOv8 + BoT-SORT, the car parked.
+env:
+  box: perception
+  moving_fraction: 0.0
+# Table 2: MAX_STEPS 2000 = RANDOM_STEPS 1000 + TD3_NOISE_STEPS 500 + TD3_STEPS 500, the paper's
+# state (s1, s2) alone, and the actor loss of TD3 alone.
 td3:
   random_steps: 1000
   noise_steps: 500
   policy_steps: 500
+  gradient_steps: 500
   observe_command: false
-# Eq. (12)'s thresholds, with the weights that suit them (config/schema.yaml).
+  caps_temporal: 0.0
+  caps_spatial: 0.0
+# Eqs. (9)-(12) with their thresholds, and the weights that suit them (config/schema.yaml).
 reward:
+  form: paper
   near_s1: 0.015
   near_s2: 0.02
   still_speed: 0.1
   stability_axes: any
   weights: [100.0, 0.1, 0.2]
   lost_target: -50.0
+# A paper-sized run is not the study: never copy it over the published results.
+report:
+  publish: false

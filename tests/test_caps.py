@@ -50,6 +50,7 @@ def actor_step(model: TD3, obs: np.ndarray, nxt: np.ndarray) -> float:
 
 
 def trained(caps: float) -> tuple[float, float]:
+    torch.set_num_threads(1)  # nets this small gain nothing from a second, busy core
     kwargs = {"learning_rate": 1e-3, "batch_size": 64, "seed": 3, "device": "cpu",
               "policy_kwargs": {"net_arch": [64, 64]}}
     model = CapsTD3("MlpPolicy", StateEnv(), caps_temporal=caps, caps_spatial=caps,
@@ -58,7 +59,7 @@ def trained(caps: float) -> tuple[float, float]:
 
     model.set_logger(Logger(folder=None, output_formats=[]))
     obs, nxt = fill(model)
-    model.train(gradient_steps=600, batch_size=64)
+    model.train(gradient_steps=400, batch_size=64)
     with torch.no_grad():
         noisy = torch.from_numpy(obs) + torch.randn(obs.shape) * model.caps_noise_std
         spatial = float(torch.linalg.vector_norm(

@@ -204,8 +204,9 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     cfg = study(PAPER, overlay)
     assert len(cfg.seeds) == 20 and len(cfg.evaluate) == 4 and len(cfg.controllers) == 2
     jobs = slurm_dry_run(repo, PAPER, str(overlay))
-    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 19 jobs whatever the seeds.
-    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 19
+    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 17 jobs whatever the seeds (the
+    # paper's recipe renders its training frames, so it fits no box noise, and never publishes).
+    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 17
     rollouts = by_rule(jobs, "rollout")
     assert len({tuple(sorted(j.wildcards.items())) for j in rollouts}) == 4 * 2 * 20
 
@@ -223,7 +224,7 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     # Only the comparison gathers every run, and it is the last stage.
     every_run = {i for i, j in enumerate(jobs) if j.rule == "metrics"}
     gatherers = {jobs[i].rule for i in range(len(jobs)) if every_run <= before[i]}
-    assert gatherers == {"tables", "claims_check", "fig_bars", "report", "publish", "all"}
+    assert gatherers == {"tables", "claims_check", "fig_bars", "report", "all"}
     # Fig. 12 shows one seed: it waits for that seed's 8 rollouts, not for all 160.
     [fig12] = [i for i, j in enumerate(jobs) if j.rule == "fig12_tracking"]
     assert sum(jobs[j].rule == "rollout" for j in before[fig12]) == 4 * 2

@@ -10,8 +10,9 @@ Episodes. The paper moves the car to a new random place in the drone's field of 
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
 hovering, and puts the car at a random distance, lateral offset and heading in view;
 after `relocate_steps` steps the episode is truncated (not terminated, so TD3 bootstraps
-through it) and the next reset places the car anew. S_des is measured by rendering the placed
-car from 40 m behind it, so s2 = 0 means "40 m away" whatever the car's heading.
+through it) and the next reset places the car anew. S_des is measured from 40 m behind the
+placed car (rendered, or projected on the fast path), so s2 = 0 means "40 m away" whatever the
+car's heading.
 
 The car may drive. With `env.moving_fraction` above zero (the paper's car is parked) that share
 of the episodes gives the car a random multi-leg path from its placement (`random_waypoints`:
@@ -27,7 +28,7 @@ too, so a training step costs its physics alone.
 No target. When perception reports no target the episode terminates: the observation is the
 last state that was seen (the only one the drone has), the reward is `reward.lost_target`, a
 penalty below the worst return of going on, and the next reset places the car anew. The info
-then holds NaN for s1, s2 and the three terms, which are undefined without a box.
+then holds NaN for s1, s2 and the reward terms, which are undefined without a box.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """TD3 as the paper trains it (Section 4.2, Table 2, Algorithm 1), and the trained controller.
 
-Training is stable-baselines3's TD3 on `VisualTrackingEnv`, with the paper's three stages mapped
+Training is stable-baselines3's TD3 on `VisualTrackingEnv` (or `CapsTD3`, with CAPS' smoothness
+terms in the actor loss, where td3.caps_* ask for them), with the paper's three stages mapped
 onto SB3's own mechanisms:
 
     stage 1  random actions     steps [0, random_steps)          SB3 learning_starts
