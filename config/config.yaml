@@ -1,28 +1,23 @@
 # The full study, sized for a 2-core CPU. Only the study's choices are here; every other key takes
 # its default from config/schema.yaml. Overlays: config/smoke.yaml (CI), config/paper.yaml (GPU).
-seeds: [0, 1, 2, 3, 4]
+seeds: [0, 1, 2]
 controllers: [pd, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
-# The paper's pipeline in the loop of every rollout: YOLOv8 + BoT-SORT (the schema's default,
-# oracle, is the ground-truth box the tests use).
+# The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
+# (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
-# TD3 on the training fast path: the car's projected box with the trained detector's box
-# error, no frame rendered (the rollouts render and run YOLO + BoT-SORT); the paper's setting,
-# every training frame through YOLO, is env.box: perception. The actor also sees its previous
-# command, and Rstability can be earned, on each axis: with the paper's state and thresholds
-# the policy chattered between full-speed commands (paper/departures.yaml; README, "TD3: what
-# we changed and why", with every variant measured).
-env:
-  box: projected
-  box_noise: detector
+# TD3 in four times the paper's 2000 steps, the stages in the paper's proportions: with 2000
+# steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts. The actor
+# also sees its previous command, and Rstability can be earned, on each axis: with the paper's
+# state and thresholds the policy chattered between full-speed commands and missed the issue's
+# bar on |s1| and |s2| (paper/departures.yaml; README, "TD3: what we changed and why").
 td3:
-  random_steps: 2000
-  noise_steps: 4000
-  policy_steps: 4000
-  gradient_steps: 200
+  random_steps: 4000
+  noise_steps: 2000
+  policy_steps: 2000
   observe_command: true
 reward:
   near_s1: 0.05

@@ -19,9 +19,10 @@ perception: oracle
 # Never overwrite the published results of the full study with the smoke run's.
 report:
   publish: false
-# TD3 on the fast path with exact boxes: a one-epoch detector finds no car to fit its box noise
-# on (the full config trains with the fitted noise).
+# TD3 on the training fast path (env.box: projected), with exact boxes: a one-epoch detector
+# finds no car to fit its box noise on. The full config renders its training frames.
 env:
+  box: projected
   box_noise: none
 # TD3: 200 steps (100 random, 50 noisy, 50 pure policy), 4 updates of 50 gradient steps: the
 # training job runs in seconds; the policy is not expected to track yet.

@@ -225,16 +225,14 @@
     gradient steps per update, tau, the policy delay and the target policy noise are not given;
     Explore_noise 0.15 with decay 0.998 without units.
   ours: >-
-    SB3 TD3 with train_freq 50 and td3.gradient_steps gradient steps per update (500 by
-    default, 200 in the study: four per step collected), starting after the random steps of
-    stage 1 (SB3 learning_starts); tau 0.005, policy delay 2, target noise 0.2 clipped at 0.5
-    (TD3 defaults); the exploration noise is in units of the max action, its std decays by
+    SB3 TD3 with train_freq 50 and 500 gradient steps per update, starting after the random
+    steps of stage 1 (SB3 learning_starts); tau 0.005, policy delay 2, target noise 0.2 clipped at
+    0.5 (TD3 defaults); the exploration noise is in units of the max action, its std decays by
     0.998 per step of stage 2 only, and it is off in stage 3.
   reason: >-
     SB3's learning_starts ties random actions to the start of updates. With 50 gradient steps
-    per update (one per step collected) the critic was too rough after 2000 steps and the
-    policy fled the car; with the study's 8000 steps after 2000 random ones, four per step give
-    32000 gradient steps, about what 500 per update gave the 8000-step budget before.
+    per update (one per step collected) the critic is too rough after 2000 steps and the policy
+    flees the car.
   when: {controllers: td3}
 - topic: Fig. 10 axis
   paper: Total reward per "episode" over 2000 episodes, stages at 1000 and 1500.
@@ -246,17 +244,15 @@
 - topic: TD3 training budget
   paper: 2000 steps (Table 2 MAX_STEPS) in three stages of 1000, 500 and 500.
   ours: >-
-    10000 steps: 2000 random, 4000 with the decaying noise, 4000 of the pure policy, on the
-    training fast path (config td3.*); config/paper.yaml keeps 2000.
+    8000 steps, the stages in the paper's proportions (4000 random, 2000 noisy, 2000 pure
+    policy); config/paper.yaml keeps 2000.
   reason: >-
     In our PyBullet plant (PX4-style velocity loop lagging the 0.3 s step, pixel-quantised box)
     2000 steps left a policy that fled or lost the car on 8 of 12 rollouts (3 seeds x 4
     trajectories, measured with the oracle perception and the paper's state and reward, at an
-    earlier commit). The fast path makes a step cost its physics, so five seeds of 10000 steps
-    fit the study's time; the noise of stage 2 has decayed to 1 % of its start after 2300
-    steps, so a longer stage 2 adds pure-policy steps, not exploration. README, "TD3 on the
-    fast path", has the budgets measured.
-  when: {td3.random_steps: 2000}
+    earlier commit); after 8000 steps it had the car in view at the end of all 12. The Training
+    section gives this run's tracking error at the end of training.
+  when: {td3.random_steps: 4000}
 - topic: TD3 training boxes, the fast path
   paper: Every training step renders the simulator's frame and runs YOLOv8 + BoT-SORT on it.
   ours: >-
