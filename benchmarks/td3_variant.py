@@ -7,15 +7,17 @@
         [--out results/variants]
 
 A variant is config/config.yaml with the YAML mapping of its `set` merged on top; --variants
-reads a list of {name, set}. Every seed trains with that seed (on the fast path where the
-variant's env.box is projected) and flies the evaluation trajectories with the same seed and
-the rollout perception; PD flies the same trajectories with the same seeds once per
-perception (cached under OUT/pd_<perception>). All (variant, seed) jobs share one pool of
---jobs worker processes, one thread each. Written to OUT/NAME: seed{N}/model.zip, training.csv
-and metrics.csv per seed, summary.csv (the mean over seeds beside PD's) and variant.json.
-Printed per variant: training time per 1000 steps, the mean of each metric and diagnostic per
-trajectory for TD3 and PD, and the issue's bar on each trajectory (TD3 Xdif below PD's, Ydif
-at most 10 % above, JvX and JvY at most 25 % above).
+reads {base, variants: [{name, set}]}, each set merged onto the base. Every seed trains with
+that seed (on the fast path where the variant's env.box is projected) and flies the evaluation
+trajectories with the same seed and the rollout perception; PD flies the same trajectories with
+the same seeds once per perception (cached under OUT/pd_<perception>). All (variant, seed)
+jobs share one pool of --jobs worker processes, one thread each.
+
+Written to OUT/NAME: seed{N}/model.zip, training.csv and metrics.csv per seed; summary.csv,
+the mean over seeds beside PD's; variant.json. Printed per variant: the training time per 1000
+steps, the mean of each metric and diagnostic per trajectory for TD3 and PD, and the issue's
+bar on each trajectory (TD3 Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 %
+above).
 """
 
 from __future__ import annotations
@@ -128,7 +130,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--name")
     parser.add_argument("--set", default="{}", help="YAML mapping merged onto config.yaml")
-    parser.add_argument("--variants", type=Path, help="YAML list of {name, set}")
+    parser.add_argument("--variants", type=Path, help="YAML {base, variants: [{name, set}]}")
     parser.add_argument("--only", nargs="+", help="with --variants: these, in this order")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--jobs", type=int, default=2)
@@ -138,7 +140,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
     args = parser.parse_args()
     if args.variants:
-        variants = yaml.safe_load(args.variants.read_text())
+        spec = yaml.safe_load(args.variants.read_text())
+        variants = [{"name": v["name"], "set": merge(spec.get("base") or {}, v["set"] or {})}
+                    for v in spec["variants"]]
         if args.only:  # in the order given
             by_name = {v["name"]: v for v in variants}
             variants = [by_name[name] for name in args.only]

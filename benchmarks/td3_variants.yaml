@@ -1,11 +1,22 @@
-# The TD3 variants of the README's table, each config/config.yaml with `set` merged on top, one
-# ingredient added per row (issue 11). Run: python benchmarks/td3_variant.py --variants THIS.
-- name: A_fast_path
-  set: {}
-- name: B_moving
-  set: {env: {moving_fraction: 0.5}}
-- name: C_moving_dense
-  set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0}}
-- name: D_moving_dense_caps
-  set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
-        td3: {caps_temporal: 0.5, caps_spatial: 0.5}}
+# The TD3 variants of the README's table (issue 11): each is config/config.yaml with `base` and
+# then its own `set` merged on top, one ingredient added per row. Run:
+#   nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
+# `base` is the fast path with the study's observation and reward (parked cars, the paper's
+# reward form with Rstability reachable on each axis), 10000 steps with four gradient steps
+# per step collected, so the rows do not move when config/config.yaml does.
+base:
+  env: {box: projected, box_noise: detector}
+  td3: {random_steps: 2000, noise_steps: 4000, policy_steps: 4000, gradient_steps: 200,
+        observe_command: true}
+  reward: {near_s1: 0.05, near_s2: 0.1, still_speed: 0.5, stability_axes: each,
+           weights: [100.0, 0.1, 1.0], lost_target: -150.0}
+variants:
+  - name: A_fast_path
+    set: {}
+  - name: B_moving
+    set: {env: {moving_fraction: 0.5}}
+  - name: C_moving_dense
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0}}
+  - name: D_moving_dense_caps
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5}}
