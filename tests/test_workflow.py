@@ -53,13 +53,88 @@ def copy_repo(dst: Path) -> Path:
     return dst
 
 
+# Offline (issue 14): every Python process of the run (snakemake, each job's script) loads this
+# sitecustomize from the copy's .offline/ on PYTHONPATH. It refuses every connection, datagram
+# and name lookup on an internet socket, records each refusal, and records that it was loaded,
+# so a test can tell that each job ran under it. Unix sockets (multiprocessing) stay allowed.
+# Where the kernel allows it (root, or user namespaces), the run is also started in a network
+# namespace of its own (`unshare --net`), which has no interface but a downed loopback.
+OFFLINE_GUARD = '''"""Written by tests/test_workflow.py: refuse the network in this process."""
+import os
+import socket
+import sys
+
+_LOG = os.environ.get("VTD3_OFFLINE_LOG")
+_INET = (socket.AF_INET, socket.AF_INET6)
+
+
+def _record(what):
+    if _LOG:
+        with open(_LOG, "a") as fh:
+            fh.write(f"{what}\\t{os.getpid()}\\t{' '.join(sys.argv)[:300]}\\n")
+
+
+def _refuse(what):
+    _record(f"refused {what}")
+    raise OSError(f"network access refused by the offline test guard: {what}")
+
+
+def _guard(name):
+    original = getattr(socket.socket, name)
+
+    def guarded(self, *args):
+        if self.family in _INET:
+            _refuse(f"socket.{name}{args!r}")
+        return original(self, *args)
+    return guarded
+
+
+for _name in ("connect", "connect_ex", "sendto", "sendmsg"):
+    setattr(socket.socket, _name, _guard(_name))
+
+
+def _lookup(name):
+    def guarded(host, *args, **kwargs):
+        _refuse(f"socket.{name}({host!r})")
+    return guarded
+
+
+for _name in ("getaddrinfo", "gethostbyname", "gethostbyname_ex", "gethostbyaddr"):
+    setattr(socket, _name, _lookup(_name))
+_record("guarded")
+'''
+OFFLINE_DIR = ".offline"  # in the copy: the guard and its log
+OFFLINE_LOG = "offline.log"
+
+
+def network_namespace_works() -> bool:
+    try:
+        return subprocess.run(["unshare", "--net", "true"], capture_output=True,
+                              timeout=10).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+NETNS = ["unshare", "--net", "--"] if network_namespace_works() else []
+
+
+def make_offline(repo: Path) -> Path:
+    """Put the guard in the copy; every command of `snakemake()` with `environment()` runs
+    under it. Returns the log of the guarded processes and of every refusal."""
+    guard = repo / OFFLINE_DIR
+    guard.mkdir(exist_ok=True)
+    (guard / "sitecustomize.py").write_text(OFFLINE_GUARD)
+    return guard / OFFLINE_LOG
+
+
 def snakemake(repo: Path, *args: str) -> list[str]:
-    return [SNAKEMAKE, "--cores", "2", *args, *SMOKE]
+    return [*NETNS, SNAKEMAKE, "--cores", "2", *args, *SMOKE]
 
 
 def environment(repo: Path) -> dict[str, str]:
-    # The jobs import the copy's src/, not the editable install's.
-    return {**os.environ, "PYTHONPATH": str(repo / "src")}
+    # The jobs import the copy's src/, not the editable install's, and the offline guard.
+    return {**os.environ, "PYTHONPATH": f"{repo / 'src'}{os.pathsep}{repo / OFFLINE_DIR}",
+            "VTD3_OFFLINE_LOG": str(repo / OFFLINE_DIR / OFFLINE_LOG)}
 
 
 def run(repo: Path, *args: str, timeout: float = RUN_TIMEOUT_S) -> str:
@@ -139,6 +214,7 @@ class SmokeRun:
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory) -> SmokeRun:
     repo = copy_repo(tmp_path_factory.mktemp("repo"))
+    make_offline(repo)  # every run below is offline
     result = SmokeRun(repo, total_jobs(run(repo, "-n", timeout=120)))
     # 1. Ctrl-C: Snakemake stops its jobs, removes their outputs and releases its lock.
     result.killed.append(interrupt(repo, signal.SIGINT, finished_rollouts=1))
@@ -281,3 +357,37 @@ def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke):
         steps = [int(n) for n in re.findall(r"rollout \w+:\s+\d+%\|[^|]*\| (\d+)/\d+", text)]
         assert len(steps) > 5 and steps == sorted(steps), log
         assert "rows, detected in" in text
+
+
+def guard_log(repo: Path) -> list[tuple[str, str]]:
+    """(what, command line) of each line the offline guard wrote in the copy."""
+    path = repo / OFFLINE_DIR / OFFLINE_LOG
+    lines = path.read_text().splitlines() if path.exists() else []
+    return [(what, argv) for what, _, argv in (line.split("\t", 2) for line in lines)]
+
+
+def test_the_smoke_run_ran_offline(smoke):
+    # Every run of the fixture (the dry run, both interrupted ones and the finishing one) had
+    # the guard in every Python process: snakemake itself and each job's script, whose temporary
+    # copy Snakemake names .snakemake/scripts/tmpXXXX.<script>.py. The DAG finished (the
+    # fixture's last run and "Nothing to be done" in test_smoke_run_builds_every_final_target)
+    # with no connection or name lookup even tried.
+    log = guard_log(smoke.repo)
+    guarded = [argv for what, argv in log if what == "guarded"]
+    assert any("snakemake" in argv and "--configfile" in argv for argv in guarded)
+    scripts = {m.group(1) for argv in guarded
+               if (m := re.search(r"\.snakemake/scripts/tmp\w+\.(\w+)\.py", argv))}
+    cfg = load_config(read_yaml(smoke.repo / "config" / "config.yaml",
+                                smoke.repo / "config" / "smoke.yaml"))
+    expected = {p.stem for p in (ROOT / "workflow" / "scripts").glob("*.py")} - {"publish"}
+    if cfg.env.box_noise == "none":
+        expected -= {"fit_box_noise"}
+    assert expected <= scripts, f"jobs that ran without the guard: {expected - scripts}"
+    assert [line for line in log if line[0] != "guarded"] == [], "a job tried the network"
+    # The guard does refuse: an attempt from the same environment fails and is recorded.
+    probe = subprocess.run(
+        [*NETNS, sys.executable, "-c",
+         "import socket; socket.create_connection(('192.0.2.1', 80), timeout=5)"],
+        cwd=smoke.repo, env=environment(smoke.repo), capture_output=True, text=True, timeout=60)
+    assert probe.returncode != 0 and "refused by the offline test guard" in probe.stderr
+    assert guard_log(smoke.repo)[-1][0].startswith("refused socket.")
