@@ -17,6 +17,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -391,3 +392,133 @@ def test_the_smoke_run_ran_offline(smoke):
         cwd=smoke.repo, env=environment(smoke.repo), capture_output=True, text=True, timeout=60)
     assert probe.returncode != 0 and "refused by the offline test guard" in probe.stderr
     assert guard_log(smoke.repo)[-1][0].startswith("refused socket.")
+
+
+# --- kill -9 in the middle of a TD3 training and of a rollout (issue 14) ----------------------
+
+# The jobs behind the tables: the TD3 training, the rollouts, their metrics, the tables and the
+# claims check (the dataset, the detector and the figures do not feed them on the smoke config).
+TABLE_TARGETS = ("results/tables/summary.md", "results/tables/claims.csv")
+TRAINING = "results/controller/td3/seed0/model.zip"
+KILL_POLL_S = 0.02
+KILL_TIMEOUT_S = 400
+
+
+def bar_progress(log: Path, desc: str, since: float) -> float:
+    """How far the tqdm bar `desc` in a job's log has got (its last refresh, 0 to 1); 0 when the
+    log is missing or older than `since` (a killed attempt's log, not yet restarted)."""
+    try:
+        if log.stat().st_mtime < since:
+            return 0.0
+        text = log.read_text(errors="replace")
+    except FileNotFoundError:
+        return 0.0
+    refreshes = re.findall(rf"{desc}:\s+\d+%\|[^|]*\| (\d+)/(\d+)", text)
+    return int(refreshes[-1][0]) / int(refreshes[-1][1]) if refreshes else 0.0
+
+
+def started_jobs(terminal: str) -> dict[str, str]:
+    """Each output of every job Snakemake started, as its terminal output lists them, and the
+    job's rule."""
+    jobs = {}
+    for block in re.finditer(r"^(?:local)?rule (\w+):\n((?:    .*\n)*)", terminal, re.MULTILINE):
+        outputs = re.search(r"^    output: (.*)$", block.group(2), re.MULTILINE)
+        for path in outputs.group(1).split(", ") if outputs else ():
+            jobs[path] = block.group(1)
+    return jobs
+
+
+def kill_when(repo: Path, ready: Callable[[set[str], float], str | None], out: Path
+              ) -> tuple[str, set[str], str]:
+    """Start `snakemake --cores 2` on the tables, poll every 20 ms and SIGKILL snakemake and all
+    its jobs (the process group) once `ready(running outputs, start time)` names a running job;
+    return that job's output, the outputs of every job that was running, and the terminal."""
+    start = time.time()
+    with out.open("w") as terminal:
+        proc = subprocess.Popen(snakemake(repo, *TABLE_TARGETS), cwd=repo,
+                                env=environment(repo), stdout=terminal,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + KILL_TIMEOUT_S
+        while time.monotonic() < deadline and proc.poll() is None:
+            target = ready(in_progress(repo), start)
+            if target is not None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=60)
+                return target, in_progress(repo), out.read_text()
+            time.sleep(KILL_POLL_S)
+        raise AssertionError(f"no job to kill (snakemake rc {proc.poll()}):\n"
+                             f"{out.read_text()[-3000:]}")
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def done_outputs(repo: Path) -> dict[str, int]:
+    """finished_outputs without the hidden temporary siblings a killed job leaves behind."""
+    return {rel: mtime for rel, mtime in finished_outputs(repo).items()
+            if not Path(rel).name.startswith(".")}
+
+
+@pytest.mark.slow
+def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke, tmp_path):
+    """`kill -9` of snakemake and its jobs in the middle of the TD3 training (past 20 % of its
+    steps by the job's own progress bar), then, after `--unlock`, in the middle of a TD3 rollout
+    (past 30 %); after `--unlock` the same command finishes, each run starts again exactly the
+    jobs that were killed (and those not yet run), never one that had finished, and the tables
+    are the smoke fixture's byte for byte.
+
+    The fixture is the reference, so no third run of the DAG is needed: the same config, but
+    interrupted elsewhere (a Ctrl-C and a SIGKILL once rollouts have finished; its TD3 training,
+    which starts first with priority 10 and is shorter than a rollout, normally runs whole), and
+    the rollout killed here is one that ran whole there. So each job killed here ran whole in the
+    reference, and the tables match only if a redone job writes what an uninterrupted one does.
+    """
+    repo = copy_repo(tmp_path / "repo")
+    make_offline(repo)
+    fixture_killed = set().union(*smoke.killed)
+
+    def training(running: set[str], since: float) -> str | None:
+        log = repo / "results" / "logs" / "train_td3" / "seed0.log"
+        if TRAINING in running and 0.2 <= bar_progress(log, "train td3", since) < 0.9:
+            return TRAINING
+        return None
+
+    def rollout(running: set[str], since: float) -> str | None:
+        for out in sorted(running - fixture_killed):
+            found = re.fullmatch(r"results/rollouts/(\w+)/td3/seed0\.csv", out)
+            log = repo / "results" / "logs" / "rollout" / f"{found[1]}_td3_seed0.log" \
+                if found else None
+            if log and 0.3 <= bar_progress(log, f"rollout {found[1]}", since) < 0.9:
+                return out
+        return None
+
+    kills = []  # per kill: the job aimed at, the jobs killed, the terminal, what had finished
+    for ready in (training, rollout):
+        target, killed, terminal = kill_when(repo, ready, tmp_path / f"{ready.__name__}.txt")
+        assert target in killed
+        kills.append((target, killed, terminal, done_outputs(repo)))
+        run(repo, "--unlock", timeout=120)
+    final = run(repo, *TABLE_TARGETS)
+
+    # Snakemake's own account of what each run started: the killed jobs again, none that had
+    # finished. The first kill's training is retrained by the second run, the rollout by the
+    # third.
+    for (_, killed, _, finished), terminal in zip(kills, [kills[1][2], final], strict=True):
+        started = started_jobs(terminal)
+        assert killed <= set(started), f"killed jobs not redone: {killed - set(started)}"
+        redone = set(finished) & set(started)
+        assert not redone, f"finished jobs were redone: {sorted(redone)}"
+    assert started_jobs(kills[1][2])[TRAINING] == "train_td3"
+    assert started_jobs(final)[kills[1][0]] == "rollout"
+    for *_, finished in kills:  # and what had finished was left as it was
+        for rel, mtime in finished.items():
+            assert (repo / rel).stat().st_mtime_ns == mtime, f"{rel} was rewritten"
+    assert "Nothing to be done" in run(repo, "-n", *TABLE_TARGETS, timeout=120)
+    tables = sorted((repo / "results" / "tables").glob("*.csv"))
+    assert [t.name for t in tables] == ["claims.csv", "improvement_range.csv", "metrics.csv",
+                                        "summary.csv"]
+    for table in tables:
+        reference = smoke.repo / "results" / "tables" / table.name
+        assert table.read_bytes() == reference.read_bytes(), f"{table.name} differs"
