@@ -124,6 +124,13 @@ def test_a_corrupt_or_missing_noise_file_names_itself(tmp_path):
         load_box_noise(bad)
     with pytest.raises(BoxNoiseError, match="missing.json"):
         load_box_noise(tmp_path / "missing.json")
+    fine = {"bias": 0.0, "alpha": 0.5, "beta": 0.01}
+    for broken, match in (({**fine, "alpha": float("nan")}, "finite"),
+                          ({**fine, "beta": -0.1}, "alpha, beta >= 0")):
+        bad.write_text(json.dumps({"errors": {"cx": broken, "cy": fine, "w": fine, "h": fine},
+                                   "miss_rate": 0.0, "samples": 13}))
+        with pytest.raises(BoxNoiseError, match=match):
+            load_box_noise(bad)
 
 
 def test_fit_refuses_a_detector_that_found_almost_nothing():

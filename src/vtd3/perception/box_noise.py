@@ -99,9 +99,17 @@ def load_box_noise(path: str | os.PathLike[str]) -> BoxNoise:
         errors = {q: ErrorModel(**{k: float(raw["errors"][q][k]) for k in ("bias", "alpha",
                                                                             "beta")})
                   for q in QUANTITIES}
-        return BoxNoise(errors, float(raw["miss_rate"]), int(raw["samples"]))
+        noise = BoxNoise(errors, float(raw["miss_rate"]), int(raw["samples"]))
     except (OSError, ValueError, KeyError, TypeError) as err:
         raise BoxNoiseError(f"box-noise model {path} cannot be read: {err!r}") from err
+    for q, model in noise.errors.items():
+        values = (model.bias, model.alpha, model.beta)
+        if not all(map(math.isfinite, values)) or model.alpha < 0 or model.beta < 0:
+            raise BoxNoiseError(f"box-noise model {path}: {q} has bias, alpha, beta {values}; "
+                                "each must be finite and alpha, beta >= 0")
+    if not 0.0 <= noise.miss_rate <= 1.0:
+        raise BoxNoiseError(f"box-noise model {path}: miss_rate {noise.miss_rate} is no share")
+    return noise
 
 
 def _iou(a: np.ndarray, b: np.ndarray) -> float:

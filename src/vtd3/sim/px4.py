@@ -21,9 +21,9 @@ import numpy as np
 from vtd3.config import PX4Params
 from vtd3.sim.quadrotor import GRAVITY, DroneState, Quadrotor
 
-
 # The quaternion and vector helpers unpack to Python floats: the same float64 arithmetic, bit
-# for bit, without numpy's per-scalar overhead, which dominated the 240 Hz cascade's cost.
+# for bit (a 40-step flight gives identical states), without numpy's per-scalar overhead on
+# every 240 Hz step. np.cross alone was a quarter of a training step's profile.
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
