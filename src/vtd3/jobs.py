@@ -12,7 +12,7 @@ import platform
 import subprocess
 import sys
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -139,3 +139,26 @@ class Provenance:
             "wall_time_s": round(time.perf_counter() - self._start, 3),
             **self.extra,
         })
+
+
+def read_checked_csv(path: str | os.PathLike[str], kind: str, columns: Sequence[str],
+                     error: type[Exception]) -> Any:
+    """Read an output table of a finished job, raising `error` naming the `kind` of file and
+    its path when it is missing, empty, not CSV, or lacks one of `columns`: the checks every
+    reader of a job's CSV starts with (the readers add what their file must also hold)."""
+    import pandas as pd
+
+    path = Path(path)
+    if not path.is_file():
+        raise error(f"{kind} {path} does not exist")
+    if path.stat().st_size == 0:
+        raise error(f"{kind} {path} is empty (0 bytes)")
+    try:
+        table = pd.read_csv(path)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        raise error(
+            f"{kind} {path} is not a readable CSV: {' '.join(str(err).split())}") from err
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise error(f"{kind} {path} lacks the column(s) {', '.join(missing)}")
+    return table

@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from vtd3.jobs import read_checked_csv
+
 METRICS = ("Xdif", "Ydif", "Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
 DIAGNOSTICS = ("chatter_x", "chatter_y", "flips_x", "flips_y", "seen", "seen_visible")
 VISIBLE = 0.5  # visible fraction of the car above which a lost target counts against perception
@@ -65,18 +67,7 @@ def read_rollout_log(path: str | os.PathLike[str], expected_rows: int | None = N
     `expected_rows`) fewer or more rows than the rollout logs. The metrics of such a file would
     be numbers that look right, so each raises RolloutLogError naming the file."""
     path = Path(path)
-    if not path.is_file():
-        raise RolloutLogError(f"rollout log {path} does not exist")
-    if path.stat().st_size == 0:
-        raise RolloutLogError(f"rollout log {path} is empty (0 bytes)")
-    try:
-        log = pd.read_csv(path)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
-        raise RolloutLogError(
-            f"rollout log {path} is not a readable CSV: {' '.join(str(err).split())}") from err
-    missing = [c for c in LOG_COLUMNS if c not in log.columns]
-    if missing:
-        raise RolloutLogError(f"rollout log {path} lacks the column(s) {', '.join(missing)}")
+    log = read_checked_csv(path, "rollout log", LOG_COLUMNS, RolloutLogError)
     if len(log) < 3:
         raise RolloutLogError(f"rollout log {path} has {len(log)} rows; the jerk metric needs 3")
     for column in LOG_COLUMNS:

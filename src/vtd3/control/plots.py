@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from vtd3.figures import save  # noqa: E402
+from vtd3.jobs import read_checked_csv  # noqa: E402
 
 STAGE_NAMES = {1: "random", 2: "noise", 3: "policy"}
 # The training.csv columns that Fig. 10 and the report's training summary read; of these only
@@ -45,18 +46,7 @@ def read_training_log(path: str | os.PathLike[str], expected_steps: int | None =
     more steps than the training ran. A figure or a summary of such a log would still look
     plausible, so each raises TrainingLogError naming the file."""
     path = Path(path)
-    if not path.is_file():
-        raise TrainingLogError(f"training log {path} does not exist")
-    if path.stat().st_size == 0:
-        raise TrainingLogError(f"training log {path} is empty (0 bytes)")
-    try:
-        log = pd.read_csv(path)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
-        raise TrainingLogError(
-            f"training log {path} is not a readable CSV: {' '.join(str(err).split())}") from err
-    missing = [c for c in TRAINING_COLUMNS if c not in log.columns]
-    if missing:
-        raise TrainingLogError(f"training log {path} lacks the column(s) {', '.join(missing)}")
+    log = read_checked_csv(path, "training log", TRAINING_COLUMNS, TrainingLogError)
     if log.empty:
         raise TrainingLogError(f"training log {path} has a header and no rows")
     for column in NEVER_NAN:
