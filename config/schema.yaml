@@ -59,7 +59,7 @@ properties:
   controllers:
     type: array
     description: Tracking controllers to evaluate.
-    items: {type: string, enum: [pd, td3]}
+    items: {type: string, enum: [pd, pd_tuned, td3]}
     minItems: 1
     uniqueItems: true
     default: [pd]
@@ -70,6 +70,12 @@ properties:
     minItems: 1
     uniqueItems: true
     default: [triangular, square, sawtooth, square_wave]
+  heldout:
+    type: array
+    description: "Trajectories (keys of `trajectories`) evaluated for generalisation only: neither the TD3 training nor the PD gain search sees them, and their tables stand beside the paper's four. None may also be in `evaluate`."
+    items: {type: string}
+    uniqueItems: true
+    default: []
   perception:
     type: string
     enum: [oracle, yolo]

@@ -276,6 +276,7 @@ class Config:
     seeds: tuple[int, ...]
     controllers: tuple[str, ...]
     evaluate: tuple[str, ...]
+    heldout: tuple[str, ...]
     perception: str
     sim: SimParams
     drone: DroneParams
@@ -349,11 +350,18 @@ def _schema_message(err: Exception) -> str:
 
 
 def _check_cross_references(cfg: Mapping[str, Any]) -> None:
-    for i, name in enumerate(cfg["evaluate"]):
-        if name not in cfg["trajectories"]:
-            known = ", ".join(sorted(cfg["trajectories"]))
+    for key in ("evaluate", "heldout"):
+        for i, name in enumerate(cfg[key]):
+            if name not in cfg["trajectories"]:
+                known = ", ".join(sorted(cfg["trajectories"]))
+                raise ConfigError(
+                    f"invalid config at '{key}/{i}': unknown trajectory {name!r} (known: {known})"
+                )
+    for i, name in enumerate(cfg["heldout"]):
+        if name in cfg["evaluate"]:
             raise ConfigError(
-                f"invalid config at 'evaluate/{i}': unknown trajectory {name!r} (known: {known})"
+                f"invalid config at 'heldout/{i}': {name!r} is also in 'evaluate'; a held-out "
+                "trajectory is one nothing was tuned or evaluated on"
             )
     veh = cfg["vehicle"]
     if 2 * veh["accel_s"] >= veh["segment_s"]:
@@ -435,6 +443,7 @@ def load_config(source: str | Path | Mapping[str, Any]) -> Config:
         seeds=tuple(cfg["seeds"]),
         controllers=tuple(cfg["controllers"]),
         evaluate=tuple(cfg["evaluate"]),
+        heldout=tuple(cfg["heldout"]),
         perception=cfg["perception"],
         sim=_build(SimParams, cfg["sim"]),
         drone=_build(DroneParams, cfg["drone"]),

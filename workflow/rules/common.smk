@@ -18,7 +18,7 @@ SEEDS = list(CFG.seeds)
 
 wildcard_constraints:
     trajectory="|".join(TRAJECTORIES),
-    controller="|".join(["pd", "td3"]),
+    controller="|".join(["pd", "pd_tuned", "td3"]),
     seed=r"\d+",
 
 
