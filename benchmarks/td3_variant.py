@@ -13,7 +13,8 @@ trajectories with the same seed and the rollout perception; PD flies the same tr
 the same seeds once per perception (cached under OUT/pd_<perception>). All (variant, seed)
 jobs share one pool of --jobs worker processes, one thread each.
 
-Written to OUT/NAME: seed{N}/model.zip, training.csv and metrics.csv per seed; summary.csv,
+Written to OUT/NAME: seed{N}/model.zip, training.csv, metrics.csv and seed.json (the training's
+summary; a seed that has it is not run again) per seed; summary.csv,
 the mean over seeds beside PD's; variant.json. Printed per variant: the training time per 1000
 steps, the mean of each metric and diagnostic per trajectory for TD3 and PD, and the issue's
 bar on each trajectory (TD3 Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 %
@@ -64,7 +65,10 @@ def fly(cfg, controller: str, inputs: dict, seed: int) -> pd.DataFrame:
 
 
 def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path) -> dict:
-    """Train and fly one seed (in a worker process, on one thread)."""
+    """Train and fly one seed (in a worker process, on one thread); a seed whose seed.json
+    exists is done and is read back, so an interrupted run resumes where it stopped."""
+    if (out / "seed.json").exists():
+        return json.loads((out / "seed.json").read_text())
     import torch
 
     from vtd3.control.td3 import train_td3
@@ -82,8 +86,9 @@ def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path)
     training.save(out / "model.zip", out / "training.csv")
     metrics = fly(cfg, "td3", {**inputs, "model": str(out / "model.zip")}, seed)
     metrics.to_csv(out / "metrics.csv", index=False)
-    return {"seed": seed, "train_s": seconds, "steps": cfg.td3.total_steps,
-            **training.summary()}
+    done = {"seed": seed, "train_s": seconds, "steps": cfg.td3.total_steps, **training.summary()}
+    (out / "seed.json").write_text(json.dumps(done, indent=2, default=float))
+    return done
 
 
 def run_pd(perception: str, inputs: dict, seed: int, out: Path) -> None:

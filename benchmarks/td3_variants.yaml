@@ -20,3 +20,6 @@ variants:
   - name: D_moving_dense_caps
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5}}
+  - name: E_moving_dense_caps_increment
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, action: increment, max_increment: 0.25}}

@@ -77,6 +77,18 @@ def test_action_is_scaled_to_the_max_speed(env):
     assert velocity[1] == pytest.approx(-3.0, abs=0.5)
 
 
+def test_increment_action_ramps_the_command_by_at_most_max_increment():
+    e = make(td3={"action": "increment", "max_increment": 0.25, "observe_command": True})
+    try:
+        e.reset(seed=0)
+        commands = [e.step(np.array([1.0, -0.5], np.float32))[4]["command"] for _ in range(6)]
+    finally:
+        e.close()
+    # +1.5 m/s a step on x up to Max (6 m/s), -0.75 m/s a step on y: the velocity form.
+    np.testing.assert_allclose([c[0] for c in commands], [1.5, 3.0, 4.5, 6.0, 6.0, 6.0])
+    np.testing.assert_allclose([c[1] for c in commands], [-0.75 * k for k in range(1, 7)])
+
+
 def test_episode_is_truncated_after_relocate_steps():
     env = make(env={"relocate_steps": 4})
     try:

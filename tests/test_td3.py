@@ -196,6 +196,32 @@ def test_previous_command_is_observed_in_training_and_in_rollouts(tmp_path):
                       observe_command=True).td3)
 
 
+def test_increment_action_is_integrated_in_training_and_in_rollouts(tmp_path):
+    cfg = short_cfg(observe_command=True, action="increment", max_increment=0.25)
+    training = train_td3(cfg, oracle, seed=3, progress=False)
+    # In training the observed command is the last one plus a quarter of the clipped action,
+    # kept in [-1, 1], and it restarts from zero after every episode end.
+    buffer = training.model.replay_buffer
+    n = buffer.pos
+    previous, following = buffer.observations[:n, 0, 2:], buffer.next_observations[:n, 0, 2:]
+    expected = np.clip(previous + 0.25 * np.clip(buffer.actions[:n, 0], -1, 1), -1, 1)
+    np.testing.assert_allclose(following, expected, atol=1e-6)
+    assert np.abs(following - previous).max() <= 0.25 + 1e-6
+    training.model.save(tmp_path / "model.zip")
+    controller = TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, cfg.td3)
+    max_speed, last = cfg.sim.max_speed, np.zeros(2)
+    for state in [(0.3, -0.2), (0.1, 0.4), (-0.2, 0.1)]:
+        action = training.model.predict(np.array([*state, *last / max_speed], np.float32),
+                                         deterministic=True)[0]
+        last = np.clip(last + 0.25 * max_speed * np.clip(action, -1, 1), -max_speed, max_speed)
+        np.testing.assert_allclose(controller.act(state), last, atol=1e-5)
+
+
+def test_increment_action_needs_the_previous_command_observed():
+    with pytest.raises(ConfigError, match="td3/action"):
+        short_cfg(observe_command=False, action="increment")
+
+
 def test_missing_or_corrupt_model_file_is_named(tmp_path):
     missing = tmp_path / "seed0" / "model.zip"
     with pytest.raises(ModelFileError, match=str(missing)):

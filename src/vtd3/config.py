@@ -260,6 +260,8 @@ class TD3Params:
     target_noise_clip: float
     frame_stack: int
     observe_command: bool
+    action: str
+    max_increment: float
     lost_target: str
     caps_temporal: float
     caps_spatial: float
@@ -397,6 +399,11 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
         raise ConfigError(
             f"invalid config at 'reward/lost_target': {rew['lost_target']} must be below "
             f"{bound} = {worst:.4g} for reward.form {rew['form']}, or losing the car would pay"
+        )
+    if td3["action"] == "increment" and not td3["observe_command"]:
+        raise ConfigError(
+            "invalid config at 'td3/action': increment changes the last command, so the actor "
+            "must see it: set td3.observe_command: true"
         )
     if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
             cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):

@@ -1,10 +1,10 @@
 """The vision-in-the-loop training environment of paper Section 4.2.1, as a gymnasium Env.
 
 One step is one control period (0.3 s): the action in [-1, 1]^2 is scaled to the max speed as
-the setpoint (vx, vy), `Flight.fly` holds it for the period, the camera frame goes through the
-configured perception (oracle or yolo, the same objects the rollouts use) and the box becomes
-the observation (s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) or the dense form
-(`control/reward.py`).
+the setpoint (vx, vy) (or, with td3.action increment, as its change: `command_from_action`),
+`Flight.fly` holds it for the period, the camera frame goes through the configured perception
+(oracle or yolo, the same objects the rollouts use) and the box becomes the observation
+(s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) or the dense form (`control/reward.py`).
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
@@ -40,7 +40,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from vtd3.config import Config, Trajectory
+from vtd3.config import Config, TD3Params, Trajectory
 from vtd3.control.reward import TERMS, TrackingReward
 from vtd3.control.state import StateReference
 from vtd3.perception.base import Detection
@@ -138,7 +138,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        command = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.max_speed
+        command = command_from_action(action, self._command, self.max_speed, self.cfg.td3)
         self.flight.fly(float(command[0]), float(command[1]))
         detection = self._observe()
         self._steps += 1
@@ -156,6 +156,18 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def close(self) -> None:
         self.flight.close()
+
+
+def command_from_action(action: np.ndarray, previous: np.ndarray, max_speed: float,
+                        params: TD3Params) -> np.ndarray:
+    """The velocity setpoint (vx, vy) in m/s that the actor's output in [-1, 1]^2 asks for:
+    the output times Max (td3.action absolute, the paper's), or the previous command changed by
+    the output times max_increment Max and kept within +-Max (increment, the velocity form)."""
+    u = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    if params.action == "increment":
+        step = u * params.max_increment * max_speed
+        return np.clip(np.asarray(previous, dtype=float) + step, -max_speed, max_speed)
+    return u * max_speed
 
 
 def _on_ground(x: float, y: float) -> bool:

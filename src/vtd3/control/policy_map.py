@@ -2,9 +2,11 @@
 
 For a grid of (s1, s2) the actor's command (vx, vy) / Max is drawn as a colour map, with the
 previous command at rest (zero) where the actor sees it, one column per seed and one row per
-axis. A PD controller's map is two planes: vx grows with s1 alone and vy falls with s2 alone,
-so the zero contours are the axes. A policy whose contours wander off them, or whose map is
-saturated everywhere (bang-bang), shows at a glance why it chatters or lags.
+axis (with td3.action increment, the first command from rest is the change the actor asks for,
+at most max_increment). A PD controller's map is two planes: vx grows with s1 alone and vy
+falls with s2 alone, so the zero contours are the axes. A policy whose contours wander off
+them, or whose map is saturated everywhere (bang-bang), shows at a glance why it chatters or
+lags.
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ onto SB3's own mechanisms:
 
 Updates: every `train_freq` (UPDATE_INTERVAL = 50) steps, `gradient_steps` minibatches (SB3
 train_freq / gradient_steps); SB3 starts them after learning_starts. Actor and both critics are
-2 x 64 ReLU MLPs; the actor's tanh output in [-1, 1] is scaled by the env to +-Max_action.
+2 x 64 ReLU MLPs; the actor's tanh output in [-1, 1] is scaled by the env to +-Max_action (or,
+with td3.action increment, to the change of the last command: `command_from_action`).
 `VecCheckNan` stops training on a NaN or inf in an observation, reward or action.
 
 What the actor and the critics see is the paper's state (s1, s2), optionally with the previous
@@ -41,7 +42,7 @@ from tqdm import tqdm
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
 from vtd3.control.reward import TERMS
-from vtd3.env import VisualTrackingEnv
+from vtd3.env import VisualTrackingEnv, command_from_action
 from vtd3.jobs import atomic_path
 from vtd3.rollout import PerceptionFactory
 
@@ -123,8 +124,10 @@ class PreviousCommand(gym.ObservationWrapper):
         return super().reset(**kwargs)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        self._command = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
-        return super().step(action)
+        observation, reward, terminated, truncated, info = self.env.step(action)
+        # The command the env flew, not the action: they differ where the action is its change.
+        self._command = (info["command"] / self.env.unwrapped.max_speed).astype(np.float32)
+        return self.observation(observation), reward, terminated, truncated, info
 
     def observation(self, observation: np.ndarray) -> np.ndarray:
         return np.concatenate([observation, self._command]).astype(np.float32)
@@ -310,6 +313,7 @@ class TD3Controller:
                  params: TD3Params) -> None:
         self.model = load_model(model_path)
         self.max_speed = max_speed
+        self.params = params
         self.lost_target = params.lost_target
         self.observe_command = params.observe_command
         self.frame = 4 if params.observe_command else 2
@@ -337,5 +341,5 @@ class TD3Controller:
         self._stack = np.roll(self._stack, -self.frame)
         self._stack[-self.frame:] = frame
         action, _ = self.model.predict(self._stack, deterministic=True)
-        self._last = np.clip(np.asarray(action, dtype=float), -1.0, 1.0) * self.max_speed
+        self._last = command_from_action(action, self._last, self.max_speed, self.params)
         return self._last.copy()
