@@ -308,3 +308,16 @@
     A policy whose command swings between two values for nearly the same state chatters with
     period two, as the published run's did; CAPS asks for similar commands for similar states.
   when: {controllers: td3, td3.caps_temporal: 0.5}
+- topic: TD3 action, the change of command
+  paper: The actor's output in [-1, 1] times Max_action is the velocity command.
+  ours: >-
+    With td3.action increment the output is the change of the last command, a_t = clip(a_t-1 +
+    u Max td3.max_increment, -Max, Max), in training and in the rollouts alike; the actor sees
+    its last command (td3.observe_command).
+  reason: >-
+    This is the velocity form of a PI controller: a policy whose output is zero holds its
+    command, so a steady lag behind a driving car can be integrated away, and no step can swing
+    the command by more than max_increment Max. A velocity-form PI written by hand, with the
+    ground-truth box, halves PD's Xdif at PD's jitter; with absolute commands the trained
+    policies chattered with period two and hung back.
+  when: {controllers: td3, td3.action: increment}
