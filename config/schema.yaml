@@ -221,7 +221,11 @@ properties:
     default: {}
     description: The comparison's tables, figures and reproduction report (src/vtd3/tables.py, claims.py, figures.py, report.py).
     properties:
-      tolerance_pp: {type: number, minimum: 0, maximum: 100, default: 5.0, description: "A paper improvement counts as reproduced ('holds') when ours is at most this many percentage points below it."}
+      tolerance_pp: {type: number, minimum: 0, maximum: 100, default: 5.0, description: "A paper improvement counts as reproduced ('holds') when the lower bound of our interval is at most this many percentage points below it."}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "Confidence level of every interval of TD3's improvement over a PD (tables, claims check)."}
+      bootstrap_resamples: {type: integer, minimum: 100, maximum: 1000000, default: 9999, description: "Resamples of the seeds per interval (scipy.stats.bootstrap, paired by seed); with bootstrap_seed fixed, the same runs give byte-identical tables."}
+      bootstrap_seed: {type: integer, minimum: 0, default: 0, description: "Seed of the bootstrap's resampling; each interval starts from it afresh, so adding a trajectory or a controller leaves the other intervals unchanged."}
+      bootstrap_method: {type: string, enum: [BCa, percentile, basic], default: BCa, description: "scipy.stats.bootstrap's interval method. BCa (scipy's default) corrects the percentile interval for the bias and skew of the ratio statistic."}
       publish: {type: boolean, default: false, description: "Copy the report, tables and figures under paper/results/ as part of `rule all`; true only in config.yaml (the full study), so smoke or partial runs never overwrite the published results."}
 
   dataset:

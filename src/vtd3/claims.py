@@ -1,19 +1,27 @@
-"""The paper's numbers and claims (paper/claims.yaml), and their check against our improvements.
+"""The paper's numbers and claims (paper/claims.yaml), and their check against our intervals.
 
 An improvement is the relative reduction of a metric from PD to TD3 in percent,
-100 (PD - TD3) / PD, positive when TD3 is better (every metric is an error or a roughness).
-`evaluate_claims` decides each claim from a table of our improvements per (metric, trajectory),
-with three verdicts per check:
+100 (PD - TD3) / PD of the means over seeds, positive when TD3 is better (every metric is an
+error or a roughness). The check reads each statistic with its bootstrap confidence interval,
+the seeds resampled in pairs (vtd3.intervals), and is run against each PD baseline separately
+(`pd`, the paper-style hand gains; `pd_tuned`, the searched ones). Verdicts per check:
 
-    improvement         holds: ours >= paper - tolerance;  partly: 0 < ours;  else does not hold
-    better_everywhere   holds: TD3 better on every pair;    partly: on at least half;
-                                                                else does not hold
-    largest_metric /    holds: ours > 0 and the largest;    partly: ours > 0;  else does not hold
-    largest_trajectory
+    improvement         holds: low >= paper - tolerance;  partly: low > 0;  does not hold:
+                        high < 0;  else undecided (the interval holds 0, or is undefined)
+    better_everywhere   holds: TD3's interval above 0 on every pair;  partly: on at least half;
+                        does not hold: under half even counting every undecided pair;
+                        else undecided
+    largest_metric /    holds: the improvement's interval above 0 and its margin over the next
+    largest_trajectory  largest (mean over the trajectories, or the trajectory) above 0 too;
+                        partly: improves but the margin's interval does not lie above 0;
+                        does not hold: the improvement's interval below 0;  else undecided
 
-and a claim holds when all its checks hold, does not hold when none does, and partly otherwise.
-A check that needs a trajectory or controller we did not run is "not evaluated", and so is its
-claim: a verdict is never drawn from part of the evidence.
+An aggregate (the average over the four trajectories, the max behind "up to", a margin) is
+bootstrapped as one statistic, its pairs sharing each resample of the seeds. A claim holds when
+all its checks hold, does not hold when all do not, is undecided when none holds even partly
+and some are undecided, and holds partly otherwise. A check that needs a trajectory or
+controller we did not run is "not evaluated", and so is its claim: a verdict is never drawn from
+part of the evidence.
 """
 
 from __future__ import annotations
@@ -22,22 +30,39 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from statistics import fmean
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import yaml
 
+from vtd3.intervals import (
+    BASELINES,
+    Bootstrap,
+    Interval,
+    Paired,
+    Pairs,
+    format_interval,
+    interval,
+    largest,
+    mean,
+    paired_runs,
+    percent_improvement,
+    single,
+    smallest,
+)
 from vtd3.metrics import METRICS
 
-HOLDS, PARTLY, FAILS, NOT_EVALUATED = "holds", "partly", "does not hold", "not evaluated"
+HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
+UNDECIDED, NOT_EVALUATED = "undecided", "not evaluated"
+VERDICTS = (HOLDS, PARTLY, FAILS, UNDECIDED, NOT_EVALUATED)
 KINDS = ("better_everywhere", "improvement", "largest_metric", "largest_trajectory")
-AGGREGATES = ("max", "min", "mean")
+AGGREGATES = {"max": largest, "min": smallest, "mean": mean}
+# How the check names each PD baseline.
+AGAINST = {"pd": "PD", "pd_tuned": "tuned PD"}
 
-# Our improvement of each metric on each trajectory, in percent (NaN where undefined).
-Improvements = Mapping[tuple[str, str], float]
-# The same, restricted to what one check reads, every value defined.
-Table = Mapping[tuple[str, str], float]
+# The paired runs one check reads, in the order of its metrics then trajectories.
+Table = Mapping[tuple[str, str], Paired]
 
 
 class ClaimsError(ValueError):
@@ -122,6 +147,7 @@ class CheckResult:
     description: str
     paper: str
     ours: str
+    interval: Interval | None = None  # of the improvement read; None for a count of pairs
 
 
 @dataclass(frozen=True)
@@ -248,14 +274,30 @@ def _validate(paper: PaperClaims, claim_id: str, check: Check) -> None:
         raise ClaimsError(f"{where}: largest_trajectory needs `metric` and `trajectory`")
 
 
-def evaluate_claims(paper: PaperClaims, ours: Improvements,
-                    tolerance_pp: float) -> list[ClaimResult]:
-    """Decide every claim from our improvements (a missing or NaN value: not evaluated)."""
+def evaluate_claims(paper: PaperClaims, ours: Pairs, tolerance_pp: float, boot: Bootstrap,
+                    baseline: str = "pd") -> list[ClaimResult]:
+    """Decide every claim from our paired runs against one baseline (a (metric, trajectory)
+    missing from `ours`: its checks are not evaluated)."""
+    against = AGAINST.get(baseline, baseline)
     results = []
     for claim in paper.claims:
-        checks = tuple(_evaluate(paper, check, ours, tolerance_pp) for check in claim.checks)
+        checks = tuple(_evaluate(paper, check, ours, tolerance_pp, boot, against)
+                       for check in claim.checks)
         results.append(ClaimResult(claim, combine([c.verdict for c in checks]), checks))
     return results
+
+
+def baselines_of(metrics: pd.DataFrame) -> tuple[str, ...]:
+    """The PD baselines the runs hold (pd when none, so that a TD3-only run says so)."""
+    ran = set(metrics["controller"])
+    return tuple(b for b in BASELINES if b in ran) or BASELINES[:1]
+
+
+def check_claims(paper: PaperClaims, metrics: pd.DataFrame, tolerance_pp: float,
+                 boot: Bootstrap) -> dict[str, list[ClaimResult]]:
+    """Every claim against each PD baseline of metrics.csv, from TD3's runs paired by seed."""
+    return {b: evaluate_claims(paper, paired_runs(metrics, b), tolerance_pp, boot, b)
+            for b in baselines_of(metrics)}
 
 
 def combine(verdicts: Sequence[str]) -> str:
@@ -265,27 +307,35 @@ def combine(verdicts: Sequence[str]) -> str:
         return HOLDS
     if all(v == FAILS for v in verdicts):
         return FAILS
-    return PARTLY
+    if HOLDS in verdicts or PARTLY in verdicts:
+        return PARTLY
+    return UNDECIDED
 
 
-def improvement_verdict(ours: float, paper: float, tolerance_pp: float) -> str:
-    if ours >= paper - tolerance_pp:
+def interval_verdict(iv: Interval, paper: float, tolerance_pp: float) -> str:
+    """An improvement check's verdict from the interval of our improvement."""
+    if not iv.defined:
+        return UNDECIDED
+    if iv.low >= paper - tolerance_pp:
         return HOLDS
-    return PARTLY if ours > 0 else FAILS
+    if iv.low > 0:
+        return PARTLY
+    return FAILS if iv.high < 0 else UNDECIDED
 
 
 def _pct(x: float) -> str:
     return f"{x:+.1f} %"
 
 
-def _table(ours: Improvements, metrics: Sequence[str],
-           trajectories: Sequence[str]) -> dict[tuple[str, str], float] | str:
-    """Our improvements for every (metric, trajectory), or why some are missing."""
-    found = {(m, t): ours.get((m, t), math.nan) for m in metrics for t in trajectories}
-    if all(math.isnan(v) for v in found.values()):
-        return "no TD3 vs PD comparison in this run"
-    gaps = sorted({t for (_, t), v in found.items() if math.isnan(v)})
-    return f"no TD3 vs PD comparison on {', '.join(gaps)}" if gaps else found
+def _table(ours: Pairs, metrics: Sequence[str], trajectories: Sequence[str],
+           against: str) -> Table | str:
+    """Our paired runs of every (metric, trajectory), or why some are missing."""
+    wanted = [(m, t) for m in metrics for t in trajectories]
+    found = {key: ours[key] for key in wanted if key in ours}
+    if not found:
+        return f"no TD3 vs {against} comparison in this run"
+    gaps = [t for t in trajectories if any((m, t) not in found for m in metrics)]
+    return f"no TD3 vs {against} comparison on {', '.join(gaps)}" if gaps else found
 
 
 def _scope(paper: PaperClaims, check: Check) -> tuple[list[str], list[str]]:
@@ -298,25 +348,25 @@ def _scope(paper: PaperClaims, check: Check) -> tuple[list[str], list[str]]:
     return list(check.metrics), on
 
 
-def _evaluate(paper: PaperClaims, check: Check, ours: Improvements, tol: float) -> CheckResult:
-    desc, expected = _describe(paper, check)
-    table = _table(ours, *_scope(paper, check))
+def _evaluate(paper: PaperClaims, check: Check, ours: Pairs, tol: float, boot: Bootstrap,
+              against: str) -> CheckResult:
+    desc, expected = _describe(paper, check, against)
+    table = _table(ours, *_scope(paper, check), against)
     if isinstance(table, str):
         return CheckResult(check, NOT_EVALUATED, desc, expected, table)
-    verdict, text = {
+    return {
         "better_everywhere": _better_everywhere,
         "improvement": _improvement,
         "largest_metric": _largest_metric,
         "largest_trajectory": _largest_trajectory,
-    }[check.kind](paper, check, table, tol)
-    return CheckResult(check, verdict, desc, expected, text)
+    }[check.kind](paper, check, table, tol, boot, desc, expected)
 
 
-def _describe(paper: PaperClaims, check: Check) -> tuple[str, str]:
+def _describe(paper: PaperClaims, check: Check, against: str) -> tuple[str, str]:
     """What a check tests, and the paper's side of it."""
     if check.kind == "better_everywhere":
         n = len(check.metrics) * len(paper.trajectories)
-        return (f"TD3 below PD in {', '.join(check.metrics)} on every trajectory",
+        return (f"TD3 below {against} in {', '.join(check.metrics)} on every trajectory",
                 f"better on all {n}")
     if check.kind == "improvement":
         expected, where = paper.expected(check)
@@ -331,56 +381,102 @@ def _describe(paper: PaperClaims, check: Check) -> tuple[str, str]:
     return f"{check.metric} improves most on {check.trajectory}", f"{check.trajectory} largest"
 
 
-def _better_everywhere(paper: PaperClaims, check: Check, table: Table,
-                       tol: float) -> tuple[str, str]:
-    worse = [f"{m} {t} ({_pct(v)})" for (m, t), v in table.items() if v <= 0]
-    better = len(table) - len(worse)
+def _point(pair: Paired) -> float:
+    """A pair's improvement of the means (the tables' number)."""
+    return float(percent_improvement(pair.baseline, pair.candidate))
+
+
+def _better_everywhere(paper: PaperClaims, check: Check, table: Table, tol: float,
+                       boot: Bootstrap, desc: str, expected: str) -> CheckResult:
+    ivs = {key: interval([pair], single, boot) for key, pair in table.items()}
+    better = sum(iv.defined and iv.low > 0 for iv in ivs.values())
+    worse = {key: iv for key, iv in ivs.items() if iv.defined and iv.high < 0}
+    n = len(ivs)
+    undecided = n - better - len(worse)
     # "Outperforms" on a minority of the pairs is not a partial confirmation.
-    verdict = HOLDS if not worse else PARTLY if 2 * better >= len(table) else FAILS
-    text = f"better on {better} of {len(table)}"
-    return verdict, text + ("; not better: " + ", ".join(worse) if worse else "")
+    verdict = (HOLDS if better == n else PARTLY if 2 * better >= n
+               else FAILS if 2 * (better + undecided) < n else UNDECIDED)
+    text = f"better on {better} of {n}, worse on {len(worse)}, undecided on {undecided}"
+    if worse:
+        text += "; worse: " + ", ".join(f"{m} {t} {format_interval(iv)}"
+                                        for (m, t), iv in worse.items())
+    return CheckResult(check, verdict, desc, expected, text)
 
 
-def _improvement(paper: PaperClaims, check: Check, table: Table, tol: float) -> tuple[str, str]:
-    expected, _ = paper.expected(check)
-    if check.aggregate == "mean":
-        value, at = fmean(table.values()), "average"
+def _improvement(paper: PaperClaims, check: Check, table: Table, tol: float,
+                 boot: Bootstrap, desc: str, expected: str) -> CheckResult:
+    number, _ = paper.expected(check)
+    if check.trajectory:
+        iv, at = interval(list(table.values()), single, boot), ""
     else:
-        pick = max if check.aggregate == "max" else min
-        (m, t), value = pick(table.items(), key=lambda kv: kv[1])
-        at = t if len(check.metrics) == 1 else f"{m}, {t}"
-    text = _pct(value) + ("" if check.trajectory else f" ({at})")
-    return improvement_verdict(value, expected, tol), text
+        iv = interval(list(table.values()), AGGREGATES[check.aggregate], boot)
+        if check.aggregate == "mean":
+            at = " (average)"
+        else:
+            pick = max if check.aggregate == "max" else min
+            m, t = pick(table, key=lambda key: _point(table[key]))
+            at = f" ({t})" if len(check.metrics) == 1 else f" ({m}, {t})"
+    return CheckResult(check, interval_verdict(iv, number, tol), desc, expected,
+                       format_interval(iv) + at, iv)
 
 
-def _largest(subject: str, values: Mapping[str, float]) -> tuple[str, str]:
-    """Holds when `subject` improves and by at least as much as any other (a tie counts)."""
-    best = max(values, key=lambda k: values[k])
-    mine = values[subject]
-    verdict = HOLDS if mine > 0 and mine >= values[best] else PARTLY if mine > 0 else FAILS
-    return verdict, f"{subject} {_pct(mine)}; largest: {best} {_pct(values[best])}"
+def _largest(check: Check, pairs: Sequence[Paired], names: Sequence[str], subject: str,
+             groups: int, boot: Bootstrap, desc: str, expected: str) -> CheckResult:
+    """Does `subject` (one of `names`, each the mean of an equal share of `pairs`) improve, and
+    by more than every other? Holds when both intervals lie above 0."""
+    s = list(names).index(subject)
+
+    def means(x: np.ndarray) -> np.ndarray:
+        return x.reshape(groups, -1, *x.shape[1:]).mean(axis=1)
+
+    def own(x: np.ndarray) -> np.ndarray:
+        return means(x)[s]
+
+    def margin(x: np.ndarray) -> np.ndarray:
+        g = means(x)
+        return g[s] - np.delete(g, s, axis=0).max(axis=0)
+
+    gain, lead = interval(pairs, own, boot), interval(pairs, margin, boot)
+    point = means(np.array([_point(p) for p in pairs]))
+    runner = max((n for n in names if n != subject), key=lambda n: point[list(names).index(n)])
+    if not gain.defined:
+        verdict = UNDECIDED
+    elif gain.low > 0:
+        verdict = HOLDS if lead.defined and lead.low > 0 else PARTLY
+    else:
+        verdict = FAILS if gain.high < 0 else UNDECIDED
+    text = (f"{subject} {format_interval(gain)}; ahead of the next ({runner} "
+            f"{_pct(point[list(names).index(runner)])}) by {format_interval(lead, ' pp')}")
+    return CheckResult(check, verdict, desc, expected, text, gain)
 
 
-def _largest_metric(paper: PaperClaims, check: Check, table: Table,
-                    tol: float) -> tuple[str, str]:
-    means = {m: fmean(v for (mm, _), v in table.items() if mm == m) for m in check.among}
-    return _largest(str(check.metric), means)
+def _largest_metric(paper: PaperClaims, check: Check, table: Table, tol: float,
+                    boot: Bootstrap, desc: str, expected: str) -> CheckResult:
+    # The table is ordered metric by metric, each over the same trajectories.
+    return _largest(check, list(table.values()), check.among, str(check.metric),
+                    len(check.among), boot, desc, expected)
 
 
-def _largest_trajectory(paper: PaperClaims, check: Check, table: Table,
-                        tol: float) -> tuple[str, str]:
-    return _largest(str(check.trajectory), {t: v for (_, t), v in table.items()})
+def _largest_trajectory(paper: PaperClaims, check: Check, table: Table, tol: float,
+                        boot: Bootstrap, desc: str, expected: str) -> CheckResult:
+    trajectories = [t for (_, t) in table]
+    return _largest(check, list(table.values()), trajectories, str(check.trajectory),
+                    len(trajectories), boot, desc, expected)
 
 
-CLAIMS_COLUMNS = ["claim", "source", "verdict", "quote", "note", "check", "paper", "ours",
-                  "check_verdict"]
+CLAIMS_COLUMNS = ["baseline", "claim", "source", "verdict", "quote", "note", "check", "paper",
+                  "ours", "estimate_pct", "ci_low_pct", "ci_high_pct", "check_verdict"]
 
 
-def claims_table(results: Sequence[ClaimResult]) -> pd.DataFrame:
-    """claims.csv: one row per check, with its claim's verdict, quote and note."""
-    rows = [
-        [r.claim.id, r.claim.source, r.verdict, r.claim.quote, r.claim.note, c.description,
-         c.paper, c.ours, c.verdict]
-        for r in results for c in r.checks
-    ]
+def claims_table(results: Mapping[str, Sequence[ClaimResult]]) -> pd.DataFrame:
+    """claims.csv: per baseline, one row per check, with its claim's verdict, quote and note,
+    and the interval of the improvement it reads (NaN for a count of pairs)."""
+    rows = []
+    for baseline, claims in results.items():
+        for r in claims:
+            for c in r.checks:
+                iv = c.interval or Interval(math.nan, math.nan, math.nan)
+                rows.append([baseline, r.claim.id, r.claim.source, r.verdict, r.claim.quote,
+                             r.claim.note, c.description, c.paper, c.ours, iv.estimate,
+                             iv.low, iv.high, c.verdict])
     return pd.DataFrame(rows, columns=CLAIMS_COLUMNS)

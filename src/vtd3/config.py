@@ -140,9 +140,14 @@ class SimParams:
 
 @dataclass(frozen=True)
 class ReportParams:
-    """How the claims check judges a reproduced number, and whether `rule all` publishes."""
+    """How the claims check judges a reproduced number, how the intervals it reads are drawn
+    (vtd3.intervals), and whether `rule all` publishes."""
 
     tolerance_pp: float
+    confidence: float
+    bootstrap_resamples: int
+    bootstrap_seed: int
+    bootstrap_method: str
     publish: bool
 
 

@@ -1,21 +1,31 @@
 """The comparison's tables (paper Section 4.3.3): one row per run, the mean and spread over seeds
-of each metric, TD3's improvement over PD and, beside it, the paper's.
+of each metric, TD3's improvement over each PD with its confidence interval and, beside it, the
+paper's.
 
     metrics.csv            trajectory, controller, seed, the seven metrics and the command
-                           diagnostics (metrics.DIAGNOSTICS; NaN where a run lacks them)
-    summary.csv            trajectory x metric: n_seeds, {controller}_mean / _std, improvement_pct,
-                           td3_better_seeds, paper_improvement_pct, paper_source
-    improvement_range.csv  metric: our min / max / mean improvement over the paper's trajectories
-                           (with the trajectory of each extreme) beside the paper's
+                           diagnostics (metrics.DIAGNOSTICS; NaN where a run lacks them), every
+                           run of the evaluated and the held-out trajectories
+    summary.csv            evaluated trajectory x metric: n_seeds, {controller}_mean / _std and,
+                           for each PD baseline b (pd, pd_tuned) beside TD3:
+                           improvement_pct_vs_b, ci_low_vs_b, ci_high_vs_b, ci_note_vs_b (why the
+                           interval is undefined, else empty), td3_better_seeds_vs_b; then
+                           paper_improvement_pct, paper_source
+    generalisation.csv     the same columns for the held-out trajectories (config `heldout`),
+                           where there are any; the paper has no number for them
+    improvement_range.csv  baseline x metric: our min / max / mean improvement over the paper's
+                           trajectories (with the trajectory of each extreme), the mean's
+                           interval, beside the paper's
 
-summary.md also holds the TD3 quality bar: per trajectory, TD3's mean over seeds against PD's
-(Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 % above, and the car seen
-whenever at least half of it is visible as often as PD sees it, within a point).
+summary.md also holds the TD3 quality bar: per trajectory, TD3's mean over seeds against the
+hand PD's (Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 % above, and the car
+seen whenever at least half of it is visible as often as PD sees it, within a point).
 
 The improvement is 100 (PD - TD3) / PD of the means over seeds: positive when TD3 is better.
-`td3_better_seeds` counts the seeds on which TD3 is below PD, pairing the runs of one seed (the
-same start jitter, and TD3 trained with that seed), so a mean carried by one seed shows up. The
-standard deviation is the sample one (ddof = 1), undefined for a single seed.
+Its interval is scipy's bootstrap over the seeds, paired (vtd3.intervals says why this
+statistic and this pairing). `td3_better_seeds` counts the seeds on which TD3 is below PD,
+pairing the runs of one seed (the same start jitter, and TD3 trained with that seed), so a mean
+carried by one seed shows up. The standard deviation is the sample one (ddof = 1), undefined for
+a single seed, as is the interval.
 """
 
 from __future__ import annotations
@@ -28,14 +38,25 @@ from pathlib import Path
 
 import pandas as pd
 
-from vtd3.claims import Improvements, PaperClaims
+from vtd3.claims import PaperClaims, baselines_of
+from vtd3.intervals import (
+    CANDIDATE,
+    Bootstrap,
+    Interval,
+    format_interval,
+    interval,
+    mean,
+    pair_interval,
+    paired_runs,
+)
 from vtd3.jobs import atomic_path
 from vtd3.metrics import DIAGNOSTICS, METRICS
 
-BASELINE, CANDIDATE = "pd", "td3"
+# The hand PD: the quality bar's reference.
+BASELINE = "pd"
 UNITS = {"Xdif": "m", "Ydif": "m", "Zdif": "m", "JvX": "m/s", "JvY": "m/s",
          "JrmsX": "m/s^3", "JrmsY": "m/s^3"}
-LABELS = {"pd": "PD", "td3": "TD3"}
+LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3"}
 
 
 @dataclass(frozen=True)
@@ -106,10 +127,17 @@ def _ordered(values: pd.Series) -> list[str]:
     return list(dict.fromkeys(values))
 
 
-def summary_table(metrics: pd.DataFrame, paper: PaperClaims) -> pd.DataFrame:
+def compared(summary: pd.DataFrame) -> list[str]:
+    """The PD baselines a summary compares TD3 with, in column order."""
+    prefix = "improvement_pct_vs_"
+    return [c.removeprefix(prefix) for c in summary.columns if c.startswith(prefix)]
+
+
+def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) -> pd.DataFrame:
     """One row per trajectory and metric; see the module docstring for the columns."""
     controllers = _ordered(metrics["controller"])
-    both = BASELINE in controllers and CANDIDATE in controllers
+    baselines = baselines_of(metrics)
+    pairs = {b: paired_runs(metrics, b) for b in baselines if CANDIDATE in controllers}
     rows = []
     for trajectory in _ordered(metrics["trajectory"]):
         runs = metrics[metrics["trajectory"] == trajectory]
@@ -125,19 +153,22 @@ def summary_table(metrics: pd.DataFrame, paper: PaperClaims) -> pd.DataFrame:
             for c in controllers:
                 row[f"{c}_mean"] = by[c][metric].mean()
                 row[f"{c}_std"] = by[c][metric].std(ddof=1)
-            if both:
-                row["improvement_pct"] = improvement(row[f"{BASELINE}_mean"],
-                                                     row[f"{CANDIDATE}_mean"])
-                row["td3_better_seeds"] = int(
-                    (by[CANDIDATE][metric] < by[BASELINE][metric]).sum())
-            else:
-                row["improvement_pct"], row["td3_better_seeds"] = math.nan, pd.NA
+            for b in baselines:
+                pair = pairs.get(b, {}).get((metric, trajectory))
+                iv = (pair_interval(pair, boot) if pair is not None
+                      else Interval(math.nan, math.nan, math.nan, "not both run"))
+                row[f"improvement_pct_vs_{b}"] = iv.estimate
+                row[f"ci_low_vs_{b}"], row[f"ci_high_vs_{b}"] = iv.low, iv.high
+                row[f"ci_note_vs_{b}"] = iv.undefined
+                row[f"td3_better_seeds_vs_{b}"] = (
+                    int((pair.candidate < pair.baseline).sum()) if pair is not None else pd.NA)
             known = paper.per_trajectory.get((metric, trajectory))
             row["paper_improvement_pct"] = known.percent if known else math.nan
             row["paper_source"] = known.how if known else ""
             rows.append(row)
     out = pd.DataFrame(rows)
-    out["td3_better_seeds"] = out["td3_better_seeds"].astype("Int64")
+    for b in baselines:
+        out[f"td3_better_seeds_vs_{b}"] = out[f"td3_better_seeds_vs_{b}"].astype("Int64")
     return out
 
 
@@ -184,38 +215,53 @@ def bar_markdown(bar: pd.DataFrame) -> str:
             + markdown_table(show))
 
 
-def improvements(summary: pd.DataFrame) -> Improvements:
-    """Our improvement per (metric, trajectory), the input of the claims check."""
-    return {(r.metric, r.trajectory): float(r.improvement_pct)
-            for r in summary.itertuples(index=False)}
-
-
-def improvement_range(summary: pd.DataFrame, paper: PaperClaims) -> pd.DataFrame:
-    """Per metric, our min / max / mean improvement over the paper's trajectories (NaN unless all
-    four ran with both controllers) beside the paper's min / max / average."""
-    ours = improvements(summary)
+def improvement_range(metrics: pd.DataFrame, paper: PaperClaims,
+                      boot: Bootstrap) -> pd.DataFrame:
+    """Per baseline and metric, our min / max / mean improvement over the paper's trajectories
+    (NaN unless all four ran with TD3 and that baseline) and the mean's interval, the seeds
+    resampled together over the four, beside the paper's min / max / average."""
     rows = []
-    for metric in METRICS:
-        vals = pd.Series({t: ours.get((metric, t), math.nan) for t in paper.trajectories})
-        complete = not vals.isna().any()
-        row: dict[str, object] = {
-            "metric": metric,
-            "min_pct": vals.min() if complete else math.nan,
-            "min_trajectory": vals.idxmin() if complete else "",
-            "max_pct": vals.max() if complete else math.nan,
-            "max_trajectory": vals.idxmax() if complete else "",
-            "mean_pct": vals.mean() if complete else math.nan,
-        }
-        r = paper.ranges.get(metric)
-        row.update({
-            "paper_min_pct": r.min.percent if r else math.nan,
-            "paper_min_trajectory": r.min.trajectory if r else "",
-            "paper_max_pct": r.max.percent if r else math.nan,
-            "paper_max_trajectory": r.max.trajectory if r else "",
-            "paper_mean_pct": r.average if r else math.nan,
-        })
-        rows.append(row)
+    ran = CANDIDATE in set(metrics["controller"])
+    for b in baselines_of(metrics):
+        pairs = paired_runs(metrics, b) if ran else {}
+        for metric in METRICS:
+            found = [pairs.get((metric, t)) for t in paper.trajectories]
+            complete = all(p is not None for p in found)
+            row: dict[str, object] = {"baseline": b, "metric": metric}
+            if complete:
+                point = pd.Series({t: pair_interval(p, boot).estimate
+                                   for t, p in zip(paper.trajectories, found, strict=True)})
+                avg = interval(found, mean, boot)  # type: ignore[arg-type]
+                row.update({"min_pct": point.min(), "min_trajectory": point.idxmin(),
+                            "max_pct": point.max(), "max_trajectory": point.idxmax(),
+                            "mean_pct": avg.estimate, "mean_ci_low": avg.low,
+                            "mean_ci_high": avg.high, "mean_ci_note": avg.undefined})
+            else:
+                row.update({"min_pct": math.nan, "min_trajectory": "", "max_pct": math.nan,
+                            "max_trajectory": "", "mean_pct": math.nan, "mean_ci_low": math.nan,
+                            "mean_ci_high": math.nan, "mean_ci_note": "not all four ran"})
+            r = paper.ranges.get(metric)
+            row.update({
+                "paper_min_pct": r.min.percent if r else math.nan,
+                "paper_min_trajectory": r.min.trajectory if r else "",
+                "paper_max_pct": r.max.percent if r else math.nan,
+                "paper_max_trajectory": r.max.trajectory if r else "",
+                "paper_mean_pct": r.average if r else math.nan,
+            })
+            rows.append(row)
     return pd.DataFrame(rows)
+
+
+def interval_cell(summary_row: Mapping[str, object], baseline: str) -> str:
+    """A summary row's improvement over `baseline` with its interval, as the markdown shows it."""
+    return format_interval(Interval(
+        *(float(summary_row[f"{k}_vs_{baseline}"])  # type: ignore[arg-type]
+          for k in ("improvement_pct", "ci_low", "ci_high")),
+        _note(summary_row[f"ci_note_vs_{baseline}"])))
+
+
+def _note(x: object) -> str:
+    return "" if _missing(x) else str(x)
 
 
 def num(x: object) -> str:
@@ -245,8 +291,10 @@ def markdown_table(df: pd.DataFrame,
     return "\n".join(lines) + "\n"
 
 
-def summary_markdown(summary: pd.DataFrame, controllers: Sequence[str]) -> str:
-    """The summary as the report shows it: mean +- std per controller, then ours vs the paper."""
+def summary_markdown(summary: pd.DataFrame, controllers: Sequence[str],
+                     paper: bool = True) -> str:
+    """The summary as the report shows it: mean +- std per controller, TD3 against each PD with
+    the interval and the seeds it wins, then (for the paper's trajectories) the paper's."""
     show = pd.DataFrame({"trajectory": summary["trajectory"],
                          "metric": summary["metric"] + " (" + summary["unit"] + ")",
                          "seeds": summary["n_seeds"]})
@@ -254,14 +302,17 @@ def summary_markdown(summary: pd.DataFrame, controllers: Sequence[str]) -> str:
         show[LABELS.get(c, c)] = [
             f"{num(m)} ± {num(s)}" if not _missing(s) else num(m)
             for m, s in zip(summary[f"{c}_mean"], summary[f"{c}_std"], strict=True)]
-    show["TD3 vs PD"] = [pct(x) for x in summary["improvement_pct"]]
-    show["TD3 better (seeds)"] = [
-        "-" if _missing(b) else f"{b}/{n}"
-        for b, n in zip(summary["td3_better_seeds"], summary["n_seeds"], strict=True)]
-    show["paper"] = [
-        "-" if _missing(p) else pct(p, 2) + (" (derived)" if how == "derived" else "")
-        for p, how in zip(summary["paper_improvement_pct"], summary["paper_source"],
-                          strict=True)]
+    rows = summary.to_dict("records")
+    for b in compared(summary):
+        show[f"TD3 vs {LABELS.get(b, b)}"] = [
+            interval_cell(r, b) + ("" if _missing(r[f"td3_better_seeds_vs_{b}"])
+                                   else f" ({r[f'td3_better_seeds_vs_{b}']}/{r['n_seeds']})")
+            for r in rows]
+    if paper:
+        show["paper"] = [
+            "-" if _missing(p) else pct(p, 2) + (" (derived)" if how == "derived" else "")
+            for p, how in zip(summary["paper_improvement_pct"], summary["paper_source"],
+                              strict=True)]
     return markdown_table(show)
 
 
@@ -270,6 +321,7 @@ def range_markdown(ranges: pd.DataFrame) -> str:
         return "-" if _missing(value) else f"{pct(value, digits)} ({trajectory})"
 
     show = pd.DataFrame({
+        "against": [LABELS.get(b, b) for b in ranges["baseline"]],
         "metric": ranges["metric"],
         "ours: min": [extreme(v, t) for v, t in zip(ranges["min_pct"], ranges["min_trajectory"],
                                                     strict=True)],
@@ -279,28 +331,52 @@ def range_markdown(ranges: pd.DataFrame) -> str:
                                                     strict=True)],
         "paper: max": [extreme(v, t, 2) for v, t in zip(
             ranges["paper_max_pct"], ranges["paper_max_trajectory"], strict=True)],
-        "ours: mean": [pct(v) for v in ranges["mean_pct"]],
+        "ours: mean": [format_interval(Interval(float(v), float(lo), float(hi), _note(why)))
+                       for v, lo, hi, why in zip(ranges["mean_pct"], ranges["mean_ci_low"],
+                                                 ranges["mean_ci_high"], ranges["mean_ci_note"],
+                                                 strict=True)],
         "paper: mean": [pct(v, 2) for v in ranges["paper_mean_pct"]],
     })
     return markdown_table(show)
 
 
+def how_to_read(boot: Bootstrap) -> str:
+    """The line under the summary's title: what each column is and how its interval is drawn."""
+    return (
+        "Mean ± sample standard deviation over seeds. TD3 vs PD: 100 (PD - TD3) / PD of the "
+        f"means, positive when TD3 is better, with its {100 * boot.confidence:g} % confidence "
+        f"interval ({boot.method} bootstrap of the seeds, each seed's PD and TD3 runs resampled "
+        f"as a pair, {boot.resamples} resamples, seed {boot.seed}; undefined with one seed), "
+        "then in brackets the seeds on which TD3 is below that PD. PD is the hand-set gains, "
+        "PD (tuned) the searched ones. Paper: the improvement the paper states for that "
+        "trajectory (derived: four times its average minus the three it states).\n\n")
+
+
 def summary_document(summary: pd.DataFrame, ranges: pd.DataFrame,
-                     controllers: Sequence[str], bar: pd.DataFrame) -> str:
-    """summary.md: the tables with a line on how to read them."""
+                     controllers: Sequence[str], bar: pd.DataFrame, boot: Bootstrap,
+                     generalisation: pd.DataFrame | None = None) -> str:
+    """summary.md: the tables with a line on how to read them; the held-out trajectories'
+    table only where the config has some."""
+    heldout = ""
+    if generalisation is not None and len(generalisation):
+        names = ", ".join(_ordered(generalisation["trajectory"]))
+        heldout = ("\n## Generalisation: held-out trajectories\n\n"
+                   f"Trajectories neither TD3's training nor the PD gain search saw ({names}); "
+                   "the same columns as above, the paper has no number for them.\n\n"
+                   + summary_markdown(generalisation, controllers, paper=False))
     return (
         "# Comparison summary\n\n"
-        "Mean ± sample standard deviation over seeds. TD3 vs PD: 100 (PD - TD3) / PD of the "
-        "means, positive when TD3 is better. TD3 better (seeds): seeds on which TD3 is below PD. "
-        "Paper: the improvement the paper states for that trajectory (derived: four times its "
-        "average minus the three it states).\n\n"
+        + how_to_read(boot)
         + summary_markdown(summary, controllers)
+        + heldout
         + "\n## Improvement over the paper's four trajectories\n\n"
+        "Ours: the smallest and largest improvement of the means over the four, and their "
+        "average with its interval (the seeds resampled together over the four).\n\n"
         + range_markdown(ranges)
         + "\n## TD3 quality bar\n\n"
-        "TD3's mean over seeds against PD's on each trajectory: Xdif below PD's, Ydif at most "
-        "10 % above it, JvX and JvY at most 25 % above, and the car seen, whenever at least half "
-        "of it is visible, as often as PD sees it (within a point).\n\n"
+        "TD3's mean over seeds against the hand PD's on each trajectory: Xdif below PD's, Ydif "
+        "at most 10 % above it, JvX and JvY at most 25 % above, and the car seen, whenever at "
+        "least half of it is visible, as often as PD sees it (within a point).\n\n"
         + bar_markdown(bar)
     )
 
@@ -311,19 +387,32 @@ class TableFiles:
     summary_csv: Path
     summary_md: Path
     range_csv: Path
+    generalisation_csv: Path | None = None  # where the config has held-out trajectories
 
 
-def write_tables(runs: Sequence[tuple[Run, str | Path]], paper: PaperClaims,
-                 files: TableFiles) -> pd.DataFrame:
-    """Write every table of the comparison, each atomically; return the summary."""
+def write_tables(runs: Sequence[tuple[Run, str | Path]], paper: PaperClaims, files: TableFiles,
+                 boot: Bootstrap, heldout: Sequence[str] = ()) -> pd.DataFrame:
+    """Write every table of the comparison, each atomically; return the summary of the
+    evaluated (not held-out) trajectories."""
     metrics = read_metrics(runs)
-    summary = summary_table(metrics, paper)
-    ranges = improvement_range(summary, paper)
-    for df, path in ((metrics, files.metrics_csv), (summary, files.summary_csv),
-                     (ranges, files.range_csv)):
-        with atomic_path(path) as tmp:
+    held = metrics["trajectory"].isin(list(heldout))
+    if held.any() != (files.generalisation_csv is not None):
+        raise ValueError(f"held-out runs {sorted(set(metrics['trajectory'][held]))} and a "
+                         f"generalisation table {files.generalisation_csv} go together")
+    evaluated = metrics[~held]
+    if evaluated.empty:
+        raise ValueError("no run of an evaluated trajectory; held-out ones stand beside them")
+    summary = summary_table(evaluated, paper, boot)
+    ranges = improvement_range(evaluated, paper, boot)
+    generalisation = summary_table(metrics[held], paper, boot) if held.any() else None
+    tables = [(metrics, files.metrics_csv), (summary, files.summary_csv),
+              (ranges, files.range_csv)]
+    if generalisation is not None:
+        tables.append((generalisation, files.generalisation_csv))
+    for df, path in tables:
+        with atomic_path(path) as tmp:  # type: ignore[arg-type]
             df.to_csv(tmp, index=False)
     with atomic_path(files.summary_md) as tmp:
         tmp.write_text(summary_document(summary, ranges, _ordered(metrics["controller"]),
-                                        quality_bar(metrics)))
+                                        quality_bar(evaluated), boot, generalisation))
     return summary
