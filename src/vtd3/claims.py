@@ -38,6 +38,7 @@ import yaml
 
 from vtd3.intervals import (
     BASELINES,
+    LABELS,
     Bootstrap,
     Interval,
     Paired,
@@ -58,8 +59,6 @@ UNDECIDED, NOT_EVALUATED = "undecided", "not evaluated"
 VERDICTS = (HOLDS, PARTLY, FAILS, UNDECIDED, NOT_EVALUATED)
 KINDS = ("better_everywhere", "improvement", "largest_metric", "largest_trajectory")
 AGGREGATES = {"max": largest, "min": smallest, "mean": mean}
-# How the check names each PD baseline.
-AGAINST = {"pd": "PD", "pd_tuned": "tuned PD"}
 
 # The paired runs one check reads, in the order of its metrics then trajectories.
 Table = Mapping[tuple[str, str], Paired]
@@ -278,7 +277,7 @@ def evaluate_claims(paper: PaperClaims, ours: Pairs, tolerance_pp: float, boot: 
                     baseline: str = "pd") -> list[ClaimResult]:
     """Decide every claim from our paired runs against one baseline (a (metric, trajectory)
     missing from `ours`: its checks are not evaluated)."""
-    against = AGAINST.get(baseline, baseline)
+    against = LABELS.get(baseline, baseline)
     results = []
     for claim in paper.claims:
         checks = tuple(_evaluate(paper, check, ours, tolerance_pp, boot, against)

@@ -33,6 +33,8 @@ from vtd3.config import ReportParams
 from vtd3.metrics import METRICS
 
 BASELINES, CANDIDATE = ("pd", "pd_tuned"), "td3"
+# How tables, claims and figures name each controller.
+LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3"}
 METHODS = ("BCa", "percentile", "basic")
 
 # Reduces per-pair improvements (pairs on axis 0, then any resample axes) to one statistic.
@@ -141,8 +143,9 @@ def interval(pairs: Sequence[Paired], reduce: Reduce, boot: Bootstrap) -> Interv
         return reduce(percent_improvement(np.stack(samples[:k]), np.stack(samples[k:]),
                                           axis=axis))
 
-    with warnings.catch_warnings():
-        # A degenerate distribution (every resample equal) is handled below; BCa warns on it.
+    # A degenerate distribution (every resample equal) is handled below; BCa warns on it and
+    # divides 0 by 0 for its acceleration.
+    with warnings.catch_warnings(), np.errstate(divide="ignore", invalid="ignore"):
         warnings.simplefilter("ignore", stats.DegenerateDataWarning)
         res = stats.bootstrap((*base, *cand), statistic, paired=True, vectorized=True,
                               n_resamples=boot.resamples, confidence_level=boot.confidence,

@@ -20,11 +20,12 @@ import jinja2
 import pandas as pd
 import yaml
 
-from vtd3.claims import FAILS, HOLDS, NOT_EVALUATED, PARTLY
+from vtd3.claims import FAILS, HOLDS, NOT_EVALUATED, PARTLY, UNDECIDED, VERDICTS
 from vtd3.config import Config
+from vtd3.intervals import CANDIDATE, LABELS
 from vtd3.jobs import atomic_path
 from vtd3.sim.trajectories import CarPath
-from vtd3.tables import BASELINE, CANDIDATE, LABELS, markdown_table, num, pct
+from vtd3.tables import compared, interval_cell, markdown_table, num
 
 # Titles of the figures the report can show, by file stem (the paper's numbering).
 FIGURE_TITLES = {
@@ -137,60 +138,126 @@ def summarize_provenance(paths: Sequence[str | Path]) -> dict[str, Any]:
 def setup(cfg: Config) -> dict[str, Any]:
     """The facts of the experiment the template's setup section states, from the config."""
     trajectories = []
-    for name in cfg.evaluate:
+    for name in (*cfg.evaluate, *cfg.heldout):
         traj = cfg.trajectories[name]
         path = CarPath(traj, cfg.vehicle)
         trajectories.append({"name": name, "legs": len(traj.waypoints) - 1,
                              "duration_s": path.duration, "top_speed": path.max_speed(),
-                             "walls": len(traj.walls)})
+                             "walls": len(traj.walls),
+                             "role": "held out" if name in cfg.heldout else "evaluated"})
     return {"cfg": cfg, "trajectories": trajectories,
             "controllers": [LABELS.get(c, c) for c in cfg.controllers]}
 
 
 def comparison(summary: pd.DataFrame) -> dict[str, Any]:
-    """The headline of the comparison: how often TD3 beats PD, and every case where it does not."""
-    if f"{CANDIDATE}_mean" not in summary or f"{BASELINE}_mean" not in summary:
+    """The headline of the comparison against each PD: on how many (trajectory, metric) pairs
+    TD3's interval lies above zero (better), below it (worse) or holds it, and every pair where
+    TD3 is not shown better."""
+    if f"{CANDIDATE}_mean" not in summary:
         return {"available": False}
-    worse = summary[~(summary["improvement_pct"] > 0)]
-    table = pd.DataFrame({
-        "trajectory": worse["trajectory"],
-        "metric": worse["metric"] + " (" + worse["unit"] + ")",
-        "PD": [num(x) for x in worse[f"{BASELINE}_mean"]],
-        "TD3": [num(x) for x in worse[f"{CANDIDATE}_mean"]],
-        "TD3 vs PD": [pct(x) for x in worse["improvement_pct"]],
-    })
-    by_metric = summary.groupby("metric", sort=False)["improvement_pct"]
-    return {
-        "available": True,
-        "pairs": len(summary),
-        "better": int((summary["improvement_pct"] > 0).sum()),
-        "worse_table": markdown_table(table) if len(table) else "",
-        "mean_by_metric": {m: pct(v) for m, v in by_metric.mean().items()},
-    }
+    rows = summary.to_dict("records")
+    against = []
+    for b in compared(summary):
+        low, high = summary[f"ci_low_vs_{b}"], summary[f"ci_high_vs_{b}"]
+        shown = ~(low > 0)
+        table = pd.DataFrame({
+            "trajectory": summary["trajectory"][shown],
+            "metric": (summary["metric"] + " (" + summary["unit"] + ")")[shown],
+            LABELS.get(b, b): [num(x) for x in summary[f"{b}_mean"][shown]],
+            "TD3": [num(x) for x in summary[f"{CANDIDATE}_mean"][shown]],
+            f"TD3 vs {LABELS.get(b, b)}": [interval_cell(r, b)
+                                           for r, s in zip(rows, shown, strict=True) if s],
+        })
+        by_metric = summary.groupby("metric", sort=False)[f"improvement_pct_vs_{b}"].mean()
+        against.append({
+            "baseline": b, "label": LABELS.get(b, b), "pairs": len(summary),
+            "better": int((low > 0).sum()), "worse": int((high < 0).sum()),
+            "undecided": int((~(low > 0) & ~(high < 0)).sum()),
+            "lower_mean": int((summary[f"improvement_pct_vs_{b}"] > 0).sum()),
+            "not_better_table": markdown_table(table) if len(table) else "",
+            "mean_by_metric": {m: f"{v:+.1f} %" for m, v in by_metric.items()},
+        })
+    return {"available": True, "against": against}
 
 
-def verdict_counts(claims: pd.DataFrame) -> dict[str, int]:
-    per_claim = claims.drop_duplicates("claim")["verdict"]
-    return {v: int((per_claim == v).sum()) for v in (HOLDS, PARTLY, FAILS, NOT_EVALUATED)}
+def verdict_counts(claims: pd.DataFrame) -> dict[str, dict[str, int]]:
+    """Per baseline, how many claims have each verdict."""
+    out = {}
+    for baseline, rows in claims.groupby("baseline", sort=False):
+        per_claim = rows.drop_duplicates("claim")["verdict"]
+        out[str(baseline)] = {v: int((per_claim == v).sum()) for v in VERDICTS}
+    return out
 
 
 def claims_overview(claims: pd.DataFrame) -> str:
-    """One line per claim: its id, source and verdict."""
-    first = claims.drop_duplicates("claim")
-    return markdown_table(first[["claim", "source", "verdict"]])
+    """One line per claim: its id, source and verdict against each PD."""
+    first = claims.drop_duplicates(["baseline", "claim"])
+    wide = first.pivot(index="claim", columns="baseline", values="verdict")
+    order = list(dict.fromkeys(first["claim"]))
+    baselines = list(dict.fromkeys(first["baseline"]))
+    table = pd.DataFrame({"claim": order,
+                          "source": first.drop_duplicates("claim").set_index("claim")
+                          .loc[order, "source"].tolist()})
+    for b in baselines:
+        table[f"vs {LABELS.get(b, b)}"] = wide.loc[order, b].tolist()
+    return markdown_table(table)
 
 
 def claims_context(claims: pd.DataFrame) -> list[dict[str, Any]]:
+    """Per claim, its quote and note, and per baseline its verdict and checks."""
     out = []
     for claim_id, rows in claims.groupby("claim", sort=False):
         first = rows.iloc[0]
-        checks = rows[["check", "paper", "ours", "check_verdict"]].rename(
-            columns={"check_verdict": "verdict"})
-        out.append({"id": claim_id, "source": first["source"], "verdict": first["verdict"],
-                    "quote": first["quote"],
+        against = []
+        for baseline, checks in rows.groupby("baseline", sort=False):
+            table = checks[["check", "paper", "ours", "check_verdict"]].rename(
+                columns={"check_verdict": "verdict", "ours": "ours (interval)"})
+            against.append({"label": LABELS.get(str(baseline), str(baseline)),
+                            "verdict": checks.iloc[0]["verdict"],
+                            "checks": markdown_table(table)})
+        out.append({"id": claim_id, "source": first["source"], "quote": first["quote"],
                     "note": "" if pd.isna(first["note"]) else first["note"],
-                    "checks": markdown_table(checks)})
+                    "against": against})
     return out
+
+
+# The order in which the first paragraph lists the verdicts, and how it words them.
+HEADLINE_VERDICTS = {HOLDS: "hold", PARTLY: "hold partly", FAILS: "do not hold",
+                     UNDECIDED: "are undecided", NOT_EVALUATED: "are not evaluated"}
+
+
+def headline(claims: pd.DataFrame, cfg: Config, seeds: int) -> str:
+    """The report's first paragraph: against each PD, which claims hold, hold partly, do not
+    hold or are undecided, each with the intervals its checks read (claims.csv's `ours`)."""
+    if CANDIDATE not in cfg.controllers:
+        return ("TD3 was not evaluated in this run, so none of the paper's claims is checked "
+                "against a PD.")
+    sentences = []
+    for baseline, rows in claims.groupby("baseline", sort=False):
+        per_claim = rows.groupby("claim", sort=False)
+        n = per_claim.ngroups
+        parts = []
+        for verdict, words in HEADLINE_VERDICTS.items():
+            ids = [c for c, r in per_claim if r.iloc[0]["verdict"] == verdict]
+            if not ids:
+                continue
+            if verdict == NOT_EVALUATED:
+                parts.append(f"{len(ids)} {words} ({', '.join(ids)})")
+                continue
+            evidence = [f"{c} ({'; '.join(per_claim.get_group(c)['ours'])})" for c in ids]
+            parts.append(f"{len(ids)} {words}: " + ", ".join(evidence))
+        label = LABELS.get(str(baseline), str(baseline))
+        sentences.append(f"Against {label}, of the paper's {n} claims " + "; ".join(parts) + ".")
+    b = cfg.report
+    how = (f"Each interval is the {100 * b.confidence:g} % confidence interval of TD3's "
+           f"improvement over that PD, a {b.bootstrap_method} bootstrap of the {seeds} seeds "
+           "with each seed's two runs resampled as a pair; a claim holds when the lower bound "
+           f"reaches the paper's number minus {b.tolerance_pp:g} points, holds partly when the "
+           "interval lies above zero, does not hold when it lies below zero, and is undecided "
+           "otherwise (Claims check, below).")
+    if seeds < 2:
+        how += " With one seed no interval is defined, so no claim can be decided."
+    return " ".join(sentences) + " " + how
 
 
 def detector_training(metrics_json: Path) -> dict[str, Any]:
@@ -286,10 +353,12 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
         "seeds": sorted(metrics["seed"].unique().tolist()),
         "departures": [d for d in load_departures(inputs.departures) if applies(d, cfg.raw)],
         "summary_md": _section(summary_md),
+        "headline": headline(claims, cfg, int(metrics["seed"].nunique())),
         "comparison": comparison(summary),
         "verdicts": verdict_counts(claims),
         "claims": claims_context(claims),
         "claims_overview": claims_overview(claims),
+        "labels": LABELS,
         "tolerance_pp": cfg.report.tolerance_pp,
         "figures": [Figure(Path(os.path.relpath(f, out.parent)), figure_title(f))
                     for f in inputs.figures],

@@ -41,6 +41,7 @@ import pandas as pd
 from vtd3.claims import PaperClaims, baselines_of
 from vtd3.intervals import (
     CANDIDATE,
+    LABELS,
     Bootstrap,
     Interval,
     format_interval,
@@ -49,14 +50,13 @@ from vtd3.intervals import (
     pair_interval,
     paired_runs,
 )
-from vtd3.jobs import atomic_path
+from vtd3.jobs import atomic_path, read_checked_csv
 from vtd3.metrics import DIAGNOSTICS, METRICS
 
 # The hand PD: the quality bar's reference.
 BASELINE = "pd"
 UNITS = {"Xdif": "m", "Ydif": "m", "Zdif": "m", "JvX": "m/s", "JvY": "m/s",
          "JrmsX": "m/s^3", "JrmsY": "m/s^3"}
-LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3"}
 
 
 @dataclass(frozen=True)
@@ -116,11 +116,11 @@ def read_metrics(runs: Sequence[tuple[Run, str | Path]]) -> pd.DataFrame:
                                        *DIAGNOSTICS])
 
 
-def improvement(baseline: float, candidate: float) -> float:
-    """100 (baseline - candidate) / baseline; NaN when the baseline is zero or missing."""
-    if not baseline or math.isnan(baseline) or math.isnan(candidate):
-        return math.nan
-    return 100.0 * (baseline - candidate) / baseline
+def read_metrics_table(path: str | Path) -> pd.DataFrame:
+    """metrics.csv as the tables job wrote it; a missing, empty or damaged file, or one without
+    a metric, raises MetricsFileError naming it."""
+    return read_checked_csv(path, "metrics table", ["trajectory", "controller", "seed",
+                                                    *METRICS], MetricsFileError)
 
 
 def _ordered(values: pd.Series) -> list[str]:

@@ -17,7 +17,8 @@ SEEDS = list(CFG.seeds)
 
 
 wildcard_constraints:
-    trajectory="|".join(TRAJECTORIES),
+    # Held-out trajectories (config `heldout`) are rolled out too, for the generalisation table.
+    trajectory="|".join([*TRAJECTORIES, *CFG.heldout]),
     controller="|".join(["pd", "pd_tuned", "td3"]),
     seed=r"\d+",
 

@@ -38,6 +38,7 @@ rule tables:
             category=REPORT_COMPARISON,
             subcategory=REPORT_ALL_TRAJECTORIES,
         ),
+        **generalisation_output(),
         provenance=f"{RESULTS}/tables/tables.provenance.json",
     log:
         f"{RESULTS}/logs/report/tables.log",
@@ -51,13 +52,16 @@ rule tables:
         "../envs/vtd3.yaml"
     params:
         runs=metrics_runs(),
+        heldout=HELDOUT,
+        # What the intervals depend on: a change redraws the tables (Snakemake's params trigger).
+        bootstrap=BOOTSTRAP,
     script:
         "../scripts/tables.py"
 
 
 rule claims_check:
     input:
-        summary_csv=rules.tables.output.summary_csv,
+        metrics_csv=rules.tables.output.metrics_csv,
         claims="paper/claims.yaml",
     output:
         csv=report(
@@ -79,6 +83,7 @@ rule claims_check:
         "../envs/vtd3.yaml"
     params:
         tolerance_pp=CFG.report.tolerance_pp,
+        bootstrap=BOOTSTRAP,
     script:
         "../scripts/claims_check.py"
 

@@ -8,9 +8,30 @@ TRACKING_SEED = SEEDS[0]
 PUBLISHED = "paper/results"
 
 
+# Trajectories evaluated for generalisation only: their runs feed the generalisation table.
+HELDOUT = list(CFG.heldout)
+BOOTSTRAP = {k: CFG.raw["report"][k] for k in ("confidence", "bootstrap_resamples",
+                                                "bootstrap_seed", "bootstrap_method")}
+
+
 def metrics_runs():
-    """(trajectory, controller, seed) of every run, in the order of metrics_files()."""
-    return [[t, c, s] for t in TRAJECTORIES for c in CONTROLLERS for s in SEEDS]
+    """(trajectory, controller, seed) of every run, the held-out trajectories' last, in the
+    order of metrics_files()."""
+    return [[t, c, s] for t in [*TRAJECTORIES, *HELDOUT] for c in CONTROLLERS for s in SEEDS]
+
+
+def generalisation_output():
+    """The held-out trajectories' table, only where the config has some."""
+    if not HELDOUT:
+        return {}
+    return {
+        "generalisation_csv": report(
+            f"{RESULTS}/tables/generalisation.csv",
+            caption="../report/generalisation_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        )
+    }
 
 
 def metrics_files():
@@ -112,6 +133,7 @@ def published_sources():
         f"{RESULTS}/tables/summary.csv",
         f"{RESULTS}/tables/summary.md",
         f"{RESULTS}/tables/improvement_range.csv",
+        *([f"{RESULTS}/tables/generalisation.csv"] if HELDOUT else []),
         f"{RESULTS}/tables/claims.csv",
     ]
 

@@ -1,20 +1,21 @@
-"""Snakemake job: the verdict on each claim of the paper -> results/tables/claims.csv"""
+"""Snakemake job: the verdict on each claim of the paper against each PD, from the intervals of
+TD3's paired improvement -> results/tables/claims.csv"""
 
-import pandas as pd
-
-from vtd3.claims import claims_table, evaluate_claims, load_claims
+from vtd3.claims import check_claims, claims_table, load_claims
 from vtd3.config import load_config
+from vtd3.intervals import from_report
 from vtd3.jobs import Provenance, atomic_path, job_log
-from vtd3.tables import improvements
+from vtd3.tables import read_metrics_table
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
     cfg = load_config(sm.config)
     with Provenance(sm.output.provenance, cfg.raw):
-        results = evaluate_claims(load_claims(sm.input.claims),
-                                  improvements(pd.read_csv(sm.input.summary_csv)),
-                                  sm.params.tolerance_pp)
+        metrics = read_metrics_table(sm.input.metrics_csv)
+        results = check_claims(load_claims(sm.input.claims), metrics, sm.params.tolerance_pp,
+                               from_report(cfg.report))
         with atomic_path(sm.output.csv) as tmp:
             claims_table(results).to_csv(tmp, index=False)
-    for r in results:
-        log.info("%s: %s", r.claim.id, r.verdict)
+    for baseline, claims in results.items():
+        for r in claims:
+            log.info("against %s, %s: %s", baseline, r.claim.id, r.verdict)

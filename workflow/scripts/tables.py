@@ -1,9 +1,11 @@
-"""Snakemake job: metrics.csv, summary.{csv,md} and improvement_range.csv -> results/tables/"""
+"""Snakemake job: metrics.csv, summary.{csv,md}, improvement_range.csv and, where the config
+holds out trajectories, generalisation.csv -> results/tables/"""
 
 from pathlib import Path
 
 from vtd3.claims import load_claims
 from vtd3.config import load_config
+from vtd3.intervals import from_report
 from vtd3.jobs import Provenance, job_log
 from vtd3.tables import Run, TableFiles, write_tables
 
@@ -13,7 +15,10 @@ with job_log(sm.log[0]) as log:
     with Provenance(sm.output.provenance, cfg.raw):
         runs = [(Run(t, c, int(s)), path)
                 for (t, c, s), path in zip(sm.params.runs, sm.input.metrics, strict=True)]
+        held = sm.output.get("generalisation_csv")  # only where the config holds some out
         files = TableFiles(*(Path(sm.output[k]) for k in
-                             ("metrics_csv", "summary_csv", "summary_md", "range_csv")))
-        summary = write_tables(runs, load_claims(sm.input.claims), files)
+                             ("metrics_csv", "summary_csv", "summary_md", "range_csv")),
+                           generalisation_csv=Path(held) if held else None)
+        summary = write_tables(runs, load_claims(sm.input.claims), files,
+                               from_report(cfg.report), sm.params.heldout)
     log.info("%d runs, %d summary rows", len(runs), len(summary))
