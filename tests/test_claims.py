@@ -1,7 +1,12 @@
-"""The paper's numbers as transcribed, and the verdict logic of the claims check."""
+"""The paper's numbers as transcribed, and the verdict logic of the claims check on paired runs
+whose intervals are known."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from conftest import ROOT
@@ -11,19 +16,31 @@ from vtd3.claims import (
     HOLDS,
     NOT_EVALUATED,
     PARTLY,
+    UNDECIDED,
     ClaimsError,
-    Improvements,
     PaperClaims,
+    check_claims,
     claims_table,
     combine,
     evaluate_claims,
-    improvement_verdict,
+    interval_verdict,
     load_claims,
 )
+from vtd3.intervals import Bootstrap, Interval, Paired
 from vtd3.metrics import METRICS
 
 CLAIMS = ROOT / "paper" / "claims.yaml"
 PAPER = load_claims(CLAIMS)
+BOOT = Bootstrap(resamples=2000, confidence=0.95, seed=0)
+# PD's metric on five seeds; TD3's is a share of it.
+PD_SEEDS = np.array([9.0, 10.0, 11.0, 10.5, 9.5])
+
+
+def exact(improvements: dict[tuple[str, str], float]) -> dict[tuple[str, str], Paired]:
+    """Paired runs that improve by exactly the given percent on every seed: every resample
+    gives that percent, so each interval is the point itself."""
+    return {key: Paired(PD_SEEDS, PD_SEEDS * (1 - pct / 100))
+            for key, pct in improvements.items()}
 
 
 def paper_as_ours(paper: PaperClaims) -> dict[tuple[str, str], float]:
@@ -39,8 +56,12 @@ def paper_as_ours(paper: PaperClaims) -> dict[tuple[str, str], float]:
     return ours
 
 
-def verdicts(ours: Improvements, tolerance: float = 5.0) -> dict[str, str]:
-    return {r.claim.id: r.verdict for r in evaluate_claims(PAPER, ours, tolerance)}
+def verdicts(ours: dict[tuple[str, str], float], tolerance: float = 5.0) -> dict[str, str]:
+    return {r.claim.id: r.verdict for r in evaluate_claims(PAPER, exact(ours), tolerance, BOOT)}
+
+
+def everywhere(pct: float) -> dict[tuple[str, str], float]:
+    return {(m, t): pct for m in METRICS for t in PAPER.trajectories}
 
 
 def test_transcription_of_section_4_3_3():
@@ -69,11 +90,13 @@ def test_paper_number_of_each_improvement_check():
     assert PAPER.expected(by_id["square-wave-occlusion"].checks[1]) == (35.52, "square_wave")
 
 
-@pytest.mark.parametrize(("ours", "verdict"), [
-    (40.0, HOLDS), (34.35, HOLDS), (29.36, HOLDS), (29.34, PARTLY), (0.1, PARTLY), (0.0, FAILS),
-    (-12.0, FAILS)])
-def test_improvement_verdict_with_a_5_point_tolerance(ours, verdict):
-    assert improvement_verdict(ours, 34.35, 5.0) == verdict
+@pytest.mark.parametrize(("low", "high", "verdict"), [
+    (40.0, 50.0, HOLDS), (29.35, 40.0, HOLDS), (29.34, 40.0, PARTLY), (0.1, 40.0, PARTLY),
+    (0.0, 40.0, UNDECIDED), (-20.0, 20.0, UNDECIDED), (-20.0, -0.1, FAILS),
+    (math.nan, math.nan, UNDECIDED)])
+def test_interval_verdict_with_a_5_point_tolerance(low, high, verdict):
+    iv = Interval(30.0, low, high, "one seed" if math.isnan(low) else "")
+    assert interval_verdict(iv, 34.35, 5.0) == verdict
 
 
 def test_combining_check_verdicts():
@@ -81,25 +104,28 @@ def test_combining_check_verdicts():
     assert combine([FAILS, FAILS]) == FAILS
     assert combine([HOLDS, FAILS]) == PARTLY
     assert combine([PARTLY]) == PARTLY
+    assert combine([HOLDS, UNDECIDED]) == PARTLY
+    assert combine([FAILS, UNDECIDED]) == UNDECIDED
+    assert combine([UNDECIDED]) == UNDECIDED
     assert combine([HOLDS, NOT_EVALUATED]) == NOT_EVALUATED
 
 
 def test_the_papers_own_numbers_pass_every_claim():
-    assert set(verdicts(paper_as_ours(PAPER), tolerance=1e-9).values()) == {HOLDS}
+    assert set(verdicts(paper_as_ours(PAPER), tolerance=1e-6).values()) == {HOLDS}
 
 
 def test_td3_worse_everywhere_fails_every_claim():
-    ours = {(m, t): -10.0 for m in METRICS for t in PAPER.trajectories}
-    assert set(verdicts(ours).values()) == {FAILS}
+    assert set(verdicts(everywhere(-10.0)).values()) == {FAILS}
 
 
 def test_smaller_gains_hold_partly_and_one_loss_is_named():
-    ours = {(m, t): 10.0 for m in METRICS for t in PAPER.trajectories}
+    ours = everywhere(10.0)
     ours[("Zdif", "square")] = -3.0
-    results = {r.claim.id: r for r in evaluate_claims(PAPER, ours, 5.0)}
+    results = {r.claim.id: r for r in evaluate_claims(PAPER, exact(ours), 5.0, BOOT)}
     outperforms = results["abstract-outperforms"]
     assert outperforms.verdict == PARTLY
-    assert outperforms.checks[0].ours == "better on 27 of 28; not better: Zdif square (-3.0 %)"
+    assert outperforms.checks[0].ours == ("better on 27 of 28, worse on 1, undecided on 0; "
+                                          "worse: Zdif square -3.0 % [-3.0, -3.0]")
     # Xdif: min 10 >= 9.89 holds, max 10 < 34.35 - 5 partly, mean 10 < 20.20 - 5 partly.
     assert [c.verdict for c in results["Xdif-range"].checks] == [HOLDS, PARTLY, PARTLY]
     assert results["Xdif-range"].verdict == PARTLY
@@ -109,7 +135,7 @@ def test_smaller_gains_hold_partly_and_one_loss_is_named():
 
 
 def test_outperforming_on_a_minority_of_pairs_does_not_hold():
-    ours = {(m, t): -10.0 for m in METRICS for t in PAPER.trajectories}
+    ours = everywhere(-10.0)
     pairs = sorted(ours)
     for pair in pairs[:14]:
         ours[pair] = 10.0
@@ -118,31 +144,96 @@ def test_outperforming_on_a_minority_of_pairs_does_not_hold():
     assert verdicts(ours)["abstract-outperforms"] == FAILS  # 13 of 28
 
 
-def test_largest_trajectory_needs_the_largest_gain():
-    ours = {(m, t): 10.0 for m in METRICS for t in PAPER.trajectories}
+def test_largest_trajectory_needs_the_largest_gain_with_its_margin():
+    ours = everywhere(10.0)
     ours[("Ydif", "sawtooth")] = 50.0
     ours[("JrmsX", "sawtooth")] = 61.0
     assert verdicts(ours)["sawtooth-best"] == HOLDS
     ours[("JrmsX", "square")] = 70.0
-    result = next(r for r in evaluate_claims(PAPER, ours, 5.0) if r.claim.id == "sawtooth-best")
+    result = next(r for r in evaluate_claims(PAPER, exact(ours), 5.0, BOOT)
+                  if r.claim.id == "sawtooth-best")
     assert [c.verdict for c in result.checks] == [HOLDS, PARTLY, HOLDS, HOLDS]
-    assert result.checks[1].ours == "sawtooth +61.0 %; largest: square +70.0 %"
+    assert result.checks[1].ours == ("sawtooth +61.0 % [+61.0, +61.0]; ahead of the next "
+                                     "(square +70.0 %) by -9.0 pp [-9.0, -9.0]")
+
+
+def noisy(improvement_pct: float, noise_pct: float, seed: int) -> Paired:
+    """Five seeds around a known improvement, each seed's share off by up to noise_pct."""
+    rng = np.random.default_rng(seed)
+    share = improvement_pct + rng.uniform(-noise_pct, noise_pct, len(PD_SEEDS))
+    return Paired(PD_SEEDS, PD_SEEDS * (1 - share / 100))
+
+
+def test_a_known_improvement_with_noise_holds_and_a_coin_toss_is_undecided():
+    by_id = {c.id: c for c in PAPER.claims}
+    check = by_id["square-wave-occlusion"]  # Xdif 34.35 %, Ydif 35.52 % on square_wave
+    good = {("Xdif", "square_wave"): noisy(36.0, 2.0, 0),
+            ("Ydif", "square_wave"): noisy(37.0, 2.0, 1)}
+    result = next(r for r in evaluate_claims(PAPER, good, 5.0, BOOT) if r.claim is check)
+    assert result.verdict == HOLDS
+    for c in result.checks:
+        assert 34.0 < c.interval.low < c.interval.estimate < c.interval.high < 39.0
+    # Half the seeds win by 10 %, half lose by 10 %, one ties: the interval holds zero.
+    coin = Paired(PD_SEEDS, PD_SEEDS * (1 - np.array([10.0, -10.0, 10.0, -10.0, 0.0]) / 100))
+    tossed = {("Xdif", "square_wave"): coin, ("Ydif", "square_wave"): coin}
+    result = next(r for r in evaluate_claims(PAPER, tossed, 5.0, BOOT) if r.claim is check)
+    assert [c.verdict for c in result.checks] == [UNDECIDED, UNDECIDED]
+    assert result.verdict == UNDECIDED
+    assert result.checks[0].interval.low < 0 < result.checks[0].interval.high
+
+
+def test_one_seed_leaves_every_claim_undecided():
+    one = {key: Paired(p.baseline[:1], p.candidate[:1])
+           for key, p in exact(paper_as_ours(PAPER)).items()}
+    results = evaluate_claims(PAPER, one, 5.0, BOOT)
+    assert {r.verdict for r in results} == {UNDECIDED}
+    assert "no interval: one seed" in results[1].checks[0].ours
 
 
 def test_a_missing_trajectory_leaves_only_its_claims_unevaluated():
-    ours = {(m, t): 50.0 for m in METRICS for t in PAPER.trajectories if t != "square"}
-    results = {r.claim.id: r for r in evaluate_claims(PAPER, ours, 5.0)}
+    ours = {key: v for key, v in everywhere(50.0).items() if key[1] != "square"}
+    results = {r.claim.id: r for r in evaluate_claims(PAPER, exact(ours), 5.0, BOOT)}
     assert results["abstract-outperforms"].verdict == NOT_EVALUATED
     assert results["abstract-outperforms"].checks[0].ours == "no TD3 vs PD comparison on square"
     assert results["square-altitude"].verdict == NOT_EVALUATED
     assert results["square-wave-occlusion"].verdict == HOLDS
 
 
-def test_no_td3_leaves_every_claim_unevaluated():
-    results = evaluate_claims(PAPER, {}, 5.0)
-    assert {r.verdict for r in results} == {NOT_EVALUATED}
+def metrics_frame(shares: dict[str, float]) -> pd.DataFrame:
+    """metrics.csv of five seeds on the paper's four trajectories: PD's metrics PD_SEEDS, each
+    other controller's the given share of them."""
+    rows = []
+    for t in PAPER.trajectories:
+        for seed, value in enumerate(PD_SEEDS):
+            rows.append({"trajectory": t, "controller": "pd", "seed": seed,
+                         **dict.fromkeys(METRICS, value)})
+            for c, share in shares.items():
+                rows.append({"trajectory": t, "controller": c, "seed": seed,
+                             **dict.fromkeys(METRICS, share * value)})
+    return pd.DataFrame(rows)
+
+
+def test_claims_are_checked_against_each_pd_separately():
+    # TD3 60 % below the hand PD (passes every "up to" the paper states), 5 % above the tuned.
+    results = check_claims(PAPER, metrics_frame({"pd_tuned": 0.38, "td3": 0.4}), 5.0, BOOT)
+    assert list(results) == ["pd", "pd_tuned"]
+    by = {b: {r.claim.id: r.verdict for r in rs} for b, rs in results.items()}
+    assert by["pd"]["all-metrics"] == HOLDS and by["pd_tuned"]["all-metrics"] == FAILS
+    assert by["pd"]["abstract-xy-error"] == HOLDS
     table = claims_table(results)
-    assert len(table) == sum(len(r.checks) for r in results)
+    assert set(table["baseline"]) == {"pd", "pd_tuned"}
+    assert len(table) == 2 * sum(len(c.checks) for c in PAPER.claims)
+    row = table[(table["baseline"] == "pd_tuned") & (table["claim"] == "Xdif-range")].iloc[0]
+    assert row["estimate_pct"] == pytest.approx(100 * (0.38 - 0.4) / 0.38)
+    assert row["ci_low_pct"] == pytest.approx(row["estimate_pct"])
+    assert "no TD3 vs PD (tuned)" not in " ".join(table["ours"])
+
+
+def test_no_td3_leaves_every_claim_unevaluated():
+    results = check_claims(PAPER, metrics_frame({}), 5.0, BOOT)
+    assert {r.verdict for r in results["pd"]} == {NOT_EVALUATED}
+    table = claims_table(results)
+    assert len(table) == sum(len(r.checks) for r in results["pd"])
     assert set(table["ours"]) == {"no TD3 vs PD comparison in this run"}
 
 

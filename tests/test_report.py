@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 from conftest import ROOT, config_with
 
-from vtd3.claims import claims_table, evaluate_claims, load_claims
+from vtd3.claims import check_claims, claims_table, load_claims
+from vtd3.intervals import Bootstrap
 from vtd3.metrics import METRICS
 from vtd3.report import (
     Departure,
@@ -24,10 +25,11 @@ from vtd3.report import (
     summarize_provenance,
     write_report,
 )
-from vtd3.tables import Run, TableFiles, improvements, write_tables
+from vtd3.tables import Run, TableFiles, write_tables
 
 PAPER = load_claims(ROOT / "paper" / "claims.yaml")
 FOUR = ["triangular", "square", "sawtooth", "square_wave"]
+BOOT = Bootstrap(resamples=2000, confidence=0.95, seed=0)
 
 
 def provenance(path: Path, commit: str, wall: float) -> Path:
@@ -37,24 +39,28 @@ def provenance(path: Path, commit: str, wall: float) -> Path:
     return path
 
 
-def build_inputs(tmp_path: Path, controllers: dict[str, float]) -> ReportInputs:
-    """Tables of one seed on the paper's four trajectories: every metric of a controller is the
-    given value, except TD3's Zdif on the square, which is worse than PD's."""
+def build_inputs(tmp_path: Path, controllers: dict[str, float], seeds: int = 1,
+                 heldout: tuple[str, ...] = ()) -> ReportInputs:
+    """Tables on the paper's four trajectories (and `heldout`): every metric of a controller is
+    the given value, times 1 + seed / 10 on each seed (so every improvement is exact and its
+    interval a point), except TD3's Zdif on the square, which is worse than PD's."""
     runs = []
-    for trajectory in FOUR:
+    for trajectory in [*FOUR, *heldout]:
         for controller, value in controllers.items():
-            values = {m: value for m in METRICS}
-            if controller == "td3" and trajectory == "square":
-                values["Zdif"] = 3.0
-            path = tmp_path / f"{trajectory}_{controller}.json"
-            path.write_text(json.dumps(values))
-            runs.append((Run(trajectory, controller, 0), path))
+            for seed in range(seeds):
+                values = {m: value * (1 + seed / 10) for m in METRICS}
+                if controller == "td3" and trajectory == "square":
+                    values["Zdif"] = 3.0 * (1 + seed / 10)
+                path = tmp_path / f"{trajectory}_{controller}_{seed}.json"
+                path.write_text(json.dumps(values))
+                runs.append((Run(trajectory, controller, seed), path))
     files = TableFiles(*(tmp_path / n for n in ("metrics.csv", "summary.csv", "summary.md",
-                                                "range.csv")))
-    summary = write_tables(runs, PAPER, files)
+                                                "range.csv")),
+                       generalisation_csv=tmp_path / "generalisation.csv" if heldout else None)
+    write_tables(runs, PAPER, files, BOOT, heldout)
     claims_csv = tmp_path / "claims.csv"
-    claims_table(evaluate_claims(PAPER, improvements(summary), 5.0)).to_csv(claims_csv,
-                                                                             index=False)
+    claims_table(check_claims(PAPER, pd.read_csv(files.metrics_csv), 5.0, BOOT)).to_csv(
+        claims_csv, index=False)
     figures = tmp_path / "figures"
     figures.mkdir()
     pngs = [figures / f"{name}.png" for name in ("fig11_trajectories", "fig14_square")]
@@ -76,14 +82,17 @@ def report_cfg():
 
 
 def test_report_states_the_comparison_from_the_tables(tmp_path, report_cfg):
-    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5})
+    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5}, seeds=5)
     out = tmp_path / "report" / "reproduction.md"
     write_report(report_cfg, inputs, out)
     text = out.read_text()
+    flat = " ".join(text.split())
     assert "{{" not in text and "{%" not in text
-    # 27 of 28 pairs improve by 25 %; TD3's worse Zdif on the square is named with its numbers.
-    assert "TD3 has a lower mean than PD in 27 of the 28" in text
-    assert "| square | Zdif (m) | 2 | 3 | -50.0 % |" in text
+    # 27 of 28 pairs improve by 25 % on every seed; TD3's worse Zdif on the square is named with
+    # its numbers and its (point) interval.
+    assert ("Against PD, TD3's improvement has its interval above zero in 27 of the 28 "
+            "(trajectory, metric) pairs, below zero in 1, and holds zero in 0") in flat
+    assert "| square | Zdif (m) | 2.4 | 3.6 | -50.0 % [-50.0, -50.0] |" in text
     assert "Zdif +6.2 %" in text  # its mean improvement: (25 + 25 + 25 - 50) / 4
     # The summary table is the generated one, verbatim.
     body = inputs.summary_md.read_text().split("\n", 1)[1].strip().splitlines()
@@ -91,10 +100,11 @@ def test_report_states_the_comparison_from_the_tables(tmp_path, report_cfg):
     # Verdicts, counted from claims.csv: 25 % everywhere passes no min/max/mean of the paper's.
     claims = pd.read_csv(inputs.claims_csv).drop_duplicates("claim")
     counts = claims["verdict"].value_counts()
-    assert f"Verdicts: {counts.get('holds', 0)} hold, {counts.get('partly', 0)} hold partly" \
-        in text
-    assert "### abstract-outperforms (Abstract): partly" in text
-    assert "better on 27 of 28; not better: Zdif square (-50.0 %)" in text
+    assert (f"Against PD: {counts.get('holds', 0)} hold, {counts.get('partly', 0)} hold "
+            "partly") in flat
+    assert "### abstract-outperforms (Abstract)" in text
+    assert "Against PD: **partly**." in text
+    assert "worse: Zdif square -50.0 % [-50.0, -50.0]" in text
     # Departures that apply to this config, figure links relative to the report, provenance.
     for departure in load_departures(inputs.departures):
         assert (f"**{departure.topic}.**" in text) == applies(departure, report_cfg.raw)
@@ -102,6 +112,64 @@ def test_report_states_the_comparison_from_the_tables(tmp_path, report_cfg):
     assert "(../figures/fig14_square.png)" in text
     assert "Jobs with a provenance record: 2, 6 s of job time" in text
     assert "Git commit: `c0ffee`" in text
+
+
+def first_paragraph(text: str) -> str:
+    return " ".join(text.split("\n\n")[1].split())
+
+
+def test_the_first_paragraph_says_which_claims_hold_against_which_pd(tmp_path):
+    cfg = config_with(controllers=["pd", "pd_tuned", "td3"], seeds=[0, 1, 2, 3, 4])
+    # TD3 60 % below the hand PD, 20 % below the tuned one (Zdif on the square: worse than both).
+    inputs = build_inputs(tmp_path, {"pd": 5.0, "pd_tuned": 2.5, "td3": 2.0}, seeds=5)
+    out = tmp_path / "reproduction.md"
+    write_report(cfg, inputs, out)
+    first = first_paragraph(out.read_text())
+    claims = pd.read_csv(inputs.claims_csv)
+    for baseline, label in (("pd", "PD"), ("pd_tuned", "PD (tuned)")):
+        verdicts = claims[claims["baseline"] == baseline].drop_duplicates("claim")
+        sentence = first.split(f"Against {label}, of the paper's {len(PAPER.claims)} claims ",
+                               1)[1].split(". ", 1)[0]
+        counts = verdicts["verdict"].value_counts()
+        words = {"holds": "hold", "partly": "hold partly", "does not hold": "do not hold"}
+        for verdict, n in counts.items():
+            first_id = verdicts[verdicts["verdict"] == verdict]["claim"].iloc[0]
+            assert f"{n} {words[verdict]}: {first_id} (" in sentence, (baseline, verdict)
+        for claim in verdicts["claim"]:
+            assert f"{claim} (" in sentence, (baseline, claim)
+    # 60 % passes every number of the paper but Zdif's, 20 % none; against both PDs the
+    # square's Zdif is worse, so its claim does not hold against the tuned one.
+    assert "Against PD, of the paper's 18 claims 12 hold: abstract-outperforms (" in first
+    assert "Against PD (tuned), of the paper's 18 claims 17 hold partly: " in first
+    assert "1 do not hold: square-altitude (Zdif -20.0 % [-20.0, -20.0];" in first
+    # The intervals are claims.csv's, e.g. the square wave's Xdif against each PD.
+    assert "square-wave-occlusion (+60.0 % [+60.0, +60.0]; +60.0 % [+60.0, +60.0])" in first
+    assert "square-wave-occlusion (+20.0 % [+20.0, +20.0]; +20.0 % [+20.0, +20.0])" in first
+    assert "95 % confidence interval" in first and "BCa bootstrap of the 5 seeds" in first
+
+
+def test_with_one_seed_the_first_paragraph_says_nothing_is_decided(tmp_path, report_cfg):
+    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5})
+    out = tmp_path / "reproduction.md"
+    write_report(report_cfg, inputs, out)
+    first = first_paragraph(out.read_text())
+    assert f"Against PD, of the paper's {len(PAPER.claims)} claims {len(PAPER.claims)} are " \
+        "undecided: abstract-outperforms (better on 0 of 28, worse on 0, undecided on 28)" in first
+    assert "With one seed no interval is defined, so no claim can be decided." in first
+
+
+def test_held_out_trajectories_are_in_the_setup_and_their_own_table(tmp_path):
+    overlay = {"trajectories": {"loop": {"waypoints": [[30, 100], [60, 130], [30, 160]]}},
+               "heldout": ["loop"], "controllers": ["pd", "td3"], "seeds": [0, 1]}
+    cfg = config_with(**overlay)
+    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.0}, seeds=2, heldout=("loop",))
+    out = tmp_path / "reproduction.md"
+    write_report(cfg, inputs, out)
+    text = out.read_text()
+    assert "| loop | held out | 2 |" in text and "| square | evaluated | 4 |" in text
+    assert "### Generalisation: held-out trajectories" in text
+    assert ("| loop | Xdif (m) | 2 | 2.1 ± 0.141 | 1.05 ± 0.0707 | +50.0 % [+50.0, +50.0] (2/2) "
+            "|") in text
 
 
 def test_report_states_the_training_outcomes(tmp_path, report_cfg):
@@ -146,18 +214,23 @@ def test_report_without_td3_says_so(tmp_path):
     write_report(cfg, inputs, out)
     text = out.read_text()
     assert "**TD3 was not evaluated in this run**" in text
-    assert f"0 do not hold, {len(PAPER.claims)} not evaluated" in text
+    assert f"0 do not hold, 0 undecided, {len(PAPER.claims)} not evaluated" in text
+    assert first_paragraph(text) == ("TD3 was not evaluated in this run, so none of the "
+                                     "paper's claims is checked against a PD.")
 
 
-def test_comparison_lists_exactly_the_pairs_td3_does_not_win():
+def test_comparison_lists_exactly_the_pairs_td3_is_not_shown_to_win():
     summary = pd.DataFrame({
         "trajectory": ["a", "a", "b"], "metric": ["Xdif", "Ydif", "Xdif"], "unit": ["m"] * 3,
         "pd_mean": [1.0, 1.0, 2.0], "td3_mean": [0.5, 1.0, 3.0],
-        "improvement_pct": [50.0, 0.0, -50.0]})
-    result = comparison(summary)
-    assert (result["better"], result["pairs"]) == (1, 3)
-    rows = [ln for ln in result["worse_table"].splitlines()[2:]]
-    assert rows == ["| a | Ydif (m) | 1 | 1 | +0.0 % |", "| b | Xdif (m) | 2 | 3 | -50.0 % |"]
+        "improvement_pct_vs_pd": [50.0, 0.0, -50.0], "ci_low_vs_pd": [40.0, -5.0, -60.0],
+        "ci_high_vs_pd": [60.0, 5.0, -40.0], "ci_note_vs_pd": ["", "", ""]})
+    result = comparison(summary)["against"][0]
+    assert (result["better"], result["worse"], result["undecided"], result["pairs"]) == \
+        (1, 1, 1, 3)
+    rows = [ln for ln in result["not_better_table"].splitlines()[2:]]
+    assert rows == ["| a | Ydif (m) | 1 | 1 | +0.0 % [-5.0, +5.0] |",
+                    "| b | Xdif (m) | 2 | 3 | -50.0 % [-60.0, -40.0] |"]
     assert result["mean_by_metric"] == {"Xdif": "+0.0 %", "Ydif": "+0.0 %"}
     assert comparison(summary.drop(columns="td3_mean")) == {"available": False}
 
