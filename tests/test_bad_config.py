@@ -63,6 +63,10 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
     ("duplicate-evaluate", "evaluate: [square, square]", "evaluate"),
     ("heldout-also-evaluated", "heldout: [square]", "heldout/0"),
     ("unknown-trajectory-heldout", "heldout: [zigzag]", "heldout/0"),
+    ("confidence-of-one", "report: {confidence: 1.0}", "report/confidence"),
+    ("unknown-bootstrap-method", "report: {bootstrap_method: jackknife}",
+     "report/bootstrap_method"),
+    ("too-few-resamples", "report: {bootstrap_resamples: 10}", "report/bootstrap_resamples"),
     ("nan-max-speed", "sim: {max_speed: .nan}", "sim/max_speed"),
     ("nan-control-period", "sim: {control_period_s: .nan}", "sim/control_period_s"),
     ("inf-gain", "px4: {MC_ROLL_P: .inf}", "px4/MC_ROLL_P"),
@@ -133,6 +137,7 @@ LOAD_CONFIG_ONLY = {
     "unknown-perception", "waypoint-three-numbers", "empty-evaluate", "duplicate-evaluate",
     "leg-too-long-for-drone", "car-overhangs-ground-edge", "wall-grazes-car", "wall-without-y",
     "weights-is-a-folder", "range-negative-duration", "one-waypoint", "unknown-trajectory-heldout",
+    "confidence-of-one", "unknown-bootstrap-method", "too-few-resamples",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 

@@ -272,9 +272,13 @@ def test_smoke_run_builds_every_final_target(smoke):
     assert len(summary) == len(cfg.evaluate) * len(METRICS)
     assert (summary["n_seeds"] == len(cfg.seeds)).all()
     both = {"pd", "td3"} <= set(cfg.controllers)
-    assert summary["improvement_pct"].notna().all() == both
+    assert summary["improvement_pct_vs_pd"].notna().all() == both
+    # One seed defines no interval, so no claim is decided.
+    assert summary["ci_low_vs_pd"].isna().all() == (len(cfg.seeds) < 2)
     claims = pd.read_csv(repo / "results" / "tables" / "claims.csv")
     assert claims["claim"].nunique() == len(load_claims(repo / "paper" / "claims.yaml").claims)
+    if len(cfg.seeds) < 2:
+        assert set(claims["verdict"]) <= {"undecided", "not evaluated"}
     report = (repo / "results" / "report" / "reproduction.md").read_text()
     assert "## Claims check" in report and "(../figures/fig12_tracking.png)" in report
     # The smoke config never publishes under paper/.
