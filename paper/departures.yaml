@@ -61,13 +61,18 @@
   ours: The formula, sqrt(sum (v[i+1] - v[i])^2 / (N - 1)), on the drone's measured vx and vy.
   reason: The text and the formula disagree; the formula is the one printed.
 - topic: Seeds and spread
-  paper: One run per controller and trajectory; no spread reported.
+  paper: One run per controller and trajectory; no spread reported, and the claims compare single numbers.
   ours: >-
-    Every run is repeated for each configured seed (the default three): the seed draws the
-    drone's start within 1 % of (30, 60, 4) and, for TD3, its own training. Tables and bar
-    figures give the mean and the sample standard deviation over seeds; the improvement is that
-    of the means, and the number of seeds on which TD3 beats PD is given beside it.
-  reason: A single run cannot tell a controller's difference from the luck of one start.
+    Every run is repeated for each configured seed: the seed draws the drone's start within 1 %
+    of (30, 60, 4) and, for TD3, its own training, so the PD and TD3 runs of one seed are a
+    pair. Tables and bar figures give the mean and the sample standard deviation over seeds,
+    the improvement of the means with its confidence interval (scipy's bootstrap of the seeds,
+    paired), and the number of seeds on which TD3 beats PD. A claim holds when the interval's
+    lower bound reaches the paper's number minus the tolerance, and is undecided when the
+    interval holds zero; it is checked against each PD (hand and searched gains) separately.
+  reason: >-
+    A single run cannot tell a controller's difference from the luck of one start, nor a mean
+    over a few seeds a real difference from their spread.
 - topic: Improvement
   paper: The improvement of TD3 over PD in percent, formula not printed.
   ours: 100 (PD - TD3) / PD of the means over seeds, positive when TD3 is better.
