@@ -347,9 +347,10 @@ def how_to_read(boot: Bootstrap) -> str:
         f"means, positive when TD3 is better, with its {100 * boot.confidence:g} % confidence "
         f"interval ({boot.method} bootstrap of the seeds, each seed's PD and TD3 runs resampled "
         f"as a pair, {boot.resamples} resamples, seed {boot.seed}; undefined with one seed), "
-        "then in brackets the seeds on which TD3 is below that PD. PD is the hand-set gains, "
-        "PD (tuned) the searched ones. Paper: the improvement the paper states for that "
-        "trajectory (derived: four times its average minus the three it states).\n\n")
+        "then in brackets the seeds on which TD3 is below that PD. PD is the hand-set gains; "
+        "PD (tuned), where configured, the searched ones. Paper: the improvement the paper "
+        "states for that trajectory (derived: four times its average minus the three it "
+        "states).\n\n")
 
 
 def summary_document(summary: pd.DataFrame, ranges: pd.DataFrame,
