@@ -215,6 +215,35 @@ properties:
       kd: {$ref: "#/definitions/nonneg_pair", default: [2.0, 2.0], description: Derivative gains (m/s per unit of s per second).}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "When no target is seen: hover (zero velocity) or hold (keep the last command)."}
 
+  pd_search:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "The search of the PD gains of controller pd_tuned (rule tune_pd; src/vtd3/control/pd_search.py): Optuna's TPE over (kp, kd) of each axis on seeded random tuning paths that no evaluated or held-out trajectory is, minimising Xdif + Ydif with JvX and JvY at most those of the hand gains (`pd`) on the same paths. Not in the paper, which gives no PD gains."
+    properties:
+      trials: {type: integer, minimum: 1, maximum: 10000, default: 40, description: "Gain sets tried, the hand gains first (so the search never returns worse than them on the tuning paths). Each costs `paths` rollouts."}
+      paths: {type: integer, minimum: 1, maximum: 50, default: 2, description: "Random tuning paths; a gain set's score is the mean over them."}
+      legs: {type: integer, minimum: 1, maximum: 20, default: 4, description: "Legs of each tuning path (the evaluation trajectories have 3 to 6)."}
+      leg_length: {$ref: "#/definitions/positive_pair", default: [40.0, 60.0], description: "Length (m) of each leg, drawn uniformly; driven in vehicle.segment_s like the evaluation's 40-60 m legs (cruise 3.2-4.8 m/s)."}
+      max_turn_deg: {type: number, minimum: 0, maximum: 180, default: 150.0, description: "Largest turn (deg) between two legs, drawn uniformly either way (the evaluation turns by 90 to 135)."}
+      heading_deg: {type: array, items: {type: number, minimum: -180, maximum: 180}, minItems: 2, maxItems: 2, default: [0.0, 90.0], description: "Range (deg from world +x) of the first leg's heading, drawn uniformly: the evaluation's first legs head 0 to 59 deg, away from the drone 40 m behind."}
+      kp_range: {$ref: "#/definitions/positive_pair", default: [4.0, 80.0], description: "Range of kp on each axis, sampled log-uniformly; it holds the hand kp (20)."}
+      kd_range: {$ref: "#/definitions/nonneg_pair", default: [0.0, 10.0], description: "Range of kd on each axis, sampled uniformly; it holds the hand kd (2)."}
+      perception:
+        type: string
+        enum: [projected, oracle]
+        default: projected
+        description: "The boxes of the tuning rollouts. projected: the car's shape projected into the camera, no frame rendered (the TD3 fast path's; a tuning path has no wall, so it is the mask box within a pixel): a step costs its physics alone. oracle: the rendered mask box. benchmarks/pd_rank_yolo.py checks that gains rank the same with YOLO in the loop."
+      seed: {type: integer, minimum: 0, default: 0, description: "Seed of the tuning paths, the drone's start jitter on them and the sampler."}
+
+  pd_front:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Fig. 18 (ours, target results/figures/fig18_pd_front.png, not in rule all): PD over a grid of gains on the evaluation trajectories, in the plane (Xdif + Ydif, JvX + JvY)."
+    properties:
+      grid: {type: integer, minimum: 2, maximum: 20, default: 5, description: "Gains per side of the grid: grid x grid PD gain sets, kp spaced geometrically over pd_search.kp_range and kd evenly over pd_search.kd_range, the same on both axes. Each is one job of rollouts on every evaluation trajectory with the study's perception, at the first seed."}
+
   report:
     type: object
     additionalProperties: false

@@ -154,6 +154,30 @@ class PDParams:
 
 
 @dataclass(frozen=True)
+class PDSearchParams:
+    """The PD gain search of controller pd_tuned (`control/pd_search.py`): its budget, its
+    tuning paths, its ranges and the boxes its rollouts see."""
+
+    trials: int
+    paths: int
+    legs: int
+    leg_length: tuple[float, float]
+    max_turn_deg: float
+    heading_deg: tuple[float, float]
+    kp_range: tuple[float, float]
+    kd_range: tuple[float, float]
+    perception: str
+    seed: int
+
+
+@dataclass(frozen=True)
+class PDFrontParams:
+    """Fig. 18's grid of PD gains (`control/pd_search.front_grid`)."""
+
+    grid: int
+
+
+@dataclass(frozen=True)
 class DatasetParams:
     """The rendered vehicle dataset of Section 4.1.1: how many images, which poses, which split."""
 
@@ -284,6 +308,8 @@ class Config:
     camera: CameraParams
     vehicle: VehicleParams
     pd: PDParams
+    pd_search: PDSearchParams
+    pd_front: PDFrontParams
     report: ReportParams
     dataset: DatasetParams
     detector: DetectorParams
@@ -383,6 +409,20 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
         low, high = cfg["env"][key]
         if low > high:
             raise ConfigError(f"invalid config at 'env/{key}': {low} > {high}")
+    search = cfg["pd_search"]
+    for key in ("leg_length", "heading_deg", "kp_range", "kd_range"):
+        low, high = search[key]
+        if low > high:
+            raise ConfigError(f"invalid config at 'pd_search/{key}': {low} > {high}")
+    for axis, name in enumerate(("x", "y")):
+        for gain in ("kp", "kd"):
+            low, high = search[f"{gain}_range"]
+            hand = cfg["pd"][gain][axis]
+            if not low <= hand <= high:
+                raise ConfigError(
+                    f"invalid config at 'pd_search/{gain}_range': [{low}, {high}] leaves out "
+                    f"the hand {gain} of axis {name} ({hand}, pd/{gain}), which the search "
+                    "tries first so that it never returns worse gains than the hand ones")
     td3 = cfg["td3"]
     if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
         raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")
@@ -451,6 +491,8 @@ def load_config(source: str | Path | Mapping[str, Any]) -> Config:
         camera=_build(CameraParams, cfg["camera"]),
         vehicle=_build(VehicleParams, cfg["vehicle"]),
         pd=_build(PDParams, cfg["pd"]),
+        pd_search=_build(PDSearchParams, cfg["pd_search"]),
+        pd_front=_build(PDFrontParams, cfg["pd_front"]),
         report=_build(ReportParams, cfg["report"]),
         dataset=_build(DatasetParams, cfg["dataset"]),
         detector=_build(DetectorParams, cfg["detector"]),

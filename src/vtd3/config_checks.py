@@ -192,6 +192,21 @@ def check_trajectory(
                            f"({width / 2:g} m)")
 
 
+def check_tuning_legs(search: Mapping[str, Any], vehicle: Mapping[str, Any],
+                      max_speed: float) -> None:
+    """The PD search's longest random leg must be one the drone can follow, as every configured
+    trajectory's leg (`check_trajectory`): the tuning paths are drawn at run time, so their
+    bound is checked here, before any job."""
+    longest = search["leg_length"][1]
+    cruise = longest / (vehicle["segment_s"] - vehicle["accel_s"])
+    limit = CAR_SPEED_FRACTION * max_speed
+    if cruise > limit:
+        raise _err(("pd_search", "leg_length", 1),
+                   f"a {longest:g} m tuning leg needs {cruise:.3g} m/s, above "
+                   f"{CAR_SPEED_FRACTION:.0%} of sim/max_speed ({limit:.3g} of {max_speed:g} "
+                   "m/s): the drone could not keep up")
+
+
 # ----------------------------------------------------------------------------- files
 
 
@@ -218,6 +233,7 @@ def check_config(cfg: Mapping[str, Any]) -> None:
     (evaluated or not: a later `evaluate` may name any), and the files it names."""
     for name, spec in cfg["trajectories"].items():
         check_trajectory(name, spec, cfg["vehicle"], cfg["sim"]["max_speed"])
+    check_tuning_legs(cfg["pd_search"], cfg["vehicle"], cfg["sim"]["max_speed"])
     weights = cfg["detector"]["weights"]
     if weights is not None:
         check_readable_file(("detector", "weights"), weights)

@@ -1,7 +1,7 @@
 """Build the controller and the perception a rollout job asks for, by name.
 
-The one place that maps the config's names (`pd`, `td3`; `oracle`, `yolo`; the training's
-`env.box`) to objects, so the jobs, the benchmarks and the tests pick them the same way.
+The one place that maps the config's names (`pd`, `pd_tuned`, `td3`; `oracle`, `yolo`; the
+training's `env.box`) to objects, so the jobs, the benchmarks and the tests pick them the same way.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import numpy as np
 
 from vtd3.config import Config
 from vtd3.control.pd import PDController
+from vtd3.control.pd_search import read_gains
 from vtd3.perception.box_noise import BoxNoise, load_box_noise
 from vtd3.perception.oracle import OraclePerception
 from vtd3.perception.projected import ProjectedPerception
@@ -22,6 +23,13 @@ from vtd3.rollout import Controller, PerceptionFactory
 def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Controller:
     if name == "pd":
         return PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed).act
+    if name == "pd_tuned":
+        gains = inputs.get("gains")
+        if gains is None:
+            raise ValueError("controller 'pd_tuned' needs inputs['gains'], the searched "
+                             "gains.json (rule tune_pd)")
+        params = read_gains(gains).params(cfg.pd.lost_target)
+        return PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name == "td3":
         # Imported here so that pd runs never import torch and stable-baselines3.
         from vtd3.control.td3 import TD3Controller
@@ -30,7 +38,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
         if model is None:
             raise ValueError("controller 'td3' needs inputs['model'], the trained model.zip")
         return TD3Controller(model, cfg.sim.max_speed, cfg.td3).act
-    raise ValueError(f"unknown controller {name!r}; expected one of: pd, td3")
+    raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, td3")
 
 
 def make_perception(cfg: Config, name: str, inputs: Mapping[str, Any]) -> PerceptionFactory:

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 PACKAGES = ("vtd3", "torch", "ultralytics", "pybullet", "stable-baselines3", "gymnasium",
-            "snakemake", "numpy", "pandas", "matplotlib", "opencv-python-headless")
+            "snakemake", "numpy", "pandas", "matplotlib", "opencv-python-headless", "optuna")
 
 
 @contextlib.contextmanager

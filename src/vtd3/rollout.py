@@ -3,6 +3,10 @@
 Every control period (0.3 s): render the camera frame, ask the perception for the target, turn
 its box into (s1, s2), let the controller choose (vx, vy), and fly that setpoint for the period.
 A row is logged every 0.1 s of simulated time with the latest perception and command.
+
+A perception that looks at no frame (`renders` False: the projected box of the PD gain search,
+`control/pd_search.py`) gets none: no frame is rendered, which makes a step cost its physics
+alone, and the log's visible_fraction is NaN (nothing measured it).
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from vtd3.config import Config
+from vtd3.config import Config, Trajectory
 from vtd3.control.state import StateReference
 from vtd3.perception.base import Detection, Perception
 from vtd3.sim.flight import Flight, Sample
@@ -44,24 +48,29 @@ class _Latest:
 
 def run_rollout(
     cfg: Config,
-    trajectory: str,
+    trajectory: str | Trajectory,
     controller: Controller,
     perception: PerceptionFactory,
     seed: int,
     progress: bool = True,
 ) -> pd.DataFrame:
-    """Fly `controller` on `trajectory` and return the log (one row per 0.1 s)."""
-    path = CarPath(cfg.trajectories[trajectory], cfg.vehicle)
-    flight = Flight(cfg, cfg.trajectories[trajectory].walls)
+    """Fly `controller` on `trajectory` (a name of `cfg.trajectories`, or a path of its own
+    such as a PD tuning path) and return the log (one row per 0.1 s)."""
+    if isinstance(trajectory, str):
+        trajectory = cfg.trajectories[trajectory]
+    path = CarPath(trajectory, cfg.vehicle)
+    flight = Flight(cfg, trajectory.walls)
     try:
         rng = np.random.default_rng(seed)
         flight.reset(path.pose, rng)
-        reference = StateReference(
-            x_des=cfg.camera.width / 2,
-            S_des=flight.reference_area(path.pose(0.0), cfg.sim.desired_distance),
-        )
         sensor = perception(flight)
         sensor.reset()
+        # S_des as the perception sees boxes: rendered, or projected where it renders nothing.
+        reference = StateReference(
+            x_des=cfg.camera.width / 2,
+            S_des=flight.reference_area(path.pose(0.0), cfg.sim.desired_distance,
+                                        projected=not sensor.renders),
+        )
         latest = _Latest(command=np.zeros(2))
         rows: list[list[float]] = []
 
@@ -69,14 +78,18 @@ def run_rollout(
             rows.append(_row(sample, latest))
 
         n_steps = math.ceil((path.duration + cfg.sim.end_hold_s) / cfg.sim.control_period_s)
-        for _ in tqdm(range(n_steps), desc=f"rollout {trajectory}", disable=not progress,
+        for _ in tqdm(range(n_steps), desc=f"rollout {trajectory.name}", disable=not progress,
                       leave=False):
-            frame = flight.render()
-            latest.detection = sensor.observe(frame)
+            if sensor.renders:
+                frame = flight.render()
+                latest.detection = sensor.observe(frame)
+                visible = int(np.count_nonzero(frame.seg == flight.uid))
+                latest.visible_fraction = flight.world.visible_fraction(visible)
+            else:
+                latest.detection = sensor.observe(None)
+                latest.visible_fraction = math.nan
             latest.state = None if latest.detection is None else reference.state(
                 latest.detection.box)
-            visible = int(np.count_nonzero(frame.seg == flight.uid))
-            latest.visible_fraction = flight.world.visible_fraction(visible)
             latest.command = np.asarray(controller(latest.state), dtype=float)
             flight.fly(float(latest.command[0]), float(latest.command[1]), log)
     finally:
