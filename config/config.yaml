@@ -1,8 +1,11 @@
 # The full study, sized for a 2-core CPU. Only the study's choices are here; every other key takes
 # its default from config/schema.yaml. Overlays: config/smoke.yaml (CI), config/paper.yaml (GPU).
 seeds: [0, 1, 2]
-controllers: [pd, td3]
+# pd: the paper-style PD with hand gains; pd_tuned: its gains searched (rule tune_pd, pd_search).
+controllers: [pd, pd_tuned, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
+# Rolled out for generalisation only: neither the TD3 training nor the PD search sees them.
+heldout: [circle, polyline]
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
 # (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo
@@ -46,3 +49,18 @@ trajectories:
       - {x: 55, y: 95}
       - {x: 105, y: 145}
       - {x: 155, y: 95}
+  # Held-out (not the paper's). A closed, circle-like path: a regular 10-gon of radius 60 m
+  # about (78, 136) through the start, driven clockwise; 37.1 m legs (2.97 m/s at cruise) and
+  # turns of 36 deg, where the paper's paths turn by 90 or more.
+  circle:
+    waypoints: [[30, 100], [18, 135.1], [28.9, 170.5], [58.6, 192.8], [95.7, 193.3],
+                [126, 172], [138, 136.9], [127.1, 101.5], [97.4, 79.2], [60.3, 78.7], [30, 100]]
+  # Held-out: a seeded random polyline, vtd3.control.pd_search.random_path(
+  # numpy.random.default_rng(0), (30, 100), legs=4, leg_length=(25, 65), max_turn_deg=120,
+  # heading_deg=(0, 90)) rounded to 0.1 m (tests/test_heldout.py draws it again): legs of 36, 26,
+  # 62 and 54 m (2.1 to 5.0 m/s). One wall stands 6 m on the drone's side of the third leg's
+  # middle, where it hides the car as the square wave's walls do.
+  polyline:
+    waypoints: [[30, 100], [49.3, 130.1], [64.8, 109.7], [121.7, 133.1], [158, 173.3]]
+    walls:
+      - {x: 93, y: 115.4}

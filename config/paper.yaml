@@ -2,6 +2,10 @@
 # cluster"): merged on config/config.yaml, it puts back every choice the study made for a 2-core
 # CPU where the paper states its own.
 #   snakemake --cores 8 --configfile config/paper.yaml
+# The paper's comparison: its PD (hand gains) against TD3 on its four trajectories; the searched
+# PD and the held-out trajectories are the study's additions (README).
+controllers: [pd, td3]
+heldout: []
 camera:
   width: 1280
   height: 720

@@ -31,3 +31,13 @@ td3:
   noise_steps: 50
   policy_steps: 50
   gradient_steps: 50
+# The PD search in 3 trials on one single-leg tuning path (seconds), and one held-out
+# trajectory, the short one with a wall: the smoke DAG covers tune_pd, pd_tuned and heldout.
+pd_search:
+  trials: 3
+  paths: 1
+  legs: 1
+heldout: [polyline]
+# Fig. 18 (not in rule all) on a 2 x 2 grid.
+pd_front:
+  grid: 2

@@ -8,6 +8,9 @@
                          over seeds with the sample std as error bar and each seed as a dot;
                          left axis Xdif and Ydif, right axis the rest, as in the paper
 
+    fig18_pd_front       (ours) PD over a grid of gains in the plane (Xdif + Ydif, JvX + JvY),
+                         the hand and tuned gains and each TD3 seed marked
+
 A trajectory the paper does not have gets `bars_{name}`. Every figure is written as PNG and PDF,
 atomically, with matplotlib's Agg backend and its bundled DejaVu fonts (nothing is downloaded).
 """
@@ -35,7 +38,7 @@ from vtd3.tables import LABELS, UNITS  # noqa: E402
 
 # The paper's figure of each of its trajectories (Figures 13 to 16).
 PAPER_BAR_FIGURES = {"triangular": 13, "square": 14, "sawtooth": 15, "square_wave": 16}
-CAR, COLORS = "tab:red", {"td3": "tab:blue", "pd": "tab:green"}
+CAR, COLORS = "tab:red", {"td3": "tab:blue", "pd": "tab:green", "pd_tuned": "tab:orange"}
 LEFT, RIGHT = ("Xdif", "Ydif"), ("Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
 
 
@@ -207,3 +210,55 @@ def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
 
 def fig_bars(trajectory: str, metrics: pd.DataFrame, png: str | Path) -> None:
     save(bars_figure(trajectory, metrics), png)
+
+
+def pareto_front(points: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
+    """The rows no other row beats on both `x` and `y` (lower is better), sorted by `x`."""
+    ordered = points.sort_values([x, y])
+    keep, best_y = [], math.inf
+    for index, value in ordered[y].items():
+        if value < best_y:
+            keep.append(index)
+            best_y = value
+    return ordered.loc[keep]
+
+
+def pd_front_figure(grid: pd.DataFrame, marks: pd.DataFrame) -> Figure:
+    """Fig. 18 (ours). `grid`: one row per PD gain set of the grid (kp, kd, accuracy =
+    Xdif + Ydif, smoothness = JvX + JvY, means over the evaluation trajectories), drawn
+    coloured by kp and sized by kd, its non-dominated points joined; `marks`: the hand and
+    tuned PD and each TD3 seed (controller, seed, accuracy, smoothness). A TD3 seed left of and
+    below the line beats every PD of the grid on both; right of it or above, some PD gain set
+    is at least as accurate and as smooth."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    kd_span = max(float(grid["kd"].max() - grid["kd"].min()), 1e-9)
+    dots = ax.scatter(grid["accuracy"], grid["smoothness"], c=grid["kp"], cmap="viridis",
+                      norm=matplotlib.colors.LogNorm(), s=20 + 60 * (grid["kd"] - grid["kd"].min())
+                      / kd_span, edgecolors="black", linewidths=0.4, zorder=2,
+                      label="PD, grid of gains (size: kd)")
+    fig.colorbar(dots, ax=ax, label="kp (both axes)")
+    front = pareto_front(grid, "accuracy", "smoothness")
+    ax.step(front["accuracy"], front["smoothness"], where="post", color="gray", lw=1, ls="--",
+            zorder=1, label="PD front (non-dominated grid points)")
+    styles = {"pd": ("*", 260, "PD, hand gains"), "pd_tuned": ("P", 170, "PD, tuned gains"),
+              "td3": ("o", 70, "TD3, one point per seed")}
+    for controller, rows in marks.groupby("controller", sort=False):
+        marker, size, label = styles.get(controller, ("D", 60, controller))
+        ax.scatter(rows["accuracy"], rows["smoothness"], marker=marker, s=size,
+                   color=COLORS.get(controller), edgecolors="black", zorder=3, label=label)
+        if controller == "td3":
+            for _, row in rows.iterrows():
+                ax.annotate(f"seed {int(row['seed'])}", (row["accuracy"], row["smoothness"]),
+                            xytext=(4, 4), textcoords="offset points", fontsize=7)
+    ax.set_xlabel("Xdif + Ydif (m), mean over the evaluation trajectories: lower is more accurate")
+    ax.set_ylabel("JvX + JvY (m/s): lower is smoother")
+    ax.set_title("PD's accuracy-smoothness front and TD3")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def fig18_pd_front(grid: pd.DataFrame, marks: pd.DataFrame, png: str | Path,
+                   pdf: str | Path) -> None:
+    save(pd_front_figure(grid, marks), png, pdf)

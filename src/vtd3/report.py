@@ -33,8 +33,11 @@ FIGURE_TITLES = {
     "fig09_detections": "Fig. 9: validation detections with confidences",
     "fig10_td3_training": "Fig. 10: TD3 training reward per episode and its moving average",
     "fig11_trajectories": "Fig. 11: the car's four trajectories (red) and the walls (gray)",
-    "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, PD green",
+    "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, PD green, "
+                      "tuned PD orange",
     "fig17_policy_map": "Fig. 17 (ours): each TD3 policy's command over (s1, s2)",
+    "fig18_pd_front": "Fig. 18 (ours): PD over a grid of gains, (Xdif + Ydif, JvX + JvY), the "
+                      "hand and tuned gains and each TD3 seed marked",
 }
 BAR_TITLE = "Fig. {n}: PD vs TD3 on the {trajectory} trajectory (mean ± std, dots: seeds)"
 PACKAGES_SHOWN = ("vtd3", "torch", "ultralytics", "stable-baselines3", "gymnasium", "pybullet",

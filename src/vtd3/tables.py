@@ -35,7 +35,7 @@ from vtd3.metrics import DIAGNOSTICS, METRICS
 BASELINE, CANDIDATE = "pd", "td3"
 UNITS = {"Xdif": "m", "Ydif": "m", "Zdif": "m", "JvX": "m/s", "JvY": "m/s",
          "JrmsX": "m/s^3", "JrmsY": "m/s^3"}
-LABELS = {"pd": "PD", "td3": "TD3"}
+LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3"}
 
 
 @dataclass(frozen=True)

@@ -12,12 +12,16 @@ CFG = load_config(config)
 
 RESULTS = "results"
 TRAJECTORIES = list(CFG.evaluate)
+# Held-out trajectories (config `heldout`): rolled out beside the evaluation ones for
+# generalisation only; the paper's tables and figures stay on TRAJECTORIES.
+HELDOUT = list(CFG.heldout)
+ROLLOUT_TRAJECTORIES = TRAJECTORIES + HELDOUT
 CONTROLLERS = list(CFG.controllers)
 SEEDS = list(CFG.seeds)
 
 
 wildcard_constraints:
-    trajectory="|".join(TRAJECTORIES),
+    trajectory="|".join(ROLLOUT_TRAJECTORIES),
     controller="|".join(["pd", "pd_tuned", "td3"]),
     seed=r"\d+",
 
@@ -25,7 +29,7 @@ wildcard_constraints:
 def all_rollouts():
     return expand(
         f"{RESULTS}/rollouts/{{trajectory}}/{{controller}}/seed{{seed}}.csv",
-        trajectory=TRAJECTORIES,
+        trajectory=ROLLOUT_TRAJECTORIES,
         controller=CONTROLLERS,
         seed=SEEDS,
     )
@@ -34,7 +38,7 @@ def all_rollouts():
 def all_metrics():
     return expand(
         f"{RESULTS}/metrics/{{trajectory}}/{{controller}}/seed{{seed}}.json",
-        trajectory=TRAJECTORIES,
+        trajectory=ROLLOUT_TRAJECTORIES,
         controller=CONTROLLERS,
         seed=SEEDS,
     )
@@ -58,9 +62,12 @@ def training_box_inputs(wildcards):
 
 
 def controller_inputs(wildcards):
-    """Files a rollout needs for its controller: the TD3 policy trained with the same seed."""
+    """Files a rollout needs for its controller: the TD3 policy trained with the same seed, or
+    the searched PD gains."""
     if wildcards.controller == "td3":
         return {"model": f"{RESULTS}/controller/td3/seed{wildcards.seed}/model.zip"}
+    if wildcards.controller == "pd_tuned":
+        return {"gains": f"{RESULTS}/controller/pd_tuned/gains.json"}
     return {}
 
 

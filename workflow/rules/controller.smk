@@ -4,6 +4,7 @@
 
 TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception",
                  "tracker")
+SEARCH_KEYS = ("pd_search", "pd", "sim", "camera", "drone", "px4", "vehicle")
 
 
 rule train_td3:
@@ -83,3 +84,28 @@ rule fig17_policy_map:
         seeds=SEEDS,
     script:
         "../scripts/fig17_policy_map.py"
+
+
+# The PD gain search behind controller pd_tuned (src/vtd3/control/pd_search.py): TPE over (kp,
+# kd) of each axis on seeded random tuning paths (no evaluated or held-out trajectory), Xdif +
+# Ydif under the hand PD's jitter, with the cheap boxes of pd_search.perception (no detector).
+rule tune_pd:
+    output:
+        gains=f"{RESULTS}/controller/pd_tuned/gains.json",
+        trials=f"{RESULTS}/controller/pd_tuned/trials.csv",
+        provenance=f"{RESULTS}/controller/pd_tuned/provenance.json",
+    log:
+        f"{RESULTS}/logs/tune_pd/tune_pd.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/tune_pd/tune_pd.tsv"
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=tune_pd_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        # What the gains depend on, so that Snakemake searches again when any of it changes.
+        settings={key: CFG.raw[key] for key in SEARCH_KEYS},
+    script:
+        "../scripts/tune_pd.py"

@@ -41,3 +41,34 @@ rule metrics:
         "../envs/vtd3.yaml"
     script:
         "../scripts/metrics.py"
+
+
+# Fig. 18's points (not in rule all): PD with one gain set of the pd_front grid
+# (src/vtd3/control/pd_search.front_grid) on every evaluation trajectory, the study's
+# perception, the first seed.
+rule pd_front_point:
+    input:
+        unpack(perception_inputs),
+    output:
+        json=f"{RESULTS}/pd_front/point{{point}}.json",
+    log:
+        f"{RESULTS}/logs/pd_front/point{{point}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/pd_front/point{{point}}.tsv"
+    wildcard_constraints:
+        point=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=pd_front_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        perception=CFG.perception,
+        trajectories=TRAJECTORIES,
+        seed=SEEDS[0],
+        # What a point depends on beyond its gains, so that Snakemake flies it again.
+        settings={key: CFG.raw[key] for key in ("pd_front", "pd_search", "pd", "sim", "camera",
+                                                "drone", "px4", "vehicle", "tracker")},
+    script:
+        "../scripts/pd_front_point.py"

@@ -228,3 +228,32 @@ rule publish:
         "../envs/vtd3.yaml"
     script:
         "../scripts/publish.py"
+
+
+rule fig18_pd_front:
+    input:
+        unpack(front_inputs),
+        points=front_points(),
+    output:
+        png=report(
+            f"{RESULTS}/figures/fig18_pd_front.png",
+            caption="../report/fig18_pd_front.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
+        pdf=f"{RESULTS}/figures/fig18_pd_front.pdf",
+        provenance=f"{RESULTS}/figures/fig18_pd_front.provenance.json",
+    log:
+        f"{RESULTS}/logs/figures/fig18_pd_front.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig18_pd_front.tsv"
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        runs=front_runs(),
+    script:
+        "../scripts/fig18_pd_front.py"

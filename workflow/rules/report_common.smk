@@ -28,6 +28,28 @@ def tracking_runs():
     return [[t, c] for t in TRAJECTORIES for c in CONTROLLERS]
 
 
+def front_points():
+    """Fig. 18's grid points, pd_front.grid squared (src/vtd3/control/pd_search.front_grid)."""
+    return expand(f"{RESULTS}/pd_front/point{{point}}.json",
+                  point=range(CFG.pd_front.grid**2))
+
+
+def front_runs():
+    """(trajectory, controller, seed) of the runs Fig. 18 marks: the hand and tuned PD at the
+    grid's seed, the first, and TD3 at every seed where td3 runs; in front_inputs' order."""
+    marked = [[t, c, SEEDS[0]] for c in ("pd", "pd_tuned") for t in TRAJECTORIES]
+    if "td3" in CONTROLLERS:
+        marked += [[t, "td3", s] for s in SEEDS for t in TRAJECTORIES]
+    return marked
+
+
+def front_inputs(wildcards):
+    runs = front_runs()
+    return {"metrics": expand(rules.metrics.output.json, zip,
+                              trajectory=[r[0] for r in runs], controller=[r[1] for r in runs],
+                              seed=[r[2] for r in runs])}
+
+
 def bar_subcategory(wildcards):
     """A bar figure's subcategory in the HTML report: its paper figure and trajectory, so that
     the menu, sorted by name, lists them in the paper's order (Fig. 13: triangular, ...)."""
@@ -97,8 +119,13 @@ def training_inputs(wildcards):
     return inputs
 
 
+# Figures of targets outside `rule all` that the report shows once they are built.
+OPTIONAL_FIGURES = [f"{RESULTS}/figures/fig18_pd_front.png"]
+
+
 def report_figures():
-    return upstream_figures() + comparison_figures()
+    built = [f for f in OPTIONAL_FIGURES if Path(f).exists()]
+    return upstream_figures() + comparison_figures() + built
 
 
 def published_sources():

@@ -109,3 +109,24 @@ def job_mem_mb(wildcards, attempt):
 def light_runtime(wildcards, attempt):
     """Figures, metrics, tables and the report: seconds on the reference machine."""
     return _minutes(0, attempt)
+
+
+def tuning_steps():
+    """Control steps of one PD tuning rollout, for the most legs a tuning path can have."""
+    legs, vehicle = CFG.pd_search.legs, CFG.vehicle
+    duration = legs * vehicle.segment_s + (legs - 1) * vehicle.pause_s
+    return math.ceil((duration + CFG.sim.end_hold_s) / CFG.sim.control_period_s)
+
+
+def tune_pd_runtime(wildcards, attempt):
+    """The PD search: trials x paths tuning rollouts, each step its physics (projected boxes)
+    or its physics and a render (oracle)."""
+    search = CFG.pd_search
+    step = PHYSICS_S + (RENDER_S * _frame_pixels() if search.perception == "oracle" else 0.0)
+    return _minutes(search.trials * search.paths * tuning_steps() * step, attempt)
+
+
+def pd_front_runtime(wildcards, attempt):
+    """One point of Fig. 18: a rollout on every evaluation trajectory with the perception."""
+    step = PHYSICS_S + _perception_step_s(CFG.perception)
+    return _minutes(sum(rollout_steps(t) for t in TRAJECTORIES) * step, attempt)

@@ -38,8 +38,12 @@ import numpy as np
 import pandas as pd
 
 from vtd3.config import Config, PDParams, PDSearchParams, Trajectory
+from vtd3.control.pd import PDController
 from vtd3.jobs import write_json
 from vtd3.metrics import tracking_metrics
+from vtd3.perception.oracle import OraclePerception
+from vtd3.perception.projected import ProjectedPerception
+from vtd3.rollout import PerceptionFactory, run_rollout
 from vtd3.sim.trajectories import CarPose, random_waypoints
 from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
 
@@ -73,30 +77,38 @@ Evaluate = Callable[[Gains], Score]
 # ----------------------------------------------------------------------------- tuning paths
 
 
-def _on_tuning_ground(start_y: float) -> Callable[[float, float], bool]:
-    """Corners on the ground less the margin and never behind the car's start, so that the
-    drone, 40 m behind the car in -y, stays over the ground as on the evaluation paths."""
+def ahead_on_ground(start_y: float) -> Callable[[float, float], bool]:
+    """Whether a corner lies on the ground less GROUND_MARGIN and never behind the car's start
+    (y >= `start_y`), so that the drone, 40 m behind the car in -y, stays over the ground as on
+    the evaluation paths."""
     reach = GROUND_HALF_SIZE - GROUND_MARGIN
     cx, cy = GROUND_CENTRE[0], GROUND_CENTRE[1]
     return lambda x, y: abs(x - cx) <= reach and start_y <= y <= cy + reach
 
 
+def random_path(rng: np.random.Generator, start: tuple[float, float], legs: int,
+                leg_length: tuple[float, float], max_turn_deg: float,
+                heading_deg: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+    """A random path from `start`: the first heading drawn in `heading_deg`, then
+    `random_waypoints` (legs of `leg_length`, turns up to `max_turn_deg`) with corners
+    `ahead_on_ground`. The tuning paths and the held-out polyline of config.yaml are drawn so."""
+    heading = math.radians(rng.uniform(*heading_deg))
+    return random_waypoints(CarPose(start[0], start[1], heading, 0.0), legs, leg_length,
+                            math.radians(max_turn_deg), ahead_on_ground(start[1]), rng)
+
+
 def tuning_paths(cfg: Config) -> list[Trajectory]:
-    """The search's `pd_search.paths` random paths, drawn from `pd_search.seed`: each starts at
-    the evaluation's car start (40 m ahead of the drone), heads within `heading_deg`, and drives
-    `legs` legs of `leg_length` turning by up to `max_turn_deg`. No walls."""
+    """The search's `pd_search.paths` random paths (`random_path`), drawn from
+    `pd_search.seed`, each from the evaluation's car start (40 m ahead of the drone). No walls."""
     search = cfg.pd_search
     rng = np.random.default_rng(np.random.SeedSequence(search.seed).spawn(2)[0])
-    x0, y0 = cfg.drone.start[0], cfg.drone.start[1] + cfg.sim.desired_distance
-    inside = _on_tuning_ground(y0)
+    start = (cfg.drone.start[0], cfg.drone.start[1] + cfg.sim.desired_distance)
     paths = []
     for i in range(search.paths):
-        heading = math.radians(rng.uniform(*search.heading_deg))
-        waypoints = random_waypoints(CarPose(x0, y0, heading, 0.0), search.legs,
-                                     search.leg_length, math.radians(search.max_turn_deg),
-                                     inside, rng)
+        waypoints = random_path(rng, start, search.legs, search.leg_length,
+                                search.max_turn_deg, search.heading_deg)
         if len(waypoints) < 2:
-            raise RuntimeError(f"tuning path {i} found no leg on the ground from ({x0}, {y0})")
+            raise RuntimeError(f"tuning path {i} found no leg on the ground from {start}")
         paths.append(Trajectory(f"tuning{i}", waypoints, ()))
     return paths
 
@@ -105,11 +117,6 @@ def rollout_score(cfg: Config, gains: Gains, paths: list[Trajectory],
                   perception: str) -> dict[str, float]:
     """Xdif, Ydif, JvX and JvY of `gains`, each the mean over `paths`; path i is flown with
     seed pd_search.seed + i (the drone's start jitter), whatever the gains."""
-    from vtd3.control.pd import PDController
-    from vtd3.perception.oracle import OraclePerception
-    from vtd3.perception.projected import ProjectedPerception
-    from vtd3.rollout import PerceptionFactory, run_rollout
-
     factory: PerceptionFactory
     if perception == "projected":
         unused = np.random.default_rng(0)  # exact boxes: no noise is drawn
@@ -144,7 +151,8 @@ def objective(score: Score) -> float:
     return float(score["Xdif"] + score["Ydif"])
 
 
-def search_gains(evaluate: Evaluate, hand: Gains, search: PDSearchParams) -> SearchResult:
+def search_gains(evaluate: Evaluate, hand: Gains, search: PDSearchParams,
+                 progress: bool = False) -> SearchResult:
     """TPE over (kp_x, kp_y, kd_x, kd_y) in the configured ranges for `search.trials` trials,
     the hand gains first; minimises Xdif + Ydif subject to JvX <= the hand's JvX and JvY <= the
     hand's JvY (both from `evaluate`). Returns the feasible trial of least objective (the
@@ -176,7 +184,7 @@ def search_gains(evaluate: Evaluate, hand: Gains, search: PDSearchParams) -> Sea
                      "objective": objective(score), "feasible": max(excess) <= 0.0})
         return objective(score)
 
-    study.optimize(trial_objective, n_trials=search.trials)
+    study.optimize(trial_objective, n_trials=search.trials, show_progress_bar=progress)
     trials = pd.DataFrame(rows, columns=list(TRIAL_COLUMNS))
     feasible = trials[trials["feasible"]]
     best_row = feasible.loc[feasible["objective"].idxmin()]
@@ -186,12 +194,12 @@ def search_gains(evaluate: Evaluate, hand: Gains, search: PDSearchParams) -> Sea
                         hand_score=hand_score, trials=trials)
 
 
-def tune_pd(cfg: Config) -> tuple[SearchResult, list[Trajectory]]:
+def tune_pd(cfg: Config, progress: bool = False) -> tuple[SearchResult, list[Trajectory]]:
     """The configured search: the hand gains of `cfg.pd` against TPE on the tuning paths."""
     paths = tuning_paths(cfg)
     hand = Gains(kp=cfg.pd.kp, kd=cfg.pd.kd)
     result = search_gains(lambda g: rollout_score(cfg, g, paths, cfg.pd_search.perception),
-                          hand, cfg.pd_search)
+                          hand, cfg.pd_search, progress)
     return result, paths
 
 
@@ -255,3 +263,54 @@ def front_grid(cfg: Config) -> list[Gains]:
     kds = np.linspace(*search.kd_range, n)
     return [Gains(kp=(float(kp), float(kp)), kd=(float(kd), float(kd)))
             for kp in kps for kd in kds]
+
+
+def front_point(cfg: Config, gains: Gains, trajectories: list[str],
+                perception: PerceptionFactory, seed: int) -> dict[str, Any]:
+    """One point of Fig. 18: `gains` flown on each of `trajectories` with the study's
+    perception at `seed`, its metrics per trajectory (as the rollout and metrics jobs compute
+    them, Zdif and the jerk included)."""
+    metrics = {}
+    for name in trajectories:
+        pd_ = PDController(gains.params(cfg.pd.lost_target), cfg.sim.control_period_s,
+                           cfg.sim.max_speed)
+        log = run_rollout(cfg, name, pd_.act, perception, seed, progress=False)
+        metrics[name] = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
+    return {**gains.as_dict(), "seed": seed, "metrics": metrics}
+
+
+def front_plane(metrics: Mapping[str, Mapping[str, float]]) -> tuple[float, float]:
+    """Fig. 18's coordinates of one controller: the means over the trajectories of Xdif + Ydif
+    (accuracy, m) and of JvX + JvY (smoothness, m/s)."""
+    values = list(metrics.values())
+    return (float(np.mean([m["Xdif"] + m["Ydif"] for m in values])),
+            float(np.mean([m["JvX"] + m["JvY"] for m in values])))
+
+
+def front_table(paths: list[str | os.PathLike[str]]) -> pd.DataFrame:
+    """Fig. 18's grid: kp, kd (of the x axis; the grid's are equal on both), accuracy and
+    smoothness (`front_plane`) of each point file, refusing one the point job cannot have
+    written with the file named."""
+    rows = []
+    for path in map(Path, paths):
+        try:
+            point = json.loads(path.read_text())
+            gains = Gains(kp=_pair(point, "kp", path), kd=_pair(point, "kd", path))
+            accuracy, smoothness = front_plane(point["metrics"])
+        except (OSError, json.JSONDecodeError, KeyError, TypeError, AttributeError) as err:
+            raise GainsFileError(f"Fig. 18 point {path} is damaged or not a point file: "
+                                 f"{err!r}") from err
+        if not (math.isfinite(accuracy) and math.isfinite(smoothness)):
+            raise GainsFileError(f"Fig. 18 point {path} has non-finite metrics")
+        rows.append({"kp": gains.kp[0], "kd": gains.kd[0], "accuracy": accuracy,
+                     "smoothness": smoothness})
+    return pd.DataFrame(rows, columns=["kp", "kd", "accuracy", "smoothness"])
+
+
+def mark_table(metrics: pd.DataFrame) -> pd.DataFrame:
+    """Fig. 18's marks from rows of metrics.csv: per (controller, seed), the means over its
+    trajectories of Xdif + Ydif (accuracy) and JvX + JvY (smoothness)."""
+    plane = metrics.assign(accuracy=metrics["Xdif"] + metrics["Ydif"],
+                           smoothness=metrics["JvX"] + metrics["JvY"])
+    return (plane.groupby(["controller", "seed"], sort=False)[["accuracy", "smoothness"]]
+            .mean().reset_index())
