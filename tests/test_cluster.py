@@ -10,6 +10,7 @@ repository without results/, so it plans every job of a fresh clone.
 from __future__ import annotations
 
 import importlib.util
+import math
 import os
 import re
 import subprocess
@@ -69,16 +70,21 @@ def parse_dry_run(text: str) -> list[Job]:
     return jobs
 
 
-def slurm_dry_run(repo: Path, *configfiles: str) -> list[Job]:
+def slurm_dry_run(repo: Path, *configfiles: str, targets: tuple[str, ...] = ()) -> list[Job]:
     if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
         pytest.fail("snakemake-executor-plugin-slurm is missing: pip install -e '.[test]'")
     proc = subprocess.run(
-        [SNAKEMAKE, "-n", "--workflow-profile", PROFILE, "--configfile", *configfiles,
+        [SNAKEMAKE, *targets, "-n", "--workflow-profile", PROFILE, "--configfile", *configfiles,
          "--default-resources", f"slurm_account={ACCOUNT}", f"slurm_partition={PARTITION}"],
         cwd=repo, env={**os.environ, "PYTHONPATH": str(repo / "src")}, capture_output=True,
         text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-4000:]
     return parse_dry_run(proc.stdout + proc.stderr)
+
+
+def slurm_dry_run_target(repo: Path, target: str) -> list[Job]:
+    """The dry run of one target of the study (config/config.yaml)."""
+    return slurm_dry_run(repo, "config/config.yaml", targets=(target,))
 
 
 def study(*overlays: Path | str) -> Config:
@@ -153,8 +159,12 @@ def test_detector_td3_and_rollout_resources(paper_jobs):
     assert max(minutes["sawtooth"]) > max(minutes["triangular"])
 
 
-def test_the_papers_camera_asks_for_more_time_than_the_study(repo, paper_jobs):
-    study_jobs = slurm_dry_run(repo, "config/config.yaml")
+@pytest.fixture(scope="module")
+def study_jobs(repo) -> list[Job]:
+    return slurm_dry_run(repo, "config/config.yaml")
+
+
+def test_the_papers_camera_asks_for_more_time_than_the_study(paper_jobs, study_jobs):
 
     def limit(jobs: list[Job], rule: str) -> int:
         return max(int(j.resources["runtime"]) for j in by_rule(jobs, rule))
@@ -164,10 +174,40 @@ def test_the_papers_camera_asks_for_more_time_than_the_study(repo, paper_jobs):
     assert limit(paper_jobs, "render_dataset") > limit(study_jobs, "render_dataset")
 
 
+def test_pd_search_heldout_and_front_resources(repo, study_jobs):
+    """The study's PD search, its held-out rollouts and Fig. 18's points (a target outside
+    rule all) declare threads, memory and a time limit that follow the config."""
+    cfg = study()
+    [search] = by_rule(study_jobs, "tune_pd")
+    assert search.threads == 1 and int(search.resources["mem_mb"]) >= 1500
+    # 40 trials x 2 paths of 247 control steps at 9 ms of physics: 178 s, three times over
+    # plus the 10-minute allowance.
+    assert cfg.pd_search.trials * cfg.pd_search.paths == 80
+    assert int(search.resources["runtime"]) == math.ceil((600 + 3 * 80 * 247 * 0.009) / 60)
+    rollouts = by_rule(study_jobs, "rollout")
+    assert len(rollouts) == (len(cfg.evaluate) + len(cfg.heldout)) * 3 * len(cfg.seeds)
+    limit = {j.wildcards["trajectory"]: int(j.resources["runtime"]) for j in rollouts}
+    # The circle's ten legs are the longest rollout (183 s of car motion).
+    assert limit["circle"] == max(limit.values()) > limit["polyline"]
+    tuned = [j for j in rollouts if j.wildcards["controller"] == "pd_tuned"]
+    assert all("results/controller/pd_tuned/gains.json" in j.inputs for j in tuned)
+
+    front = slurm_dry_run_target(repo, "results/figures/fig18_pd_front.png")
+    points = by_rule(front, "pd_front_point")
+    assert len(points) == cfg.pd_front.grid ** 2 == 25
+    [figure] = by_rule(front, "fig18_pd_front")
+    for job in (*points, figure):
+        assert job.threads == 1 and int(job.resources["mem_mb"]) >= 1500
+    # A point flies all four evaluation trajectories: more time than one rollout of any.
+    evaluated = max(v for t, v in limit.items() if t in cfg.evaluate)
+    assert int(points[0].resources["runtime"]) > evaluated
+
+
 def expected_jobs(cfg: Config) -> int:
     """The job count of a fresh clone's `rule all`, from the rules: a rollout and its metrics per
-    (trajectory, controller, seed), a TD3 training per seed, and a fixed number of the rest."""
-    runs = len(cfg.evaluate) * len(cfg.controllers) * len(cfg.seeds)
+    (trajectory, controller, seed), held-out trajectories included, a TD3 training per seed, the
+    PD search where pd_tuned runs, and a fixed number of the rest."""
+    runs = (len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.controllers) * len(cfg.seeds)
     td3 = "td3" in cfg.controllers
     yolo = cfg.perception == "yolo"
     per_seed = len(cfg.seeds) if td3 else 0  # train_td3
@@ -177,7 +217,8 @@ def expected_jobs(cfg: Config) -> int:
     td3_figures = 2 if td3 else 0  # fig10_td3_training, fig17_policy_map
     # fig11, fig12, one bar figure per trajectory, tables, claims_check, report (+ publish), all
     comparison = 2 + len(cfg.evaluate) + 3 + cfg.report.publish + 1
-    return 2 * runs + per_seed + perception + td3_figures + comparison
+    search = "pd_tuned" in cfg.controllers  # tune_pd
+    return 2 * runs + per_seed + perception + td3_figures + comparison + search
 
 
 def ancestors(jobs: list[Job]) -> dict[int, set[int]]:

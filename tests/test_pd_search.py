@@ -9,6 +9,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import config_with
 
@@ -19,13 +20,17 @@ from vtd3.control.pd_search import (
     Gains,
     GainsFileError,
     front_grid,
+    front_table,
+    mark_table,
     read_gains,
     rollout_score,
     search_gains,
     tuning_paths,
+    tuning_perception,
     write_gains,
 )
 from vtd3.evaluation import make_controller
+from vtd3.figures import fig18_pd_front, pareto_front, pd_front_figure
 
 HAND = Gains(kp=(20.0, 20.0), kd=(2.0, 2.0))
 # Toy PD: the error falls as kd grows and is least at kp = (30, 12); the jitter grows with
@@ -121,8 +126,8 @@ def test_projected_tuning_rollout_scores_like_the_rendered_mask_box(cfg):
     first tuning path, within 5 % (measured: Xdif 2.54 against 2.52, JvY 0.160 both)."""
     short = config_with(pd_search={"legs": 2})
     path = tuning_paths(short)[:1]
-    projected = rollout_score(short, HAND, path, "projected")
-    oracle = rollout_score(short, HAND, path, "oracle")
+    projected = rollout_score(short, HAND, path, tuning_perception("projected"))
+    oracle = rollout_score(short, HAND, path, tuning_perception("oracle"))
     for key in ("Xdif", "Ydif", "JvX", "JvY"):
         assert projected[key] == pytest.approx(oracle[key], rel=0.05), key
     assert projected["Xdif"] < 5.0 and projected["Ydif"] < 15.0  # the PD does follow the car
@@ -171,3 +176,50 @@ def test_front_grid_spans_the_search_ranges(cfg):
     assert [g.kp[0] for g in grid[::3]] == pytest.approx([4.0, math.sqrt(4.0 * 80.0), 80.0])
     assert [g.kd[0] for g in grid[:3]] == pytest.approx([0.0, 5.0, 10.0])
     assert all(g.kp[0] == g.kp[1] and g.kd[0] == g.kd[1] for g in grid)
+
+
+def test_pareto_front_keeps_only_the_non_dominated_points():
+    points = pd.DataFrame({"accuracy": [1.0, 2.0, 3.0, 2.5, 4.0, 1.0],
+                           "smoothness": [0.9, 0.5, 0.2, 0.6, 0.2, 1.0]})
+    front = pareto_front(points, "accuracy", "smoothness")
+    assert front.index.to_list() == [0, 1, 2]  # 3 and 4 and 5 are each beaten by one of them
+
+
+def test_front_points_and_marks_to_fig18(cfg, tmp_path):
+    """Point files -> the grid table (means over trajectories), metrics rows -> the marks, and
+    the figure with every grid point, the hand and tuned PD and one dot per TD3 seed."""
+    paths = []
+    for i, gains in enumerate(front_grid(config_with(pd_front={"grid": 2}))):
+        metrics = {t: {"Xdif": 1.0 + i, "Ydif": 2.0, "JvX": 0.1 * (4 - i), "JvY": 0.1}
+                   for t in ("square", "sawtooth")}
+        metrics["sawtooth"]["Xdif"] += 2.0  # mean Xdif + Ydif over the two: 4 + i
+        path = tmp_path / f"point{i}.json"
+        path.write_text(json.dumps({**gains.as_dict(), "seed": 0, "metrics": metrics}))
+        paths.append(path)
+    grid = front_table(paths)
+    assert grid["accuracy"].to_list() == pytest.approx([4.0, 5.0, 6.0, 7.0])
+    assert grid["smoothness"].to_list() == pytest.approx([0.5, 0.4, 0.3, 0.2])
+    assert grid["kp"].to_list() == pytest.approx([4.0, 4.0, 80.0, 80.0])
+    rows = [{"trajectory": t, "controller": c, "seed": s, "Xdif": x, "Ydif": 1.0, "JvX": 0.1,
+             "JvY": j} for c, s, x, j in [("pd", 0, 3.0, 0.2), ("pd_tuned", 0, 2.0, 0.2),
+                                         ("td3", 0, 4.0, 0.5), ("td3", 1, 5.0, 0.3)]
+            for t in ("square", "sawtooth")]
+    marks = mark_table(pd.DataFrame(rows))
+    assert marks[["controller", "seed"]].values.tolist() == [["pd", 0], ["pd_tuned", 0],
+                                                              ["td3", 0], ["td3", 1]]
+    assert marks["accuracy"].to_list() == pytest.approx([4.0, 3.0, 5.0, 6.0])
+    assert marks["smoothness"].to_list() == pytest.approx([0.3, 0.3, 0.6, 0.4])
+    fig = pd_front_figure(grid, marks)
+    offsets = [c.get_offsets() for c in fig.axes[0].collections]
+    assert [len(o) for o in offsets] == [4, 1, 1, 2]  # grid, hand, tuned, the TD3 seeds
+    np.testing.assert_allclose(offsets[2], [[3.0, 0.3]])
+    fig18_pd_front(grid, marks, tmp_path / "fig18.png", tmp_path / "fig18.pdf")
+    assert (tmp_path / "fig18.png").stat().st_size > 10_000
+    assert (tmp_path / "fig18.pdf").stat().st_size > 5_000
+
+
+def test_a_damaged_front_point_is_named(tmp_path):
+    path = tmp_path / "point0.json"
+    path.write_text('{"kp": [4, 4], "kd": [0, 0]}')
+    with pytest.raises(GainsFileError, match=f"point {path}"):
+        front_table([path])

@@ -267,6 +267,13 @@ def test_smoke_run_builds_every_final_target(smoke):
             assert (repo / "results" / "figures" / f"{name}.{ext}").stat().st_size > 0
     metrics = pd.read_csv(repo / "results" / "tables" / "metrics.csv")
     assert len(metrics) == n_runs
+    # The searched PD (3 trials in the smoke config) and the held-out trajectory's runs.
+    gains = json.loads((repo / "results" / "controller" / "pd_tuned" / "gains.json").read_text())
+    assert gains["trials"] == cfg.pd_search.trials == 3 and len(gains["kp"]) == 2
+    assert "pd_tuned" in set(metrics["controller"])
+    for trajectory in cfg.heldout:
+        for controller in cfg.controllers:
+            assert (repo / "results" / "metrics" / trajectory / controller / "seed0.json").exists()
     assert set(metrics["controller"]) == set(cfg.controllers)
     summary = pd.read_csv(repo / "results" / "tables" / "summary.csv")
     assert len(summary) == len(cfg.evaluate) * len(METRICS)
@@ -340,7 +347,7 @@ def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
     timed = {row["rule"] for row in runtimes if row["runtime"] > 0}
     assert {"rollout", "train_td3", "metrics", "tables", "report"} <= timed
     assert sum(row["rule"] == "rollout" for row in runtimes) == \
-        len(cfg.evaluate) * len(cfg.controllers) * len(cfg.seeds)
+        (len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.controllers) * len(cfg.seeds)
 
 
 def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke):

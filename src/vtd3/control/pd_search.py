@@ -113,23 +113,26 @@ def tuning_paths(cfg: Config) -> list[Trajectory]:
     return paths
 
 
+def tuning_perception(name: str) -> PerceptionFactory:
+    """The boxes of `pd_search.perception`: projected (exact, no frame) or oracle (mask)."""
+    if name == "projected":
+        unused = np.random.default_rng(0)  # exact boxes: no noise is drawn
+        return lambda flight: ProjectedPerception(flight, None, unused)
+    if name == "oracle":
+        return lambda flight: OraclePerception(flight.uid)
+    raise ValueError(f"unknown tuning perception {name!r}; expected projected, oracle")
+
+
 def rollout_score(cfg: Config, gains: Gains, paths: list[Trajectory],
-                  perception: str) -> dict[str, float]:
+                  perception: PerceptionFactory) -> dict[str, float]:
     """Xdif, Ydif, JvX and JvY of `gains`, each the mean over `paths`; path i is flown with
     seed pd_search.seed + i (the drone's start jitter), whatever the gains."""
-    factory: PerceptionFactory
-    if perception == "projected":
-        unused = np.random.default_rng(0)  # exact boxes: no noise is drawn
-        factory = lambda flight: ProjectedPerception(flight, None, unused)  # noqa: E731
-    elif perception == "oracle":
-        factory = lambda flight: OraclePerception(flight.uid)  # noqa: E731
-    else:
-        raise ValueError(f"unknown tuning perception {perception!r}; expected projected, oracle")
     scores = []
     for i, path in enumerate(paths):
         pd_ = PDController(gains.params(cfg.pd.lost_target), cfg.sim.control_period_s,
                            cfg.sim.max_speed)
-        log = run_rollout(cfg, path, pd_.act, factory, cfg.pd_search.seed + i, progress=False)
+        log = run_rollout(cfg, path, pd_.act, perception, cfg.pd_search.seed + i,
+                          progress=False)
         metrics = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
         scores.append([metrics[k] for k in SCORED])
     return dict(zip(SCORED, np.mean(scores, axis=0).tolist(), strict=True))
@@ -198,8 +201,9 @@ def tune_pd(cfg: Config, progress: bool = False) -> tuple[SearchResult, list[Tra
     """The configured search: the hand gains of `cfg.pd` against TPE on the tuning paths."""
     paths = tuning_paths(cfg)
     hand = Gains(kp=cfg.pd.kp, kd=cfg.pd.kd)
-    result = search_gains(lambda g: rollout_score(cfg, g, paths, cfg.pd_search.perception),
-                          hand, cfg.pd_search, progress)
+    boxes = tuning_perception(cfg.pd_search.perception)
+    result = search_gains(lambda g: rollout_score(cfg, g, paths, boxes), hand, cfg.pd_search,
+                          progress)
     return result, paths
 
 
