@@ -308,3 +308,27 @@
     A policy whose command swings between two values for nearly the same state chatters with
     period two, as the published run's did; CAPS asks for similar commands for similar states.
   when: {controllers: td3, td3.caps_temporal: 0.5}
+- topic: A PD with searched gains
+  paper: One PD baseline, its gains not given.
+  ours: >-
+    Beside the hand-tuned PD (pd: kp 20, kd 2 on both axes), a PD whose (kp, kd) per axis
+    Optuna's TPE sampler searched (controller pd_tuned, rule tune_pd; budget in pd_search) on
+    seeded random multi-leg tuning paths that no evaluated or held-out trajectory is, minimising
+    Xdif + Ydif with JvX and JvY at most those of the hand gains there, the boxes projected from
+    the car's shape instead of rendered (benchmarks/pd_rank_yolo.py checks the ranking with YOLO).
+  reason: >-
+    With gains chosen by hand a reader cannot tell whether TD3 beats PD or only these gains; a
+    PD searched under the hand gains' jitter is a baseline no less smooth and at least as
+    accurate on the tuning paths.
+  when: {controllers: pd_tuned}
+- topic: Held-out trajectories
+  paper: The four evaluation trajectories only.
+  ours: >-
+    Two more, rolled out for every controller and seed and reported apart: a closed 10-gon of
+    radius 60 m (37 m legs, 36 deg turns) and a seeded random polyline with legs of 26 to 62 m
+    and an occluding wall beside its third leg (config heldout). Neither the TD3 training nor the
+    PD search sees them.
+  reason: >-
+    Both TD3 and the tuned PD were shaped by choices made while looking at the four paper
+    trajectories; paths nobody tuned on show whether what they learned generalises.
+  when: {heldout: circle}

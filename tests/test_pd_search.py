@@ -157,12 +157,16 @@ def test_gains_file_round_trip_and_the_controller_that_reads_it(cfg, toy_search,
     ('{"kp": [20, NaN], "kd": [2, 2]}', "finite and non-negative"),
     ('{"kp": [20, 20], "kd": [-1, 2]}', "finite and non-negative"),
 ])
-def test_a_damaged_gains_file_is_named(tmp_path, text, match):
+def test_a_damaged_gains_file_is_named(cfg, tmp_path, text, match):
+    """By read_gains, and so by the pd_tuned rollout job, which reads it through
+    make_controller before flying."""
     path = tmp_path / "gains.json"
     path.write_text(text)
     with pytest.raises(GainsFileError, match=match) as err:
         read_gains(path)
     assert str(path) in str(err.value)
+    with pytest.raises(GainsFileError, match=match):
+        make_controller(cfg, "pd_tuned", {"gains": str(path)})
 
 
 def test_a_missing_gains_file_is_named(tmp_path):

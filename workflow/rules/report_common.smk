@@ -123,9 +123,12 @@ def training_inputs(wildcards):
 OPTIONAL_FIGURES = [f"{RESULTS}/figures/fig18_pd_front.png"]
 
 
+def built_optional_figures():
+    return [f for f in OPTIONAL_FIGURES if Path(f).exists()]
+
+
 def report_figures():
-    built = [f for f in OPTIONAL_FIGURES if Path(f).exists()]
-    return upstream_figures() + comparison_figures() + built
+    return upstream_figures() + comparison_figures() + built_optional_figures()
 
 
 def published_sources():
@@ -134,7 +137,8 @@ def published_sources():
         f"{RESULTS}/report/reproduction.md",
         *report_figures(),
         *upstream_figures("pdf"),
-        *[f.removesuffix(".png") + ".pdf" for f in comparison_figures()],
+        *[f.removesuffix(".png") + ".pdf"
+          for f in comparison_figures() + built_optional_figures()],
         f"{RESULTS}/tables/metrics.csv",
         f"{RESULTS}/tables/summary.csv",
         f"{RESULTS}/tables/summary.md",
