@@ -11,6 +11,9 @@ each way, the cost the search saves.
         --trials results/controller/pd_tuned/trials.csv \
         --weights results/detector/weights/best.pt     # a symlink to a trained detector works
 
+`--gain kp_x,kp_y,kd_x,kd_y` adds a gain set by hand (repeatable); `--paths 1` flies only the
+first tuning path; `--out` keeps every row, appending to the file, and the correlation is over
+all of its rows, so a check can be run in parts (before the search ends, then its result).
 Each YOLO rollout takes about 250 control steps of render + YOLO + BoT-SORT (some 25 s on the
 reference machine); the default 6 gain sets on 2 paths are 12 of them.
 """
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -53,14 +57,20 @@ def main() -> None:
     parser.add_argument("--config", default="config/config.yaml")
     parser.add_argument("--trials", default="results/controller/pd_tuned/trials.csv")
     parser.add_argument("--weights", default="results/detector/weights/best.pt")
-    parser.add_argument("--gains", type=int, default=6, help="gain sets to fly with YOLO")
+    parser.add_argument("--gains", type=int, default=6, help="trials to fly with YOLO (0: none)")
+    parser.add_argument("--gain", action="append", default=[], help="kp_x,kp_y,kd_x,kd_y")
+    parser.add_argument("--paths", type=int, default=None, help="first N tuning paths only")
+    parser.add_argument("--out", default=None, help="CSV the rows are appended to")
     args = parser.parse_args()
     torch.set_num_threads(1)  # as in the Snakemake jobs
 
     cfg = load_config(args.config)
-    paths = tuning_paths(cfg)
-    trials = pd.read_csv(args.trials)
-    chosen = pick(trials, args.gains)
+    paths = tuning_paths(cfg)[:args.paths]
+    chosen = pick(pd.read_csv(args.trials), args.gains) if args.gains else pd.DataFrame()
+    for i, text in enumerate(args.gain):
+        kp_x, kp_y, kd_x, kd_y = map(float, text.split(","))
+        chosen = pd.concat([chosen, pd.DataFrame([{"trial": -1 - i, "kp_x": kp_x, "kp_y": kp_y,
+                                                    "kd_x": kd_x, "kd_y": kd_y}])])
     cheap = tuning_perception(cfg.pd_search.perception)
     yolo = make_perception(cfg, "yolo", {"weights": args.weights})
     print(f"{len(chosen)} gain sets on {len(paths)} tuning paths; search boxes: "
@@ -75,9 +85,12 @@ def main() -> None:
         start = time.perf_counter()
         seen = rollout_score(cfg, gains, paths, yolo)
         times["yolo"].append((time.perf_counter() - start) / len(paths))
-        # The search's own number, flown again: the rollouts are deterministic.
-        assert np.isclose(objective(again), trial["objective"]), (again, trial)
-        rows.append({"trial": int(trial["trial"]), "kp": f"{gains.kp[0]:.1f}/{gains.kp[1]:.1f}",
+        # The search's own number, flown again on the same paths: the rollouts are
+        # deterministic.
+        if trial["trial"] >= 0 and len(paths) == cfg.pd_search.paths:
+            assert np.isclose(objective(again), trial["objective"]), (again, trial)
+        rows.append({"trial": int(trial["trial"]), "paths": len(paths),
+                     "kp": f"{gains.kp[0]:.1f}/{gains.kp[1]:.1f}",
                      "kd": f"{gains.kd[0]:.2f}/{gains.kd[1]:.2f}",
                      "objective_cheap": objective(again), "objective_yolo": objective(seen),
                      "jitter_cheap": again["JvX"] + again["JvY"],
@@ -86,6 +99,13 @@ def main() -> None:
         print(pd.DataFrame(rows[-1:]).to_string(index=False, header=len(rows) == 1,
                                                 float_format="%.3f"), flush=True)
     table = pd.DataFrame(rows)
+    if args.out:
+        old = Path(args.out)
+        if old.exists():
+            table = pd.concat([pd.read_csv(old), table], ignore_index=True)
+        table.to_csv(old, index=False)
+        print(f"\n{len(table)} rows in {old}:\n" + table.to_string(index=False,
+                                                                   float_format="%.3f"))
     rho_obj = table["objective_cheap"].corr(table["objective_yolo"], method="spearman")
     rho_jit = table["jitter_cheap"].corr(table["jitter_yolo"], method="spearman")
     same_best = table["objective_cheap"].idxmin() == table["objective_yolo"].idxmin()
