@@ -8,8 +8,7 @@ TRACKING_SEED = SEEDS[0]
 PUBLISHED = "paper/results"
 
 
-# Trajectories evaluated for generalisation only: their runs feed the generalisation table.
-HELDOUT = list(CFG.heldout)
+# The bootstrap of the tables' intervals (HELDOUT, in common.smk, feed the generalisation table).
 BOOTSTRAP = {k: CFG.raw["report"][k] for k in ("confidence", "bootstrap_resamples",
                                                 "bootstrap_seed", "bootstrap_method")}
 
@@ -17,7 +16,7 @@ BOOTSTRAP = {k: CFG.raw["report"][k] for k in ("confidence", "bootstrap_resample
 def metrics_runs():
     """(trajectory, controller, seed) of every run, the held-out trajectories' last, in the
     order of metrics_files()."""
-    return [[t, c, s] for t in [*TRAJECTORIES, *HELDOUT] for c in CONTROLLERS for s in SEEDS]
+    return [[t, c, s] for t in ROLLOUT_TRAJECTORIES for c in CONTROLLERS for s in SEEDS]
 
 
 def generalisation_output():
@@ -47,6 +46,28 @@ def metrics_files():
 
 def tracking_runs():
     return [[t, c] for t in TRAJECTORIES for c in CONTROLLERS]
+
+
+def front_points():
+    """Fig. 18's grid points, pd_front.grid squared (src/vtd3/control/pd_search.front_grid)."""
+    return expand(f"{RESULTS}/pd_front/point{{point}}.json",
+                  point=range(CFG.pd_front.grid**2))
+
+
+def front_runs():
+    """(trajectory, controller, seed) of the runs Fig. 18 marks: the hand and tuned PD at the
+    grid's seed, the first, and TD3 at every seed where td3 runs; in front_inputs' order."""
+    marked = [[t, c, SEEDS[0]] for c in ("pd", "pd_tuned") for t in TRAJECTORIES]
+    if "td3" in CONTROLLERS:
+        marked += [[t, "td3", s] for s in SEEDS for t in TRAJECTORIES]
+    return marked
+
+
+def front_inputs(wildcards):
+    runs = front_runs()
+    return {"metrics": expand(rules.metrics.output.json, zip,
+                              trajectory=[r[0] for r in runs], controller=[r[1] for r in runs],
+                              seed=[r[2] for r in runs])}
 
 
 def bar_subcategory(wildcards):
@@ -118,8 +139,16 @@ def training_inputs(wildcards):
     return inputs
 
 
+# Figures of targets outside `rule all` that the report shows once they are built.
+OPTIONAL_FIGURES = [f"{RESULTS}/figures/fig18_pd_front.png"]
+
+
+def built_optional_figures():
+    return [f for f in OPTIONAL_FIGURES if Path(f).exists()]
+
+
 def report_figures():
-    return upstream_figures() + comparison_figures()
+    return upstream_figures() + comparison_figures() + built_optional_figures()
 
 
 def published_sources():
@@ -128,7 +157,8 @@ def published_sources():
         f"{RESULTS}/report/reproduction.md",
         *report_figures(),
         *upstream_figures("pdf"),
-        *[f.removesuffix(".png") + ".pdf" for f in comparison_figures()],
+        *[f.removesuffix(".png") + ".pdf"
+          for f in comparison_figures() + built_optional_figures()],
         f"{RESULTS}/tables/metrics.csv",
         f"{RESULTS}/tables/summary.csv",
         f"{RESULTS}/tables/summary.md",
