@@ -26,6 +26,7 @@ rule all:
         rollouts=all_rollouts(),
         metrics=all_metrics(),
         detector_metrics=rules.train_detector.output.metrics,
+        detector_export=export_targets(),
         figures_perception=[
             rules.fig07_dataset.output.png,
             rules.fig08_detector_training.output.png,

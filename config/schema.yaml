@@ -263,6 +263,8 @@ properties:
       close_mosaic: {type: integer, minimum: 0, default: 10, description: "Last epochs trained without mosaic (ultralytics default)."}
       threads: {type: integer, minimum: 1, maximum: 256, default: 2, description: "CPU threads for training; ultralytics alone would cap them at cpu_count - 1."}
       seed: {type: integer, minimum: 0, default: 0, description: "Training seed."}
+      runtime: {type: string, enum: [openvino, onnx, torch], default: openvino, description: "What runs the trained detector in the rollouts and the TD3 training: openvino or onnx run the model the export_detector job makes of best.pt (ultralytics export; OpenVINO measured fastest on this CPU, README), torch runs best.pt itself. Paper: PyTorch (on a GPU)."}
+      precision: {type: string, enum: [fp32, fp16, int8], default: fp32, description: "Weights of the exported model: fp32, fp16 (half the file, computed at the runtime's default precision) or int8 (static quantisation calibrated on the train split). torch runs fp32 only. int8 lost 0.04-0.06 mAP50-95 here, over the 0.01 the export job allows (README)."}
 
   tracker:
     type: object
@@ -277,6 +279,7 @@ properties:
       match_thresh: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "Largest association cost (1 - IoU, fused with the score) accepted as a match."}
       fuse_score: {type: boolean, default: true, description: "Fuse the detection score into the IoU cost."}
       gmc_method: {type: string, enum: [sparseOptFlow, orb, sift, ecc, none], default: sparseOptFlow, description: "Global motion compensation of the moving camera; paper: on (OpenCV sparse optical flow + RANSAC)."}
+      gmc_downscale: {type: integer, minimum: 1, maximum: 16, default: 4, description: "Global motion compensation runs on the frame shrunk by this factor (each side). Paper and ultralytics' BOTSORT: 2; 4 costs a quarter of the pixels with the square wave's id switches and the rollouts' metrics unchanged (README, Tracking)."}
 
   env:
     type: object

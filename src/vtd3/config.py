@@ -189,6 +189,8 @@ class DetectorParams:
     close_mosaic: int
     threads: int
     seed: int
+    runtime: str
+    precision: str
 
 
 @dataclass(frozen=True)
@@ -202,6 +204,7 @@ class TrackerParams:
     match_thresh: float
     fuse_score: bool
     gmc_method: str
+    gmc_downscale: int
 
 
 @dataclass(frozen=True)
@@ -368,6 +371,12 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
         raise ConfigError(
             f"invalid config at 'vehicle/accel_s': {veh['accel_s']} leaves no constant-speed "
             f"phase in a {veh['segment_s']} s segment (needs 2*accel_s < segment_s)"
+        )
+    det = cfg["detector"]
+    if det["runtime"] == "torch" and det["precision"] != "fp32":
+        raise ConfigError(
+            f"invalid config at 'detector/precision': {det['precision']!r} needs an exported "
+            "model; detector.runtime torch runs best.pt in fp32 on the CPU (use openvino or onnx)"
         )
     period, hz = cfg["sim"]["control_period_s"], cfg["sim"]["physics_hz"]
     if not math.isclose(period * hz, round(period * hz), abs_tol=1e-9):

@@ -39,14 +39,18 @@ def make_perception(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Percep
     if name == "yolo":
         # Imported here so that oracle runs never import ultralytics.
         from vtd3.perception.detector import load_detector
+        from vtd3.perception.export import ExportedDetector
         from vtd3.perception.tracker import YoloDetector, YoloPerception
 
         weights = inputs.get("weights")  # .get: works on dicts and on Snakemake's input list
         if weights is None:
-            raise ValueError("perception 'yolo' needs inputs['weights'], the trained detector")
+            raise ValueError("perception 'yolo' needs inputs['weights'], the trained detector "
+                             "(best.pt, or its export for detector.runtime openvino or onnx)")
         # One model per job; a fresh tracker (and target lock) per flight.
-        detector = YoloDetector(load_detector(weights), cfg.detector.imgsz,
-                                cfg.tracker.track_low_thresh)
+        detector = (YoloDetector(load_detector(weights), cfg.detector.imgsz,
+                                 cfg.tracker.track_low_thresh)
+                    if cfg.detector.runtime == "torch" else
+                    ExportedDetector(weights, cfg.detector.imgsz, cfg.tracker.track_low_thresh))
         return lambda flight: YoloPerception(detector, cfg.tracker)
     raise ValueError(f"unknown perception {name!r}; expected one of: oracle, yolo")
 

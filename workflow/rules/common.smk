@@ -5,6 +5,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
 from vtd3.config import load_config  # noqa: E402
+from vtd3.perception.export import model_path  # noqa: E402
 
 # One typed, cross-checked view of the config (trajectory names, stage lengths, ...). The schema
 # already ran in the Snakefile; this adds the checks a JSON Schema cannot express.
@@ -40,11 +41,35 @@ def all_metrics():
     )
 
 
+def detector_model():
+    """The file the configured detector.runtime loads: best.pt for torch, else its export."""
+    if CFG.detector.runtime == "torch":
+        return f"{RESULTS}/detector/weights/best.pt"
+    return str(model_path(f"{RESULTS}/detector/export", CFG.detector.runtime,
+                          CFG.detector.precision))
+
+
+def detector_model_files():
+    """The files beside an OpenVINO model's graph: its weights and ultralytics' metadata."""
+    if CFG.detector.runtime != "openvino":
+        return []
+    folder = Path(detector_model()).parent
+    return [str(folder / "best.bin"), str(folder / "metadata.yaml")]
+
+
+def export_targets():
+    """The exported detector's val metrics, where the configured perception runs it."""
+    if CFG.perception != "yolo" or CFG.detector.runtime == "torch":
+        return []
+    return [f"{RESULTS}/detector/export_metrics.json"]
+
+
 def perception_inputs(wildcards):
-    """Files a job needs for the configured perception: the trained detector for yolo."""
-    if CFG.perception == "yolo":
-        return {"weights": f"{RESULTS}/detector/weights/best.pt"}
-    return {}
+    """Files a job needs for the configured perception: the trained detector for yolo, as the
+    configured detector.runtime loads it."""
+    if CFG.perception != "yolo":
+        return {}
+    return {"weights": detector_model(), "weights_files": detector_model_files()}
 
 
 def training_box_inputs(wildcards):

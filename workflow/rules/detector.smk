@@ -30,6 +30,40 @@ rule train_detector:
         "../scripts/train_detector.py"
 
 
+# The CPU inference model of detector.runtime (OpenVINO by default) that the rollouts and the
+# TD3 training run, and its val metrics beside best.pt's (export_metrics.json; the job fails if
+# mAP50 or mAP50-95 moved by more than 0.01). No rule where runtime is torch: best.pt runs as is.
+if CFG.detector.runtime != "torch":
+
+    rule export_detector:
+        input:
+            weights=rules.train_detector.output.weights,
+            metrics=rules.train_detector.output.metrics,
+            data_yaml=rules.render_dataset.output.data_yaml,
+            index=rules.render_dataset.output.index,
+            images=rules.render_dataset.output.images,
+            labels=rules.render_dataset.output.labels,
+        output:
+            model=detector_model(),
+            model_files=detector_model_files(),
+            metrics=f"{RESULTS}/detector/export_metrics.json",
+            provenance=f"{RESULTS}/detector/export_provenance.json",
+        log:
+            f"{RESULTS}/logs/detector/export_detector.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/detector/export_detector.tsv"
+        threads: CFG.detector.threads
+        resources:
+            mem_mb=job_mem_mb,
+            runtime=detection_runtime,
+        conda:
+            "../envs/vtd3.yaml"
+        params:
+            detector=CFG.raw["detector"],
+        script:
+            "../scripts/export_detector.py"
+
+
 rule fit_box_noise:
     input:
         weights=rules.train_detector.output.weights,

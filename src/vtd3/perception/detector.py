@@ -86,10 +86,11 @@ def _provide_font(config_dir: Path) -> None:
 
 
 def load_detector(path: str | os.PathLike[str]) -> Any:
-    """The trained YOLO model in `path`; WeightsError naming the file if it is missing or is
-    not an ultralytics checkpoint (truncated, corrupt, another format)."""
+    """The trained YOLO model in `path` (best.pt, or an export ultralytics loads); WeightsError
+    naming the file if it is missing or is not an ultralytics checkpoint (truncated, corrupt,
+    another format)."""
     weights = Path(path)
-    if not weights.is_file():
+    if not (weights.is_file() or weights.is_dir()):  # an OpenVINO export is a folder
         raise WeightsError(f"detector weights {weights} not found (build them with "
                            "`snakemake --cores 2 results/detector/weights/best.pt`)")
     import_ultralytics()

@@ -7,6 +7,9 @@ that lives for the whole episode, fed `result.boxes.cpu().numpy()` and the BGR i
 is built here rather than through `model.track` so that an episode can reset it, the settings
 come from the validated config instead of a yaml file, and a test can feed it other boxes.
 ReID is off, as in the paper; one frame is one control step, so `track_buffer` counts steps.
+Global motion compensation (GMC, the paper's choice) runs on a frame shrunk by
+`tracker.gmc_downscale`: at ultralytics' 2 it was most of BoT-SORT's time
+(benchmarks/bench_perception.py prints it part by part).
 
 Which track is the target (the paper follows a single car but does not say how it picks it):
 
@@ -94,9 +97,13 @@ class YoloPerception:
     def __init__(self, detector: Detector, params: TrackerParams) -> None:
         import_ultralytics()
         from ultralytics.trackers.bot_sort import BOTSORT
+        from ultralytics.trackers.utils.gmc import GMC
 
         self.detector = detector
         self.tracker = BOTSORT(args=tracker_args(params))
+        # BOTSORT builds its GMC at downscale 2 whatever its yaml says; global motion is
+        # estimated on the frame shrunk `gmc_downscale` times instead (tracker.gmc_downscale).
+        self.tracker.gmc = GMC(method=params.gmc_method, downscale=params.gmc_downscale)
         self.reset()
 
     def reset(self) -> None:

@@ -1,0 +1,200 @@
+"""The trained YOLOv8 as a CPU inference model: export (ultralytics) and inference (the runtime).
+
+`export_detector` turns `best.pt` into the configured runtime's model through ultralytics' own
+export, offline: the runtime is a pinned dependency (pyproject.toml), ultralytics is imported
+with auto-install off (vtd3.perception.detector.import_ultralytics), and int8 calibration reads
+the project's own rendered train split, never coco8. Files, by `detector.runtime` and
+`detector.precision`:
+
+    openvino  results/detector/export/openvino_{precision}/best_openvino_model/best.xml (+ .bin,
+              metadata.yaml); fp16 stores the weights in half precision
+    onnx      results/detector/export/onnx_{precision}/best.onnx
+
+`ExportedDetector` runs that file on the rendered frames of the loop. It does what ultralytics'
+predictor does for a dynamic-shape export (letterbox to the smallest multiple of the stride,
+RGB in [0, 1], non-maximum suppression at IoU 0.7, boxes scaled back) but owns the runtime's
+session, so that it runs on the job's threads (ultralytics' OpenVINO backend takes every core)
+and compiles the model once for the camera's fixed letterboxed shape (a static shape runs faster
+than the dynamic one). The compute precision is the runtime's default for the file, exactly what
+ultralytics' validator measured for `metrics.json`: OpenVINO computes an fp32 or fp16 file in
+fp32 on a CPU without bf16 units (this one) and in bf16 on one with AMX.
+
+Only `model_path` is needed to plan the workflow, so this module imports nothing heavy at the top
+(the Snakefile imports it).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from vtd3.sim.camera import Frame
+
+RUNTIMES = ("openvino", "onnx", "torch")
+PRECISIONS = ("fp32", "fp16", "int8")
+# Ultralytics' export precision argument (`quantize=`) by precision.
+_QUANTIZE = {"fp32": None, "fp16": 16, "int8": 8}
+# Ultralytics' predictor and validator defaults that the exported path must repeat.
+NMS_IOU = 0.7
+MAX_DET = 300
+
+
+def model_path(root: str | os.PathLike[str], runtime: str, precision: str) -> Path:
+    """The file a runtime loads, under `root` (results/detector/export)."""
+    folder = Path(root) / f"{runtime}_{precision}"
+    if runtime == "openvino":
+        return folder / "best_openvino_model" / "best.xml"
+    if runtime == "onnx":
+        return folder / "best.onnx"
+    raise ValueError(f"runtime {runtime!r} has no exported model; expected openvino or onnx")
+
+
+def ultralytics_path(path: str | os.PathLike[str]) -> Path:
+    """The path ultralytics' YOLO() loads for `path`: an OpenVINO model is known by its folder."""
+    path = Path(path)
+    return path.parent if path.suffix == ".xml" else path
+
+
+def export_detector(weights: str | os.PathLike[str], out: str | os.PathLike[str], runtime: str,
+                    precision: str, imgsz: int, calibration: str | os.PathLike[str] | None = None,
+                    ) -> Path:
+    """Export `weights` to `out` (a `model_path`) with a dynamic input shape; int8 calibrates
+    on the train split of the dataset yaml `calibration`. Returns `out`.
+
+    Ultralytics writes beside the .pt it exports, so the export runs on a copy in a temporary
+    folder and only its finished result is moved to `out`.
+    """
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision {precision!r}; expected one of {', '.join(PRECISIONS)}")
+    if precision == "int8" and calibration is None:
+        raise ValueError("an int8 export needs the calibration dataset yaml")
+    out = Path(out)
+    from vtd3.perception.detector import import_ultralytics
+
+    import_ultralytics()
+    from ultralytics import YOLO
+
+    with tempfile.TemporaryDirectory(prefix="vtd3_export_") as tmp:
+        source = Path(tmp) / "best.pt"
+        shutil.copyfile(weights, source)
+        extra: dict[str, Any] = {"simplify": False} if runtime == "onnx" else {}
+        if precision == "int8":
+            extra.update(data=str(calibration), split="train")
+        made = Path(YOLO(str(source), task="detect").export(
+            format=runtime, imgsz=imgsz, dynamic=True, quantize=_QUANTIZE[precision],
+            device="cpu", **extra))
+        target = ultralytics_path(out)
+        if target.exists():
+            shutil.rmtree(target) if target.is_dir() else target.unlink()
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(str(made), str(target))
+    if not out.is_file():
+        raise RuntimeError(f"the {runtime} export of {weights} wrote no {out}")
+    return out
+
+
+class ExportedDetector:
+    """An exported YOLOv8 as a `Detector` (vtd3.perception.tracker): a frame in, ultralytics
+    `Boxes` (numpy) out, on `threads` CPU threads."""
+
+    def __init__(self, path: str | os.PathLike[str], imgsz: int, conf: float,
+                 threads: int | None = None) -> None:
+        from vtd3.perception.detector import import_ultralytics
+
+        import_ultralytics()
+        from ultralytics.data.augment import LetterBox
+
+        self.path, self.conf = Path(path), conf
+        if not self.path.is_file():
+            raise FileNotFoundError(f"exported detector {self.path} not found (build it with "
+                                    f"`snakemake --cores 2 {self.path}`)")
+        if threads is None:
+            import torch
+
+            threads = torch.get_num_threads()
+        self.threads = threads
+        self.letterbox = LetterBox((imgsz, imgsz), auto=True, stride=32)
+        self._shape: tuple[int, ...] | None = None
+        self._run: Any = None
+
+    def _compile(self, shape: tuple[int, ...]) -> Any:
+        """The runtime's session for inputs of `shape`, returning the raw (1, 5, N) output."""
+        if self.path.suffix == ".xml":
+            import openvino as ov
+
+            model = ov.Core().read_model(str(self.path))
+            model.reshape(list(shape))
+            compiled = ov.Core().compile_model(model, "CPU", {
+                "PERFORMANCE_HINT": "LATENCY", "INFERENCE_NUM_THREADS": self.threads})
+            request = compiled.create_infer_request()
+            return lambda x: request.infer({0: x})[compiled.output(0)]
+        import onnxruntime as ort
+
+        options = ort.SessionOptions()
+        options.intra_op_num_threads, options.inter_op_num_threads = self.threads, 1
+        session = ort.InferenceSession(str(self.path), options,
+                                       providers=["CPUExecutionProvider"])
+        name = session.get_inputs()[0].name
+        return lambda x: session.run(None, {name: x})[0]
+
+    def __call__(self, frame: Frame) -> Any:
+        import torch
+        from ultralytics.engine.results import Boxes
+        from ultralytics.utils.nms import non_max_suppression
+        from ultralytics.utils.ops import scale_boxes
+
+        image = self.letterbox(image=frame.rgb)
+        x = np.ascontiguousarray(image.transpose(2, 0, 1)[None], dtype=np.float32) / 255.0
+        if x.shape != self._shape:
+            self._run, self._shape = self._compile(x.shape), x.shape
+        raw = torch.from_numpy(np.asarray(self._run(x), dtype=np.float32))
+        det = non_max_suppression(raw, self.conf, NMS_IOU, max_det=MAX_DET)[0]
+        det[:, :4] = scale_boxes(x.shape[2:], det[:, :4], frame.rgb.shape[:2])
+        return Boxes(det.numpy(), orig_shape=frame.rgb.shape[:2])
+
+
+class ExportAccuracyError(RuntimeError):
+    """The exported model's validation metrics moved more than allowed from the torch model's."""
+
+
+def export_and_validate(weights: str | os.PathLike[str], out: str | os.PathLike[str],
+                        runtime: str, precision: str, imgsz: int, threads: int,
+                        torch_metrics: dict[str, Any], index: Any,
+                        dataset_dir: str | os.PathLike[str], tolerance: float = 0.01,
+                        ) -> dict[str, Any]:
+    """Export `weights`, validate the export on the dataset's val split exactly as
+    `evaluate_detector` validated best.pt (`torch_metrics`, metrics.json), and return both side
+    by side with their differences. ExportAccuracyError where val mAP50 or mAP50-95 (overall)
+    moved by more than `tolerance`: a faster model that sees differently is not the same study.
+    """
+    import time
+
+    from vtd3.perception.detector import _by_split, dataset_view, evaluate_detector
+
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="vtd3_calib_") as tmp:
+        # A view of symlinks: ultralytics' label caches stay out of the dataset job's output.
+        calibration = dataset_view(dataset_dir, _by_split(index), tmp)
+        path = export_detector(weights, out, runtime, precision, imgsz, calibration)
+    seconds = time.perf_counter() - start
+    exported = evaluate_detector(ultralytics_path(path), index, dataset_dir, imgsz, 1, threads)
+    difference = {key: exported["overall"][key] - torch_metrics["overall"][key]
+                  for key in ("mAP50", "mAP50-95")}
+    result = {"runtime": runtime, "precision": precision, "tolerance": tolerance,
+              "export_seconds": round(seconds, 1), "difference": difference,
+              "torch": {k: v for k, v in torch_metrics.items() if k != "training"},
+              "exported": exported}
+    worst = max(difference, key=lambda k: abs(difference[k]))
+    if abs(difference[worst]) > tolerance:
+        raise ExportAccuracyError(
+            f"the {runtime} {precision} export {path} moved val {worst} by "
+            f"{difference[worst]:+.4f} (torch {torch_metrics['overall'][worst]:.4f}, exported "
+            f"{exported['overall'][worst]:.4f}), more than {tolerance}; choose another "
+            "detector.precision")
+    return result
