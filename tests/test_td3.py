@@ -99,6 +99,7 @@ class NanAfter:
     """Perception that reports a box of NaN coordinates from its n-th frame on."""
 
     renders = True
+    reads_segmentation = True
 
     def __init__(self, flight, n: int) -> None:
         self.inner, self.n, self.frames = OraclePerception(flight.uid), n, 0

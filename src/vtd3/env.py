@@ -103,7 +103,9 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         return CarPath(Trajectory("random", waypoints, ()), vehicle).pose
 
     def _observe(self) -> Detection | None:
-        return self.sensor.observe(self.flight.render() if self.sensor.renders else None)
+        if not self.sensor.renders:
+            return self.sensor.observe(None)
+        return self.sensor.observe(self.flight.render(self.sensor.reads_segmentation))
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

@@ -25,6 +25,9 @@ class Detection:
 
 class Perception(Protocol):
     renders: bool  # whether `observe` looks at the frame; the training env renders none if not
+    # Whether `observe` reads the frame's segmentation mask; the training env renders none if not
+    # (the rollout always does: its log's visible_fraction is counted in the mask).
+    reads_segmentation: bool
 
     def reset(self) -> None:
         """Forget every track: called at the start of an episode."""

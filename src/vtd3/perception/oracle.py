@@ -12,6 +12,7 @@ from vtd3.sim.camera import Frame, mask_box
 
 class OraclePerception:
     renders = True
+    reads_segmentation = True  # the box of the car's visible pixels
 
     def __init__(self, target_uid: int, min_pixels: int = 4) -> None:
         self.target_uid = target_uid

@@ -33,6 +33,7 @@ class ProjectedPerception:
     """The projected (and optionally perturbed) box of the car in `flight`; needs no frame."""
 
     renders = False  # the env skips rendering for a perception that does not look at frames
+    reads_segmentation = False
 
     def __init__(self, flight: Flight, noise: BoxNoise | None, rng: np.random.Generator) -> None:
         self.flight = flight

@@ -93,6 +93,7 @@ class YoloPerception:
     """Detector + BoT-SORT + target lock, behind the `Perception` protocol."""
 
     renders = True
+    reads_segmentation = False  # YOLOv8 and GMC look at the RGB image only
 
     def __init__(self, detector: Detector, params: TrackerParams) -> None:
         import_ultralytics()

@@ -133,8 +133,13 @@ class Camera:
         return Box(float(x1), float(y1), float(x2), float(y2))
 
     def render(
-        self, state: DroneState, lighting: Lighting | None = None, segmentation_only: bool = False
+        self, state: DroneState, lighting: Lighting | None = None, segmentation_only: bool = False,
+        segmentation: bool = True,
     ) -> Frame:
+        """What the camera sees from `state`. With `segmentation` False TinyRenderer skips the
+        segmentation buffer (ER_NO_SEGMENTATION_MASK; same RGB pixels, benchmarks/
+        bench_control_step.py measures the saving) and `seg` is empty: for a perception that
+        reads only the RGB image, where nothing else reads the mask either."""
         eye, forward, up = self.axes(state)
         view = p.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist(),
                                    physicsClientId=self.client)
@@ -150,9 +155,11 @@ class Camera:
             lightDiffuseCoeff=light.diffuse,
             lightSpecularCoeff=light.specular,
             renderer=p.ER_TINY_RENDERER,
+            flags=0 if segmentation or segmentation_only else p.ER_NO_SEGMENTATION_MASK,
             physicsClientId=self.client,
         )
-        seg = np.asarray(seg, dtype=np.int32).reshape(self.height, self.width)
+        seg = (np.asarray(seg, dtype=np.int32).reshape(self.height, self.width)
+               if segmentation or segmentation_only else np.empty((0, 0), np.int32))
         if segmentation_only:
             return Frame(rgb=np.empty((0, 0, 3), np.uint8), seg=seg)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[..., :3]

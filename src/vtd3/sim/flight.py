@@ -74,9 +74,10 @@ class Flight:
     def state(self) -> DroneState:
         return self.world.drone.state()
 
-    def render(self) -> Frame:
+    def render(self, segmentation: bool = True) -> Frame:
+        """The camera frame now; without its segmentation mask where nothing reads it."""
         self.world.vehicle.place(self.car_motion(self.time))
-        return self.world.camera.render(self.world.drone.state())
+        return self.world.camera.render(self.world.drone.state(), segmentation=segmentation)
 
     def reference_area(self, car: CarPose, distance: float, projected: bool = False) -> float:
         """S_des: area (px^2) of the car's box seen from the ideal start, `distance` behind it
