@@ -1,18 +1,36 @@
-"""Median cost of one closed-loop control step: 72 physics steps, one render, one control.
+"""Median cost of one closed-loop control step: one render, perception, control, 72 physics steps.
 
     python benchmarks/bench_control_step.py [--steps 200] [--config config/config.yaml]
+    taskset -c 0 python benchmarks/bench_control_step.py --perception yolo --threads 1
+        [--weights results/detector/weights/best.pt] [--clock wall|cpu]
 
-Runs PD with oracle boxes on the square trajectory (no walls, so one render a step) and prints
-the median of each part and of the whole step, in milliseconds.
+Runs PD on the square trajectory (no walls, so one render a step) and prints the median of each
+part and of the whole step, in milliseconds. `--perception oracle` (default): the oracle's boxes.
+`--perception yolo` runs three loops in one process, the first being the baseline:
+
+    torch          best.pt in PyTorch, GMC at ultralytics' downscale 2, the mask rendered (the
+                   loop before issue 13)
+    exported       the configured detector.runtime / precision (exported from --weights into a
+                   temporary folder by the export job's function) and tracker.gmc_downscale,
+                   no mask: what a TD3 training step with YOLO costs (env.box: perception)
+    exported+mask  the same with the mask rendered: what a rollout step costs (its log counts
+                   the visible_fraction in the mask)
+
+`--clock cpu` times with the process's CPU time instead of the wall clock: on a machine shared
+with other jobs it leaves out the time spent waiting for the core.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+import torch
 
 from vtd3.config import load_config
 from vtd3.control.pd import PDController
@@ -21,36 +39,83 @@ from vtd3.perception.oracle import OraclePerception
 from vtd3.sim.flight import Flight
 from vtd3.sim.trajectories import CarPath
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def control_loop(cfg, perception_factory, steps: int, segmentation: bool, clock) -> dict:
+    """`steps` closed-loop steps of PD with the given perception; each part's times (ms)."""
+    path = CarPath(cfg.trajectories["square"], cfg.vehicle)
+    flight = Flight(cfg)
+    parts: dict[str, list[float]] = {"render": [], "perceive+act": [], "physics": [], "step": []}
+    try:
+        flight.reset(path.pose, np.random.default_rng(0))
+        ref = StateReference(cfg.camera.width / 2, flight.reference_area(path.pose(0.0), 40.0))
+        perception = perception_factory(flight)
+        perception.reset()
+        pd = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
+        for _ in range(steps):
+            t0 = clock()
+            frame = flight.render(segmentation=segmentation)
+            t1 = clock()
+            det = perception.observe(frame)
+            vx, vy = pd.act(None if det is None else ref.state(det.box))
+            t2 = clock()
+            flight.fly(vx, vy)
+            t3 = clock()
+            for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
+                parts[key].append(1000 * dt)
+    finally:
+        flight.close()
+    return parts
+
+
+def yolo_loops(cfg, weights: Path, threads: int, tmp: Path) -> dict:
+    """(perception factory, render the mask?) of each loop `--perception yolo` compares."""
+    from vtd3.perception.detector import load_detector
+    from vtd3.perception.export import ExportedDetector, export_detector, model_path
+    from vtd3.perception.tracker import YoloDetector, YoloPerception
+
+    conf, imgsz = cfg.tracker.track_low_thresh, cfg.detector.imgsz
+    det = cfg.detector
+    path = export_detector(weights, model_path(tmp, det.runtime, det.precision), det.runtime,
+                           det.precision, imgsz, ROOT / "results/dataset/data.yaml")
+    before = dataclasses.replace(cfg.tracker, gmc_downscale=2)
+    torch_detector = YoloDetector(load_detector(weights), imgsz, conf, threads=threads)
+    exported = ExportedDetector(path, imgsz, conf, threads=threads)
+    return {
+        "torch": (lambda f: YoloPerception(torch_detector, before), True),
+        f"exported ({det.runtime} {det.precision}, gmc {cfg.tracker.gmc_downscale})":
+            (lambda f: YoloPerception(exported, cfg.tracker), False),
+        "exported+mask": (lambda f: YoloPerception(exported, cfg.tracker), True),
+    }
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--config", default="config/config.yaml")
+    parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
+    parser.add_argument("--weights", type=Path, default=ROOT / "results/detector/weights/best.pt")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--clock", choices=["wall", "cpu"], default="wall")
     args = parser.parse_args()
+    clock = time.perf_counter if args.clock == "wall" else time.process_time
+    torch.set_num_threads(args.threads)
     cfg = load_config(args.config)
-    path = CarPath(cfg.trajectories["square"], cfg.vehicle)
-    flight = Flight(cfg)
-    flight.reset(path.pose, np.random.default_rng(0))
-    ref = StateReference(cfg.camera.width / 2, flight.reference_area(path.pose(0.0), 40.0))
-    perception = OraclePerception(flight.uid)
-    pd = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
-    parts: dict[str, list[float]] = {"render": [], "perceive+act": [], "physics": [], "step": []}
-    for _ in range(args.steps):
-        t0 = time.perf_counter()
-        frame = flight.render()
-        t1 = time.perf_counter()
-        det = perception.observe(frame)
-        vx, vy = pd.act(None if det is None else ref.state(det.box))
-        t2 = time.perf_counter()
-        flight.fly(vx, vy)
-        t3 = time.perf_counter()
-        for key, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
-            parts[key].append(1000 * dt)
-    flight.close()
-    print(f"control step at {cfg.camera.width}x{cfg.camera.height}, "
-          f"{cfg.physics_steps_per_control} physics steps, median of {args.steps}:")
-    for key, values in parts.items():
-        print(f"  {key:13s} {statistics.median(values):7.2f} ms")
+    with tempfile.TemporaryDirectory(prefix="vtd3_bench_") as tmp:
+        loops = ({"oracle": (lambda f: OraclePerception(f.uid), True)}
+                 if args.perception == "oracle" else
+                 yolo_loops(cfg, args.weights, args.threads, Path(tmp)))
+        results = {name: control_loop(cfg, factory, args.steps, seg, clock)
+                   for name, (factory, seg) in loops.items()}
+    print(f"\ncontrol step at {cfg.camera.width}x{cfg.camera.height}, "
+          f"{cfg.physics_steps_per_control} physics steps, {args.threads} thread(s), "
+          f"median of {args.steps} ({args.clock} clock; machine shared: compare within a run):")
+    names = list(results)
+    print(f"  {'part':13s} " + " ".join(f"{n[:28]:>28s}" for n in names))
+    for key in results[names[0]]:
+        print(f"  {key:13s} " + " ".join(f"{statistics.median(results[n][key]):25.2f} ms"
+                                         for n in names))
 
 
 if __name__ == "__main__":

@@ -1,32 +1,55 @@
-"""Time of each part of one control step with `perception: yolo` at the default resolution:
-render (PyBullet camera), detect (YOLOv8 predict), track (BoT-SORT with GMC + target lock) and
-act (state (s1, s2) + PD). Detection to action = detect + track + act; the paper reports about
-0.05 s on a desktop GPU (Section 4.2.2), the target here is under 50 ms on the 2-core CPU.
+"""Time of each part of one control step with `perception: yolo` at the default resolution, for
+each detector runtime and precision and each GMC downscale, on the same closed-loop frames:
+render (PyBullet camera, with and without the segmentation buffer, at the camera's size and at
+half of it), detect (YOLOv8), track (BoT-SORT: GMC and the rest apart, + target lock) and act
+(state (s1, s2) + PD). Detection to action = detect + track + act; the paper reports about
+0.05 s on a desktop GPU (Section 4.2.2), issue 13's target is 15 ms on one thread.
 
     nice -n 10 python benchmarks/bench_perception.py [--weights results/detector/weights/best.pt]
-        [--frames 200] [--threads 2] [--trajectory square]
+        [--frames 100] [--threads 1] [--trajectory square]
+        [--detectors torch openvino:fp32 openvino:fp16 onnx:fp32 onnx:int8] [--gmc 2 4 8] [--val]
+        [--clock wall|cpu] [--json out.json]
 
-Prints the median and 90th percentile of each part over the frames (PD flying the drone, so the
-frames are those of a real closed loop).
+The frames are those of PD flying the drone with the oracle's boxes (so every detector sees the
+same frames). Each exported detector is made from --weights into a temporary folder by the
+export job's own function; --val also validates each on results/dataset's val split (mAP50 and
+mAP50-95 beside the torch model's, the export job's 0.01 bar). The first detector is the
+baseline the others are compared with; every number comes from this one run.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+import torch
 
 from vtd3.config import load_config
 from vtd3.control.pd import PDController
 from vtd3.control.state import StateReference
-from vtd3.perception.detector import load_detector
+from vtd3.perception.detector import evaluate_detector, load_detector
+from vtd3.perception.export import (
+    ExportedDetector,
+    export_and_validate,
+    export_detector,
+    model_path,
+)
+from vtd3.perception.oracle import OraclePerception
 from vtd3.perception.tracker import YoloDetector, YoloPerception
+from vtd3.sim.camera import Frame
 from vtd3.sim.flight import Flight
 from vtd3.sim.trajectories import CarPath
 
 ROOT = Path(__file__).resolve().parents[1]
+WARM = 5  # untimed first calls (compilation, caches)
+# --clock cpu: the process's CPU time, which leaves out the waits for a core shared with others.
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+clock = CLOCKS["wall"]
 
 
 class Timed:
@@ -36,56 +59,164 @@ class Timed:
         self.fn, self.seconds = fn, []
 
     def __call__(self, *args):
-        start = time.perf_counter()
+        start = clock()
         out = self.fn(*args)
-        self.seconds.append(time.perf_counter() - start)
+        self.seconds.append(clock() - start)
         return out
+
+
+def ms(values) -> str:
+    values = 1e3 * np.asarray(values)
+    return f"{np.median(values):8.1f} {np.percentile(values, 90):7.1f}"
+
+
+def closed_loop_frames(cfg, trajectory: str, frames: int) -> tuple[list[Frame], dict]:
+    """PD with the oracle's boxes for `frames` control steps; the RGB frames, and each render
+    variant's times (the same views, with and without the mask, full and half size)."""
+    path = CarPath(cfg.trajectories[trajectory], cfg.vehicle)
+    flight = Flight(cfg, cfg.trajectories[trajectory].walls)
+    half = load_config({**cfg.raw, "camera": {**cfg.raw["camera"],
+                                              "width": cfg.camera.width // 2,
+                                              "height": cfg.camera.height // 2}})
+    half_flight = Flight(half, cfg.trajectories[trajectory].walls)
+    pd_ = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
+    oracle = OraclePerception(flight.uid)
+    size, small = f"{cfg.camera.width}x{cfg.camera.height}", f"{half.camera.width}x" \
+        f"{half.camera.height}"
+    times: dict[str, list[float]] = {f"render {size} rgb+seg": [], f"render {size} rgb": [],
+                                     f"render {small} rgb+seg": [], f"render {small} rgb": []}
+    out: list[Frame] = []
+    try:
+        flight.reset(path.pose, np.random.default_rng(0))
+        reference = StateReference(cfg.camera.width / 2,
+                                   flight.reference_area(path.pose(0.0), cfg.sim.desired_distance))
+        for _ in range(frames + WARM):
+            views = [(flight, True), (flight, False), (half_flight, True), (half_flight, False)]
+            half_flight.world.drone.reset(flight.state().position, flight.yaw)
+            half_flight.car_motion, half_flight.time = flight.car_motion, flight.time
+            rendered = []
+            for (which, seg), key in zip(views, times, strict=True):
+                start = clock()
+                rendered.append(which.render(segmentation=seg))
+                times[key].append(clock() - start)
+            full = rendered[0]
+            assert np.array_equal(rendered[1].rgb, full.rgb), "the mask changed the RGB image"
+            out.append(full)
+            detection = oracle.observe(full)
+            command = pd_.act(None if detection is None else reference.state(detection.box))
+            flight.fly(float(command[0]), float(command[1]))
+    finally:
+        flight.close()
+        half_flight.close()
+    return out, {k: v[WARM:] for k, v in times.items()}
+
+
+def make_detectors(args, cfg, tmp: Path) -> dict[str, object]:
+    """Each --detectors entry as a callable; exported ones made from --weights in `tmp`."""
+    out: dict[str, object] = {}
+    index = pd.read_csv(ROOT / "results/dataset/index.csv") if args.val else None
+    if args.val:
+        args.metrics["torch"] = {"exported": evaluate_detector(
+            args.weights, index, ROOT / "results/dataset", cfg.detector.imgsz, 1, 2, False)}
+    for spec in args.detectors:
+        runtime, _, precision = spec.partition(":")
+        if runtime == "torch":
+            out[spec] = YoloDetector(load_detector(args.weights), cfg.detector.imgsz,
+                                     cfg.tracker.track_low_thresh, threads=args.threads)
+            continue
+        precision = precision or "fp32"
+        path = model_path(tmp, runtime, precision)
+        if args.val:  # tolerance 1: measure every precision, also one the job would refuse
+            args.metrics[spec] = export_and_validate(
+                args.weights, path, runtime, precision, cfg.detector.imgsz, 2,
+                args.metrics["torch"]["exported"], index, ROOT / "results/dataset", tolerance=1.0,
+                per_scenario=False)
+        else:
+            export_detector(args.weights, path, runtime, precision, cfg.detector.imgsz,
+                            ROOT / "results/dataset/data.yaml")
+        out[spec] = ExportedDetector(path, cfg.detector.imgsz, cfg.tracker.track_low_thresh,
+                                     threads=args.threads)
+    return out
+
+
+def run_perception(detector, params, frames: list[Frame], reference, pd_) -> dict:
+    """Detect, track (GMC apart) and act on `frames`; the times of each part and the ids."""
+    timed = Timed(detector)
+    perception = YoloPerception(timed, params)
+    gmc = Timed(perception.tracker.gmc.apply)
+    perception.tracker.gmc.apply = gmc
+    observe, act, ids = [], [], set()
+    for frame in frames:
+        t0 = clock()
+        detection = perception.observe(frame)
+        t1 = clock()
+        pd_.act(None if detection is None else reference.state(detection.box))
+        t2 = clock()
+        observe.append(t1 - t0)
+        act.append(t2 - t1)
+        if detection is not None:
+            ids.add(detection.track_id)
+    detect, g = np.array(timed.seconds[WARM:]), np.array(gmc.seconds[WARM:])
+    track = np.array(observe[WARM:]) - detect
+    return {"detect": detect, "track": track, "gmc": g, "track without gmc": track - g,
+            "act": np.array(act[WARM:]), "detection to action": detect + track + act[WARM:],
+            "ids": len(ids), "id_changes": perception.id_changes}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--weights", type=Path, default=ROOT / "results/detector/weights/best.pt")
-    parser.add_argument("--frames", type=int, default=200)
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--frames", type=int, default=100)
+    parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--trajectory", default="square")
+    parser.add_argument("--detectors", nargs="+",
+                        default=["torch", "openvino:fp32", "openvino:fp16", "onnx:fp32"])
+    parser.add_argument("--gmc", type=int, nargs="+", default=[2, 4, 8])
+    parser.add_argument("--val", action="store_true")
+    parser.add_argument("--clock", choices=list(CLOCKS), default="wall")
+    parser.add_argument("--json", type=Path, help="write every median here too")
     args = parser.parse_args()
+    global clock
+    clock = CLOCKS[args.clock]
+    args.metrics = {}
+    torch.set_num_threads(args.threads)
     cfg = load_config(ROOT / "config/config.yaml")
-    detector = Timed(YoloDetector(load_detector(args.weights), cfg.detector.imgsz,
-                                  cfg.tracker.track_low_thresh, threads=args.threads))
-    perception = YoloPerception(detector, cfg.tracker)
-    pd = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
-    path = CarPath(cfg.trajectories[args.trajectory], cfg.vehicle)
-    flight = Flight(cfg, cfg.trajectories[args.trajectory].walls)
-    parts: dict[str, list[float]] = {"render": [], "observe": [], "act": []}
-    found = 0
-    try:
-        flight.reset(path.pose, np.random.default_rng(0))
-        reference = StateReference(cfg.camera.width / 2,
-                                   flight.reference_area(path.pose(0.0), cfg.sim.desired_distance))
-        for _ in range(args.frames + 5):  # the first 5 warm the predictor up, untimed
-            t0 = time.perf_counter()
-            frame = flight.render()
-            t1 = time.perf_counter()
-            detection = perception.observe(frame)
-            t2 = time.perf_counter()
-            command = pd.act(None if detection is None else reference.state(detection.box))
-            t3 = time.perf_counter()
-            for name, seconds in zip(parts, (t1 - t0, t2 - t1, t3 - t2), strict=True):
-                parts[name].append(seconds)
-            found += detection is not None
-            flight.fly(float(command[0]), float(command[1]))
-    finally:
-        flight.close()
-    detect = np.array(detector.seconds[5:])
-    times = {"render": np.array(parts["render"][5:]), "detect": detect,
-             "track": np.array(parts["observe"][5:]) - detect, "act": np.array(parts["act"][5:])}
-    times["detection to action"] = times["detect"] + times["track"] + times["act"]
-    print(f"\n{args.frames} frames of {cfg.camera.width}x{cfg.camera.height} "
-          f"({args.trajectory}, PD + yolo), detector imgsz {cfg.detector.imgsz}, "
-          f"{args.threads} torch threads; car tracked in {found} of {args.frames + 5} frames")
-    print(f"{'part':<20} {'median ms':>10} {'p90 ms':>8}")
-    for name, values in times.items():
-        print(f"{name:<20} {1e3 * np.median(values):10.1f} {1e3 * np.percentile(values, 90):8.1f}")
+    frames, render = closed_loop_frames(cfg, args.trajectory, args.frames)
+    print(f"\n{args.frames} closed-loop frames ({args.trajectory}, PD + oracle), "
+          f"detector imgsz {cfg.detector.imgsz}, {args.threads} thread(s), {args.clock} clock; "
+          "machine shared: compare rows of this run only")
+    print(f"{'render':<32} {'median ms':>9} {'p90 ms':>7}")
+    for name, values in render.items():
+        print(f"{name:<32} {ms(values)}")
+    summary: dict[str, dict[str, float]] = {"render": {k: float(np.median(v)) for k, v in
+                                                       render.items()}}
+    with tempfile.TemporaryDirectory(prefix="vtd3_bench_") as tmp:
+        detectors = make_detectors(args, cfg, Path(tmp))
+        reference = StateReference(cfg.camera.width / 2, 1.0)
+        pd_ = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
+        rows = [(name, det, cfg.tracker.gmc_downscale) for name, det in detectors.items()]
+        first = next(iter(detectors))
+        rows += [(first, detectors[first], g) for g in args.gmc]
+        print(f"\n{'detector':<16} {'gmc':>3} {'part':<22} {'median ms':>9} {'p90 ms':>7}")
+        for name, det, downscale in rows:
+            params = cfg.tracker.__class__(**{**cfg.tracker.__dict__, "gmc_downscale": downscale})
+            parts = run_perception(det, params, frames, reference, pd_)
+            key = f"{name} gmc{downscale}"
+            summary[key] = {k: float(np.median(v)) for k, v in parts.items()
+                            if isinstance(v, np.ndarray)}
+            for part, values in parts.items():
+                if isinstance(values, np.ndarray):
+                    print(f"{name:<16} {downscale:>3} {part:<22} {ms(values)}")
+            print(f"{name:<16} {downscale:>3} {'target ids / id changes':<22} "
+                  f"{parts['ids']:>9} {parts['id_changes']:>7}")
+    if args.metrics:
+        print(f"\n{'detector':<16} {'val mAP50':>9} {'mAP50-95':>9} (torch: same run)")
+        for name, result in args.metrics.items():
+            overall = result["exported"]["overall"]
+            print(f"{name:<16} {overall['mAP50']:9.4f} {overall['mAP50-95']:9.4f}")
+            summary.setdefault("val", {})[name] = overall
+    if args.json:
+        args.json.write_text(json.dumps(summary, indent=2, default=float) + "\n")
 
 
 if __name__ == "__main__":

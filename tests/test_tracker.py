@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import config_with
 
 from vtd3.evaluation import make_controller, make_perception
 from vtd3.perception.detector import WeightsError, import_ultralytics
@@ -116,18 +117,20 @@ def test_a_detector_that_finds_nothing_gives_no_target(small_cfg):
     assert perception.tracker.tracked_stracks == []
 
 
-def test_an_untrained_yolo_in_the_loop_gives_no_target(small_cfg, tmp_path):
+def test_an_untrained_yolo_in_the_loop_gives_no_target(tmp_path):
     """The real detector path (make_perception -> YoloDetector -> predict -> BoT-SORT) with a
-    freshly built YOLOv8n saved as a weights file: it scores nothing above 0.1."""
+    freshly built YOLOv8n saved as a weights file: it scores nothing above 0.1. (The exported
+    detector's path: tests/test_export.py.)"""
     import_ultralytics()
     from ultralytics import YOLO
 
+    torch_cfg = config_with(camera={"width": 320, "height": 180}, detector={"runtime": "torch"})
     weights = tmp_path / "untrained.pt"
     YOLO("yolov8n.yaml").save(weights)
-    factory = make_perception(small_cfg, "yolo", {"weights": weights})
+    factory = make_perception(torch_cfg, "yolo", {"weights": weights})
     perception = factory(None)
     assert isinstance(perception.detector, YoloDetector)
-    frame = _frame(small_cfg)
+    frame = _frame(torch_cfg)
     assert [perception.observe(frame) for _ in range(3)] == [None, None, None]
 
 
@@ -183,3 +186,20 @@ def test_tracker_settings_come_from_the_config(small_cfg):
     assert args.gmc_method == small_cfg.tracker.gmc_method == "sparseOptFlow"
     assert args.track_buffer == small_cfg.tracker.track_buffer
     assert 0 < args.proximity_thresh < 1  # the rest from ultralytics' botsort.yaml
+
+
+@pytest.mark.parametrize("downscale", [2, 4])
+def test_gmc_runs_at_the_configured_downscale(small_cfg, downscale):
+    """BOTSORT alone builds its GMC at 2; tracker.gmc_downscale replaces it. A frame shifted
+    by 8 px right and 4 px down is estimated as that shift, in full-frame pixels, either way."""
+    import dataclasses
+
+    params = dataclasses.replace(small_cfg.tracker, gmc_downscale=downscale)
+    perception = YoloPerception(lambda f: boxes(np.empty((0, 6)), f.seg.shape), params)
+    gmc = perception.tracker.gmc
+    assert gmc.downscale == downscale and gmc.method == "sparseOptFlow"
+    rgb = _frame(small_cfg).rgb
+    shifted = np.roll(rgb, (4, 8), axis=(0, 1))
+    gmc.apply(np.ascontiguousarray(rgb[..., ::-1]))
+    H = gmc.apply(np.ascontiguousarray(shifted[..., ::-1]))
+    assert H[0, 2] == pytest.approx(8, abs=1.0) and H[1, 2] == pytest.approx(4, abs=1.0)

@@ -213,13 +213,16 @@ def train_detector(params: DetectorParams, dataset_dir: str | os.PathLike[str],
 
 def evaluate_detector(weights: str | os.PathLike[str], index: pd.DataFrame,
                       dataset_dir: str | os.PathLike[str], imgsz: int, batch: int,
-                      threads: int) -> dict[str, Any]:
+                      threads: int, per_scenario: bool = True) -> dict[str, Any]:
     """Precision, recall, mAP50 and mAP50-95 on the validation split, overall (every val image,
-    the car-free ones included) and per scenario (that scenario's val images only)."""
+    the car-free ones included) and per scenario (that scenario's val images only) unless
+    `per_scenario` is False."""
     model = load_detector(weights)
     model.add_callback("on_val_start", set_threads(threads))
     val = index[index["split"] == "val"]
-    groups = {"overall": val, **{str(s): g for s, g in val.groupby("scenario") if s != "empty"}}
+    groups = {"overall": val}
+    if per_scenario:
+        groups.update({str(s): g for s, g in val.groupby("scenario") if s != "empty"})
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory(prefix="vtd3_val_") as tmp:
         for name, rows in groups.items():

@@ -105,15 +105,15 @@ class ExportedDetector:
 
     def __init__(self, path: str | os.PathLike[str], imgsz: int, conf: float,
                  threads: int | None = None) -> None:
-        from vtd3.perception.detector import import_ultralytics
+        from vtd3.perception.detector import WeightsError, import_ultralytics
 
         import_ultralytics()
         from ultralytics.data.augment import LetterBox
 
         self.path, self.conf = Path(path), conf
         if not self.path.is_file():
-            raise FileNotFoundError(f"exported detector {self.path} not found (build it with "
-                                    f"`snakemake --cores 2 {self.path}`)")
+            raise WeightsError(f"exported detector {self.path} not found (build it with "
+                               f"`snakemake --cores 2 {self.path}`)")
         if threads is None:
             import torch
 
@@ -167,7 +167,7 @@ def export_and_validate(weights: str | os.PathLike[str], out: str | os.PathLike[
                         runtime: str, precision: str, imgsz: int, threads: int,
                         torch_metrics: dict[str, Any], index: Any,
                         dataset_dir: str | os.PathLike[str], tolerance: float = 0.01,
-                        ) -> dict[str, Any]:
+                        per_scenario: bool = True) -> dict[str, Any]:
     """Export `weights`, validate the export on the dataset's val split exactly as
     `evaluate_detector` validated best.pt (`torch_metrics`, metrics.json), and return both side
     by side with their differences. ExportAccuracyError where val mAP50 or mAP50-95 (overall)
@@ -183,7 +183,8 @@ def export_and_validate(weights: str | os.PathLike[str], out: str | os.PathLike[
         calibration = dataset_view(dataset_dir, _by_split(index), tmp)
         path = export_detector(weights, out, runtime, precision, imgsz, calibration)
     seconds = time.perf_counter() - start
-    exported = evaluate_detector(ultralytics_path(path), index, dataset_dir, imgsz, 1, threads)
+    exported = evaluate_detector(ultralytics_path(path), index, dataset_dir, imgsz, 1, threads,
+                                 per_scenario)
     difference = {key: exported["overall"][key] - torch_metrics["overall"][key]
                   for key in ("mAP50", "mAP50-95")}
     result = {"runtime": runtime, "precision": precision, "tolerance": tolerance,

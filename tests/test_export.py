@@ -1,0 +1,218 @@
+"""The exported detector (issue 13): made offline (every socket refused and none tried, int8
+calibration included), run by ExportedDetector, it finds on 20 rendered frames the boxes the
+torch model finds (same number, IoU >= 0.95 each), and the export job refuses an export whose
+val metrics moved; the config names a bad runtime / precision pair.
+
+Two detectors: a one-epoch YOLOv8n trained in a fixture (always; it detects no car yet, so its
+boxes are compared at a confidence floor put in the widest gap of the torch model's scores, where
+a rounding difference cannot move a box across it) and the study's trained detector, where
+results/detector/weights/best.pt exists (it finds the car in each frame at the configured floor).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ROOT, config_with
+from test_detector import block_network
+
+from vtd3.config import ConfigError
+from vtd3.evaluation import make_perception
+from vtd3.perception.dataset import render_dataset
+from vtd3.perception.detector import (
+    WeightsError,
+    evaluate_detector,
+    load_detector,
+    train_detector,
+)
+from vtd3.perception.export import (
+    ExportAccuracyError,
+    ExportedDetector,
+    export_and_validate,
+    export_detector,
+    model_path,
+)
+from vtd3.perception.tracker import YoloDetector, YoloPerception
+from vtd3.sim.camera import Frame
+from vtd3.sim.flight import Flight
+from vtd3.sim.trajectories import CarPath
+
+STUDY_WEIGHTS = ROOT / "results" / "detector" / "weights" / "best.pt"
+FRAMES = 20
+
+
+@pytest.fixture(scope="module")
+def tiny_cfg():
+    return config_with(
+        camera={"width": 320, "height": 180},
+        dataset={"images": 16, "empty_fraction": 0.0, "val_fraction": 0.2, "seed": 1},
+        detector={"epochs": 1, "batch": 8, "imgsz": 160, "warmup_epochs": 0, "threads": 2},
+    )
+
+
+@pytest.fixture(scope="module")
+def tiny(tiny_cfg, tmp_path_factory):
+    """A one-epoch detector, its dataset and the torch model's val metrics."""
+    data = tmp_path_factory.mktemp("dataset")
+    index = render_dataset(tiny_cfg, data, progress=False)
+    out = tmp_path_factory.mktemp("detector")
+    train_detector(tiny_cfg.detector, data, index, out)
+    weights = out / "weights" / "best.pt"
+    metrics = evaluate_detector(weights, index, data, 160, 8, 2)
+    return weights, data, index, metrics
+
+
+@pytest.fixture(scope="module")
+def offline_exports(tiny, tmp_path_factory):
+    """The export job's function (OpenVINO fp32 + validation) and an int8 ONNX export (the one
+    that calibrates on images), with every socket refused."""
+    weights, data, index, metrics = tiny
+    root = tmp_path_factory.mktemp("export")
+    with pytest.MonkeyPatch.context() as mp:
+        attempts = block_network(mp)
+        result = export_and_validate(weights, model_path(root, "openvino", "fp32"), "openvino",
+                                     "fp32", 160, 2, metrics, index, data)
+        int8 = export_detector(weights, model_path(root, "onnx", "int8"), "onnx", "int8", 160,
+                               data / "data.yaml")
+    onnx = export_detector(weights, model_path(root, "onnx", "fp32"), "onnx", "fp32", 160)
+    return root, result, int8, onnx, attempts
+
+
+def closed_loop_frames(cfg, count: int) -> list[Frame]:
+    """`count` frames of the car driving off on the square trajectory, the drone hovering."""
+    path = CarPath(cfg.trajectories["square"], cfg.vehicle)
+    flight = Flight(cfg)
+    try:
+        flight.reset(path.pose)
+        frames = []
+        for _ in range(count):
+            frames.append(flight.render())
+            flight.fly(0.0, 0.0)
+        return frames
+    finally:
+        flight.close()
+
+
+def box_iou(a: np.ndarray, b: np.ndarray) -> float:
+    w = min(a[2], b[2]) - max(a[0], b[0])
+    h = min(a[3], b[3]) - max(a[1], b[1])
+    inter = max(w, 0.0) * max(h, 0.0)
+    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
+
+
+def assert_same_boxes(torch_boxes: list[np.ndarray], exported: list[np.ndarray]) -> None:
+    """Frame by frame: as many boxes, and each torch box matched one to one by an exported box
+    with IoU >= 0.95."""
+    for k, (a, b) in enumerate(zip(torch_boxes, exported, strict=True)):
+        assert len(a) == len(b), f"frame {k}: torch {len(a)} boxes, exported {len(b)}"
+        free = list(range(len(b)))
+        for box in a:
+            ious = [box_iou(box, b[j]) for j in free]
+            best = int(np.argmax(ious))
+            assert ious[best] >= 0.95, f"frame {k}: best IoU {ious[best]:.3f}"
+            free.pop(best)
+
+
+def gap_floor(scores: np.ndarray, fewest: int) -> float:
+    """A confidence floor in the widest (by ratio) gap between the sorted scores that keeps at
+    least `fewest` boxes."""
+    s = np.sort(scores)[::-1]
+    ratios = s[fewest - 1:-1] / s[fewest:]
+    i = fewest - 1 + int(np.argmax(ratios))
+    return float(np.sqrt(s[i] * s[i + 1]))
+
+
+def test_export_runs_offline(offline_exports):
+    root, result, int8, onnx, attempts = offline_exports
+    assert attempts == []  # not only refused: never tried
+    xml = model_path(root, "openvino", "fp32")
+    assert xml.is_file() and xml.with_suffix(".bin").stat().st_size > 1_000_000
+    assert (xml.parent / "metadata.yaml").is_file()
+    assert int8.is_file() and onnx.is_file()
+    assert int8.stat().st_size < 0.5 * onnx.stat().st_size  # int8 weights: a quarter, about
+
+
+def test_export_metrics_beside_torch(offline_exports, tiny):
+    _, result, *_ = offline_exports
+    metrics = tiny[3]
+    assert result["torch"]["overall"] == metrics["overall"]
+    assert set(result["exported"]) == set(metrics)
+    for key in ("mAP50", "mAP50-95"):
+        assert result["difference"][key] == pytest.approx(
+            result["exported"]["overall"][key] - metrics["overall"][key])
+        assert abs(result["difference"][key]) <= 0.01
+
+
+def test_export_that_moved_the_metrics_is_refused(tiny, tmp_path):
+    weights, data, index, metrics = tiny
+    claimed = {**metrics, "overall": {**metrics["overall"], "mAP50-95": 0.9}}
+    with pytest.raises(ExportAccuracyError, match=r"moved val mAP50-95 by -0\.\d+ .* more than"):
+        export_and_validate(weights, model_path(tmp_path, "onnx", "fp32"), "onnx", "fp32", 160,
+                            2, claimed, index, data)
+
+
+def run(detector, frames: list[Frame]) -> list[np.ndarray]:
+    return [detector(frame).xyxy.copy() for frame in frames]
+
+
+@pytest.mark.parametrize("runtime", ["openvino", "onnx"])
+def test_one_epoch_detector_exported_finds_the_torch_boxes(offline_exports, tiny, tiny_cfg,
+                                                           runtime):
+    root, _, _, onnx, _ = offline_exports
+    weights = tiny[0]
+    frames = closed_loop_frames(tiny_cfg, FRAMES)
+    scores = np.concatenate([YoloDetector(load_detector(weights), 160, 1e-4, threads=1)(f).conf
+                             for f in frames])
+    floor = gap_floor(scores, FRAMES)
+    torch_boxes = run(YoloDetector(load_detector(weights), 160, floor, threads=1), frames)
+    path = model_path(root, runtime, "fp32")
+    exported = run(ExportedDetector(path, 160, floor, threads=1), frames)
+    assert sum(len(b) for b in torch_boxes) >= FRAMES
+    assert_same_boxes(torch_boxes, exported)
+
+
+@pytest.mark.skipif(not STUDY_WEIGHTS.is_file(),
+                    reason=f"the study's detector {STUDY_WEIGHTS} is not built (the one-epoch "
+                           "fixture test above covers the export in a fresh clone)")
+def test_study_detector_exported_finds_the_same_cars(cfg, tmp_path):
+    frames = closed_loop_frames(cfg, FRAMES)
+    conf = cfg.tracker.track_low_thresh
+    torch_boxes = run(YoloDetector(load_detector(STUDY_WEIGHTS), cfg.detector.imgsz, conf,
+                                   threads=1), frames)
+    path = export_detector(STUDY_WEIGHTS, model_path(tmp_path, "openvino", "fp32"), "openvino",
+                           "fp32", cfg.detector.imgsz)
+    exported = run(ExportedDetector(path, cfg.detector.imgsz, conf, threads=1), frames)
+    assert sum(len(b) > 0 for b in torch_boxes) >= FRAMES - 2  # the car, nearly every frame
+    assert_same_boxes(torch_boxes, exported)
+
+
+def test_make_perception_runs_the_configured_runtime(offline_exports, tiny_cfg):
+    root, *_ = offline_exports
+    factory = make_perception(tiny_cfg, "yolo", {"weights": model_path(root, "openvino", "fp32")})
+    perception = factory(None)
+    assert isinstance(perception, YoloPerception)
+    assert isinstance(perception.detector, ExportedDetector)
+    assert perception.reads_segmentation is False
+    with pytest.raises(WeightsError, match="not found"):
+        make_perception(tiny_cfg, "yolo", {"weights": root / "missing.onnx"})
+
+
+def test_torch_runtime_takes_fp32_only():
+    with pytest.raises(ConfigError, match="detector/precision"):
+        config_with(detector={"runtime": "torch", "precision": "int8"})
+    assert config_with(detector={"runtime": "torch"}).detector.precision == "fp32"
+    with pytest.raises(ConfigError, match="detector/runtime"):
+        config_with(detector={"runtime": "tensorrt"})
+
+
+def test_render_without_the_mask_same_pixels(small_cfg):
+    path = CarPath(small_cfg.trajectories["square"], small_cfg.vehicle)
+    flight = Flight(small_cfg)
+    try:
+        flight.reset(path.pose)
+        full, rgb_only = flight.render(), flight.render(segmentation=False)
+    finally:
+        flight.close()
+    assert np.array_equal(full.rgb, rgb_only.rgb)
+    assert full.seg.shape == (180, 320) and (full.seg == flight.uid).any()
+    assert rgb_only.seg.size == 0
