@@ -3,6 +3,12 @@ oracle: tracking errors, how often the car was seen, and how often the target id
 
     nice -n 10 python benchmarks/closed_loop_yolo.py [--weights results/detector/weights/best.pt]
         [--trajectories triangular square sawtooth square_wave] [--seed 0] [--out DIR]
+        [--yolo torch:2 openvino:2 openvino:4]
+
+Each --yolo entry is one YOLO perception, RUNTIME:GMC_DOWNSCALE (detector.runtime at the
+configured precision, exported from --weights into the --out folder by the export job's function;
+tracker.gmc_downscale); the default compares the loop before issue 13 (torch:2) with the
+configured one.
 
 An id change counts as "at an occlusion" when a row between the two detections had the car
 less than half visible (visible_fraction < 0.5, ground truth), else "in view". Writes the logs
@@ -17,9 +23,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from vtd3.config import load_config
+from vtd3.config import load_config, merge
 from vtd3.evaluation import make_controller, make_perception
 from vtd3.metrics import tracking_metrics
+from vtd3.perception.export import export_detector, model_path
 from vtd3.rollout import run_rollout
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,23 +53,39 @@ def main() -> None:
     parser.add_argument("--trajectories", nargs="+")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--yolo", nargs="+")
     args = parser.parse_args()
     cfg = load_config(ROOT / "config/config.yaml")
     out = args.out or Path(tempfile.mkdtemp(prefix="vtd3_closed_loop_"))
     out.mkdir(parents=True, exist_ok=True)
-    perceptions = {"oracle": make_perception(cfg, "oracle", {}),
-                   "yolo": make_perception(cfg, "yolo", {"weights": args.weights})}
-    print(f"{'trajectory':<12} {'perception':<10} {'Xdif':>6} {'Ydif':>6} {'seen':>6} "
+    perceptions = {"oracle": make_perception(cfg, "oracle", {})}
+    for spec in args.yolo or ["torch:2", f"{cfg.detector.runtime}:{cfg.tracker.gmc_downscale}"]:
+        runtime, downscale = spec.split(":")
+        variant = load_config(merge(cfg.raw, {"detector": {"runtime": runtime},
+                                              "tracker": {"gmc_downscale": int(downscale)}}))
+        weights = args.weights
+        if runtime != "torch":
+            precision = variant.detector.precision
+            weights = model_path(out / "export", runtime, precision)
+            if not weights.is_file():
+                export_detector(args.weights, weights, runtime, precision, cfg.detector.imgsz,
+                                ROOT / "results/dataset/data.yaml")
+        perceptions[f"{runtime}/gmc{downscale}"] = make_perception(variant, "yolo",
+                                                                   {"weights": weights})
+    print(f"{'trajectory':<12} {'perception':<15} {'Xdif':>6} {'Ydif':>6} {'JvX':>6} {'JvY':>6} "
+          f"{'seen':>6} "
           f"{'visible':>7} {'ids':>4} {'chg view':>8} {'chg occl':>8}")
     for trajectory in args.trajectories or cfg.evaluate:
         for name, perception in perceptions.items():
             log = run_rollout(cfg, trajectory, make_controller(cfg, "pd", {}), perception,
                               args.seed, progress=False)
-            log.to_csv(out / f"{trajectory}_pd_{name}_seed{args.seed}.csv", index=False)
+            log.to_csv(out / f"{trajectory}_pd_{name.replace('/', '_')}_seed{args.seed}.csv",
+                       index=False)
             m = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
             view, occl = id_changes(log)
             ids = log.loc[log["detected"], "track_id"].nunique()
-            print(f"{trajectory:<12} {name:<10} {m['Xdif']:6.2f} {m['Ydif']:6.2f} "
+            print(f"{trajectory:<12} {name:<15} {m['Xdif']:6.2f} {m['Ydif']:6.2f} "
+                  f"{m['JvX']:6.2f} {m['JvY']:6.2f} "
                   f"{log['detected'].mean():6.1%} {(log['visible_fraction'] > 0).mean():7.1%} "
                   f"{ids:4d} {view:8d} {occl:8d}", flush=True)
     print(f"logs in {out}")
