@@ -13,6 +13,11 @@ detector:
   epochs: 300
   batch: 4
   nbs: 64
+  # The paper ran YOLOv8 in PyTorch (on a GPU); the study runs an OpenVINO export on the CPU.
+  runtime: torch
+# BoT-SORT's global motion compensation at its own (and ultralytics') downscale of 2.
+tracker:
+  gmc_downscale: 2
 # Section 4.2.1: every training frame rendered and seen by YOLOv8 + BoT-SORT, the car parked.
 env:
   box: perception

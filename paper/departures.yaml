@@ -308,3 +308,23 @@
     A policy whose command swings between two values for nearly the same state chatters with
     period two, as the published run's did; CAPS asks for similar commands for similar states.
   when: {controllers: td3, td3.caps_temporal: 0.5}
+- topic: Detector inference runtime
+  paper: YOLOv8 run by PyTorch (ultralytics) on a desktop GPU; detection to action about 0.05 s.
+  ours: >-
+    The trained best.pt exported by ultralytics to OpenVINO (fp32 weights, computed at OpenVINO's
+    default precision for the CPU) and run on one CPU thread by our own session wrapper
+    (src/vtd3/perception/export.py); detector.runtime torch keeps the .pt path.
+  reason: >-
+    On the 2-core CPU the PyTorch detector alone cost about 32 ms a frame; OpenVINO runs the same
+    network 2.5 to 3 times faster, with val mAP50 and mAP50-95 equal to the torch model's (the
+    export job refuses an export that moves either by more than 0.01; README, Performance).
+  when: {detector.runtime: openvino}
+- topic: Global motion compensation downscale
+  paper: >-
+    BoT-SORT with camera-motion compensation; the downscale is not given (BoT-SORT's and
+    ultralytics' GMC shrink the frame 2 times).
+  ours: GMC (sparse optical flow + RANSAC) on the frame shrunk 4 times (tracker.gmc_downscale).
+  reason: >-
+    At 2, GMC was most of BoT-SORT's 11.8 ms a frame; at 4 it costs a quarter of the pixels with
+    the square wave's id switches and PD's rollout metrics unchanged (README, Performance).
+  when: {tracker.gmc_downscale: 4}
