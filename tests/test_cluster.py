@@ -171,9 +171,11 @@ def expected_jobs(cfg: Config) -> int:
     td3 = "td3" in cfg.controllers
     yolo = cfg.perception == "yolo"
     per_seed = len(cfg.seeds) if td3 else 0  # train_td3
-    # render_dataset, train_detector, fig07, fig08, fig09 (+ fit_box_noise on the fast path)
+    # render_dataset, train_detector, fig07, fig08, fig09 (+ fit_box_noise on the fast path,
+    # + export_detector unless the detector runs in torch)
     fast_path_noise = cfg.env.box == "projected" and cfg.env.box_noise == "detector"
-    perception = (5 + fast_path_noise) if yolo else 0
+    exported = cfg.detector.runtime != "torch"
+    perception = (5 + fast_path_noise + exported) if yolo else 0
     td3_figures = 2 if td3 else 0  # fig10_td3_training, fig17_policy_map
     # fig11, fig12, one bar figure per trajectory, tables, claims_check, report (+ publish), all
     comparison = 2 + len(cfg.evaluate) + 3 + cfg.report.publish + 1

@@ -383,6 +383,8 @@ def test_the_smoke_run_ran_offline(smoke):
     expected = {p.stem for p in (ROOT / "workflow" / "scripts").glob("*.py")} - {"publish"}
     if cfg.env.box_noise == "none":
         expected -= {"fit_box_noise"}
+    if cfg.perception != "yolo":  # nothing runs the exported detector (tests/test_export.py)
+        expected -= {"export_detector"}
     assert expected <= scripts, f"jobs that ran without the guard: {expected - scripts}"
     assert [line for line in log if line[0] != "guarded"] == [], "a job tried the network"
     # The guard does refuse: an attempt from the same environment fails and is recorded.
