@@ -7,13 +7,16 @@ half of it), detect (YOLOv8), track (BoT-SORT: GMC and the rest apart, + target 
 
     nice -n 10 python benchmarks/bench_perception.py [--weights results/detector/weights/best.pt]
         [--frames 100] [--threads 1] [--trajectory square]
-        [--detectors torch openvino:fp32 openvino:fp16 onnx:fp32 onnx:int8] [--gmc 2 4 8] [--val]
+        [--detectors torch openvino:fp32 openvino:bf16 openvino:fp16 onnx:fp32 onnx:int8]
+        [--gmc 2 4 8] [--val]
         [--clock wall|cpu] [--json out.json]
 
 The frames are those of PD flying the drone with the oracle's boxes (so every detector sees the
 same frames). Each exported detector is made from --weights into a temporary folder by the
-export job's own function; --val also validates each on results/dataset's val split (mAP50 and
-mAP50-95 beside the torch model's, the export job's 0.01 bar). The first detector is the
+export job's own function (openvino:bf16 is the fp32 export computed with OpenVINO's bf16
+precision hint, timed only; list it after openvino:fp32); --val also validates each on
+results/dataset's val split (mAP50 and mAP50-95 beside the torch model's, the export job's
+0.01 bar). The first detector is the
 baseline the others are compared with; every number comes from this one run.
 """
 
@@ -125,6 +128,10 @@ def make_detectors(args, cfg, tmp: Path) -> dict[str, object]:
                                      cfg.tracker.track_low_thresh, threads=args.threads)
             continue
         precision = precision or "fp32"
+        if precision == "bf16":  # the fp32 weights, OpenVINO told to compute in bf16
+            out[spec] = ExportedDetector(model_path(tmp, runtime, "fp32"), cfg.detector.imgsz,
+                                         cfg.tracker.track_low_thresh, args.threads, "bf16")
+            continue
         path = model_path(tmp, runtime, precision)
         if args.val:  # tolerance 1: measure every precision, also one the job would refuse
             args.metrics[spec] = export_and_validate(

@@ -101,10 +101,12 @@ def export_detector(weights: str | os.PathLike[str], out: str | os.PathLike[str]
 
 class ExportedDetector:
     """An exported YOLOv8 as a `Detector` (vtd3.perception.tracker): a frame in, ultralytics
-    `Boxes` (numpy) out, on `threads` CPU threads."""
+    `Boxes` (numpy) out, on `threads` CPU threads. `inference_precision` (OpenVINO only, e.g.
+    "bf16") overrides the runtime's default compute precision: benchmarks/bench_perception.py
+    measures it; the study keeps the default, which is what the export job validated."""
 
     def __init__(self, path: str | os.PathLike[str], imgsz: int, conf: float,
-                 threads: int | None = None) -> None:
+                 threads: int | None = None, inference_precision: str | None = None) -> None:
         from vtd3.perception.detector import WeightsError, import_ultralytics
 
         import_ultralytics()
@@ -118,7 +120,7 @@ class ExportedDetector:
             import torch
 
             threads = torch.get_num_threads()
-        self.threads = threads
+        self.threads, self.inference_precision = threads, inference_precision
         self.letterbox = LetterBox((imgsz, imgsz), auto=True, stride=32)
         self._shape: tuple[int, ...] | None = None
         self._run: Any = None
@@ -130,8 +132,11 @@ class ExportedDetector:
 
             model = ov.Core().read_model(str(self.path))
             model.reshape(list(shape))
-            compiled = ov.Core().compile_model(model, "CPU", {
-                "PERFORMANCE_HINT": "LATENCY", "INFERENCE_NUM_THREADS": self.threads})
+            settings: dict[str, Any] = {"PERFORMANCE_HINT": "LATENCY",
+                                        "INFERENCE_NUM_THREADS": self.threads}
+            if self.inference_precision is not None:
+                settings["INFERENCE_PRECISION_HINT"] = self.inference_precision
+            compiled = ov.Core().compile_model(model, "CPU", settings)
             request = compiled.create_infer_request()
             return lambda x: request.infer({0: x})[compiled.output(0)]
         import onnxruntime as ort
