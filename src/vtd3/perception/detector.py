@@ -3,7 +3,7 @@
 Ultralytics reads its environment once, when it is first imported, and by default it checks
 the network, installs missing packages and downloads fonts and weights. `import_ultralytics`
 is therefore the only way this package imports it: it sets YOLO_OFFLINE=true,
-YOLO_AUTOINSTALL=false and a config dir inside the project's results *before* the import, puts a
+YOLO_AUTOINSTALL=false, OPENVINO_TELEMETRY_OPTOUT=1 (the export) and a config dir inside the project's results *before* the import, puts a
 font where ultralytics looks for Arial.ttf (so `check_font` never reaches for the network), and
 refuses to go on if ultralytics was imported earlier with other settings.
 
@@ -51,6 +51,9 @@ def import_ultralytics(config_dir: str | os.PathLike[str] | None = None) -> Modu
     """Import ultralytics offline, with its settings and fonts under `config_dir`."""
     os.environ["YOLO_OFFLINE"] = "true"
     os.environ["YOLO_AUTOINSTALL"] = "false"
+    # OpenVINO's model conversion (the detector export) otherwise sends usage telemetry to
+    # google-analytics (tests/test_export.py caught it trying).
+    os.environ["OPENVINO_TELEMETRY_OPTOUT"] = "1"
     first = "ultralytics" not in sys.modules
     if first:
         os.environ["YOLO_CONFIG_DIR"] = str(Path(config_dir or ULTRALYTICS_CONFIG_DIR).resolve())
