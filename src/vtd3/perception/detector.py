@@ -3,9 +3,10 @@
 Ultralytics reads its environment once, when it is first imported, and by default it checks
 the network, installs missing packages and downloads fonts and weights. `import_ultralytics`
 is therefore the only way this package imports it: it sets YOLO_OFFLINE=true,
-YOLO_AUTOINSTALL=false and a config dir inside the project's results *before* the import, puts a
-font where ultralytics looks for Arial.ttf (so `check_font` never reaches for the network), and
-refuses to go on if ultralytics was imported earlier with other settings.
+YOLO_AUTOINSTALL=false, OPENVINO_TELEMETRY_OPTOUT=1 (the export) and a config dir inside the
+project's results *before* the import, puts a font where ultralytics looks for Arial.ttf (so
+`check_font` never reaches for the network), and refuses to go on if ultralytics was imported
+earlier with other settings.
 
 The model is built from its yaml (``yolov8n.yaml``): no COCO weights are fetched. A user who owns
 weights names them in ``detector.weights``; their matching layers initialise the model.
@@ -51,6 +52,9 @@ def import_ultralytics(config_dir: str | os.PathLike[str] | None = None) -> Modu
     """Import ultralytics offline, with its settings and fonts under `config_dir`."""
     os.environ["YOLO_OFFLINE"] = "true"
     os.environ["YOLO_AUTOINSTALL"] = "false"
+    # OpenVINO's model conversion (the detector export) otherwise sends usage telemetry to
+    # google-analytics (tests/test_export.py caught it trying).
+    os.environ["OPENVINO_TELEMETRY_OPTOUT"] = "1"
     first = "ultralytics" not in sys.modules
     if first:
         os.environ["YOLO_CONFIG_DIR"] = str(Path(config_dir or ULTRALYTICS_CONFIG_DIR).resolve())
@@ -86,10 +90,11 @@ def _provide_font(config_dir: Path) -> None:
 
 
 def load_detector(path: str | os.PathLike[str]) -> Any:
-    """The trained YOLO model in `path`; WeightsError naming the file if it is missing or is
-    not an ultralytics checkpoint (truncated, corrupt, another format)."""
+    """The trained YOLO model in `path` (best.pt, or an export ultralytics loads); WeightsError
+    naming the file if it is missing or is not an ultralytics checkpoint (truncated, corrupt,
+    another format)."""
     weights = Path(path)
-    if not weights.is_file():
+    if not (weights.is_file() or weights.is_dir()):  # an OpenVINO export is a folder
         raise WeightsError(f"detector weights {weights} not found (build them with "
                            "`snakemake --cores 2 results/detector/weights/best.pt`)")
     import_ultralytics()
@@ -212,13 +217,16 @@ def train_detector(params: DetectorParams, dataset_dir: str | os.PathLike[str],
 
 def evaluate_detector(weights: str | os.PathLike[str], index: pd.DataFrame,
                       dataset_dir: str | os.PathLike[str], imgsz: int, batch: int,
-                      threads: int) -> dict[str, Any]:
+                      threads: int, per_scenario: bool = True) -> dict[str, Any]:
     """Precision, recall, mAP50 and mAP50-95 on the validation split, overall (every val image,
-    the car-free ones included) and per scenario (that scenario's val images only)."""
+    the car-free ones included) and per scenario (that scenario's val images only) unless
+    `per_scenario` is False."""
     model = load_detector(weights)
     model.add_callback("on_val_start", set_threads(threads))
     val = index[index["split"] == "val"]
-    groups = {"overall": val, **{str(s): g for s, g in val.groupby("scenario") if s != "empty"}}
+    groups = {"overall": val}
+    if per_scenario:
+        groups.update({str(s): g for s, g in val.groupby("scenario") if s != "empty"})
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory(prefix="vtd3_val_") as tmp:
         for name, rows in groups.items():
