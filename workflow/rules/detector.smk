@@ -2,6 +2,9 @@
 # metrics overall and per scenario, its box error (the noise of the TD3 training fast path), and
 # the figures of its training (Fig. 8) and detections (Fig. 9).
 
+# Keys of `detector` that only say how best.pt is run (export_detector), not how it is trained.
+INFERENCE_KEYS = ("runtime", "precision")
+
 
 rule train_detector:
     input:
@@ -25,7 +28,8 @@ rule train_detector:
     conda:
         "../envs/vtd3.yaml"
     params:
-        detector=CFG.raw["detector"],
+        # The training's keys only: the inference runtime and precision do not change best.pt.
+        detector={k: v for k, v in CFG.raw["detector"].items() if k not in INFERENCE_KEYS},
     script:
         "../scripts/train_detector.py"
 
