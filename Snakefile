@@ -19,6 +19,7 @@ include: "workflow/rules/controller.smk"
 include: "workflow/rules/evaluate.smk"
 # Last: the report shows the figures and provenance of the stages above.
 include: "workflow/rules/report.smk"
+include: "workflow/rules/video.smk"
 
 
 rule all:
@@ -37,3 +38,4 @@ rule all:
             else []
         ),
         report=report_targets(),
+        videos=comparison_videos(),

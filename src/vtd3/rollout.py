@@ -8,7 +8,7 @@ A row is logged every 0.1 s of simulated time with the latest perception and com
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +18,7 @@ from tqdm import tqdm
 from vtd3.config import Config
 from vtd3.control.state import StateReference
 from vtd3.perception.base import Detection, Perception
+from vtd3.sim.camera import Frame
 from vtd3.sim.flight import Flight, Sample
 from vtd3.sim.trajectories import CarPath
 
@@ -42,15 +43,31 @@ class _Latest:
     visible_fraction: float = 0.0
 
 
-def run_rollout(
+@dataclass(frozen=True)
+class Step:
+    """One control step as the loop saw it, for a replay to draw (src/vtd3/video.py): the frame,
+    what perception reported, the state and the command flown for the period. `row` is the
+    index in the log of the row logged at the frame's time (the period's first)."""
+
+    frame: Frame
+    detection: Detection | None
+    state: tuple[float, float] | None
+    command: np.ndarray
+    row: int
+
+
+def control_steps(
     cfg: Config,
     trajectory: str,
     controller: Controller,
     perception: PerceptionFactory,
     seed: int,
+    rows: list[list[float]],
     progress: bool = True,
-) -> pd.DataFrame:
-    """Fly `controller` on `trajectory` and return the log (one row per 0.1 s)."""
+) -> Iterator[Step]:
+    """Fly `controller` on `trajectory`, appending the log's rows (one per 0.1 s) to `rows` and
+    yielding each control step once its period is flown. The one loop of a rollout: the job
+    drains it (run_rollout), a video replays it with the same seed and draws each step."""
     path = CarPath(cfg.trajectories[trajectory], cfg.vehicle)
     flight = Flight(cfg, cfg.trajectories[trajectory].walls)
     try:
@@ -63,7 +80,6 @@ def run_rollout(
         sensor = perception(flight)
         sensor.reset()
         latest = _Latest(command=np.zeros(2))
-        rows: list[list[float]] = []
 
         def log(sample: Sample) -> None:
             rows.append(_row(sample, latest))
@@ -78,10 +94,31 @@ def run_rollout(
             visible = int(np.count_nonzero(frame.seg == flight.uid))
             latest.visible_fraction = flight.world.visible_fraction(visible)
             latest.command = np.asarray(controller(latest.state), dtype=float)
+            first_row = len(rows)
             flight.fly(float(latest.command[0]), float(latest.command[1]), log)
+            yield Step(frame, latest.detection, latest.state, latest.command, first_row)
     finally:
         flight.close()
+
+
+def log_table(rows: list[list[float]]) -> pd.DataFrame:
+    """The rollout log (DESIGN.md data contract) of the rows `control_steps` appended."""
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def run_rollout(
+    cfg: Config,
+    trajectory: str,
+    controller: Controller,
+    perception: PerceptionFactory,
+    seed: int,
+    progress: bool = True,
+) -> pd.DataFrame:
+    """Fly `controller` on `trajectory` and return the log (one row per 0.1 s)."""
+    rows: list[list[float]] = []
+    for _ in control_steps(cfg, trajectory, controller, perception, seed, rows, progress):
+        pass
+    return log_table(rows)
 
 
 def _row(sample: Sample, latest: _Latest) -> list[float]:

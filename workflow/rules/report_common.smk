@@ -28,12 +28,16 @@ def tracking_runs():
     return [[t, c] for t in TRAJECTORIES for c in CONTROLLERS]
 
 
-def bar_subcategory(wildcards):
-    """A bar figure's subcategory in the HTML report: its paper figure and trajectory, so that
-    the menu, sorted by name, lists them in the paper's order (Fig. 13: triangular, ...)."""
-    name, trajectory = wildcards.bar_figure, BAR_FIGURES[wildcards.bar_figure]
-    label = trajectory.replace("_", " ")
+def trajectory_subcategory(trajectory):
+    """A trajectory's subcategory in the HTML report (its bar figure, its video): the paper's
+    figure and the trajectory, so that the menu, sorted by name, lists them in the paper's
+    order (Fig. 13: triangular, ...)."""
+    name, label = bar_figure_name(trajectory), trajectory.replace("_", " ")
     return f"Fig. {name[3:5]}: {label}" if name.startswith("fig") else label
+
+
+def bar_subcategory(wildcards):
+    return trajectory_subcategory(BAR_FIGURES[wildcards.bar_figure])
 
 
 def comparison_figures():

@@ -27,6 +27,9 @@ DETECT_S = 0.044
 GRADIENT_S = 0.003
 DATASET_IMAGE_S = 0.22
 TRAIN_IMAGE_S = 0.085
+# One rollout video frame of one run: its camera view and plan view drawn (OpenCV) and encoded
+# (x264 veryfast, crf 28), for a 640 x 360 camera (benchmarks/video.py).
+VIDEO_FRAME_S = 0.030
 # Python, torch, PyBullet and ultralytics loaded (MB), and what a YOLOv8n training at 416 px adds
 # per image of its batch: 2.5 GB resident for batch 16.
 BASE_MB = 1500
@@ -99,6 +102,12 @@ def rollout_steps(trajectory):
 def rollout_runtime(wildcards, attempt):
     step = PHYSICS_S + _perception_step_s(CFG.perception)
     return _minutes(rollout_steps(wildcards.trajectory) * step, attempt)
+
+
+def video_runtime(wildcards, attempt, runs):
+    """`runs` rollouts replayed in lockstep, each step drawn and encoded."""
+    step = PHYSICS_S + _perception_step_s(CFG.perception) + VIDEO_FRAME_S * _frame_pixels()
+    return _minutes(runs * rollout_steps(wildcards.trajectory) * step, attempt)
 
 
 def job_mem_mb(wildcards, attempt):
