@@ -152,6 +152,13 @@ def test_detector_td3_and_rollout_resources(paper_jobs):
     assert all(len(m) == 1 for m in minutes.values()), minutes
     assert max(minutes["sawtooth"]) > max(minutes["triangular"])
 
+    # A PD | TD3 video replays seed 0's two rollouts of its trajectory and draws every step.
+    videos = by_rule(paper_jobs, "comparison_video")
+    assert sorted(j.wildcards["trajectory"] for j in videos) == sorted(cfg.evaluate)
+    for job in videos:
+        assert job.wildcards["seed"] == str(cfg.seeds[0]) and job.threads == 1
+        assert int(job.resources["runtime"]) > max(minutes[job.wildcards["trajectory"]])
+
 
 def test_the_papers_camera_asks_for_more_time_than_the_study(repo, paper_jobs):
     study_jobs = slurm_dry_run(repo, "config/config.yaml")
@@ -177,7 +184,9 @@ def expected_jobs(cfg: Config) -> int:
     td3_figures = 2 if td3 else 0  # fig10_td3_training, fig17_policy_map
     # fig11, fig12, one bar figure per trajectory, tables, claims_check, report (+ publish), all
     comparison = 2 + len(cfg.evaluate) + 3 + cfg.report.publish + 1
-    return 2 * runs + per_seed + perception + td3_figures + comparison
+    # One PD | TD3 video per trajectory (comparison_video), where both controllers run.
+    videos = len(cfg.evaluate) if {"pd", "td3"} <= set(cfg.controllers) else 0
+    return 2 * runs + per_seed + perception + td3_figures + comparison + videos
 
 
 def ancestors(jobs: list[Job]) -> dict[int, set[int]]:
@@ -204,9 +213,10 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     cfg = study(PAPER, overlay)
     assert len(cfg.seeds) == 20 and len(cfg.evaluate) == 4 and len(cfg.controllers) == 2
     jobs = slurm_dry_run(repo, PAPER, str(overlay))
-    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 17 jobs whatever the seeds (the
-    # paper's recipe renders its training frames, so it fits no box noise, and never publishes).
-    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 17
+    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 21 jobs whatever the seeds, 4 of
+    # them the videos (the paper's recipe renders its training frames, so it fits no box noise,
+    # and never publishes).
+    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 21
     rollouts = by_rule(jobs, "rollout")
     assert len({tuple(sorted(j.wildcards.items())) for j in rollouts}) == 4 * 2 * 20
 
