@@ -223,6 +223,7 @@ properties:
     properties:
       tolerance_pp: {type: number, minimum: 0, maximum: 100, default: 5.0, description: "A paper improvement counts as reproduced ('holds') when ours is at most this many percentage points below it."}
       publish: {type: boolean, default: false, description: "Copy the report, tables and figures under paper/results/ as part of `rule all`; true only in config.yaml (the full study), so smoke or partial runs never overwrite the published results."}
+      videos: {type: [array, "null"], items: {type: string}, uniqueItems: true, default: null, description: "Evaluated trajectories (names in `evaluate`) whose PD | TD3 video of the first seed `rule all` builds and the HTML report embeds, where both controllers run; null: every evaluated one. Each video replays two rollouts, so the smoke run makes one (README, Rollout videos)."}
 
   dataset:
     type: object

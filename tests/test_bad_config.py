@@ -63,6 +63,7 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
     ("duplicate-evaluate", "evaluate: [square, square]", "evaluate"),
     ("heldout-also-evaluated", "heldout: [square]", "heldout/0"),
     ("unknown-trajectory-heldout", "heldout: [zigzag]", "heldout/0"),
+    ("video-not-evaluated", "report: {videos: [square, zigzag]}", "report/videos/1"),
     ("nan-max-speed", "sim: {max_speed: .nan}", "sim/max_speed"),
     ("nan-control-period", "sim: {control_period_s: .nan}", "sim/control_period_s"),
     ("inf-gain", "px4: {MC_ROLL_P: .inf}", "px4/MC_ROLL_P"),
@@ -133,6 +134,7 @@ LOAD_CONFIG_ONLY = {
     "unknown-perception", "waypoint-three-numbers", "empty-evaluate", "duplicate-evaluate",
     "leg-too-long-for-drone", "car-overhangs-ground-edge", "wall-grazes-car", "wall-without-y",
     "weights-is-a-folder", "range-negative-duration", "one-waypoint", "unknown-trajectory-heldout",
+    "video-not-evaluated",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 

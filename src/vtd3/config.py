@@ -140,10 +140,12 @@ class SimParams:
 
 @dataclass(frozen=True)
 class ReportParams:
-    """How the claims check judges a reproduced number, and whether `rule all` publishes."""
+    """How the claims check judges a reproduced number, whether `rule all` publishes, and the
+    trajectories whose PD | TD3 video it builds (None: every evaluated one)."""
 
     tolerance_pp: float
     publish: bool
+    videos: tuple[str, ...] | None
 
 
 @dataclass(frozen=True)
@@ -357,6 +359,12 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
                 raise ConfigError(
                     f"invalid config at '{key}/{i}': unknown trajectory {name!r} (known: {known})"
                 )
+    for i, name in enumerate(cfg["report"]["videos"] or ()):
+        if name not in cfg["evaluate"]:
+            raise ConfigError(
+                f"invalid config at 'report/videos/{i}': {name!r} is not in 'evaluate'; a video "
+                "replays the rollouts of an evaluated trajectory"
+            )
     for i, name in enumerate(cfg["heldout"]):
         if name in cfg["evaluate"]:
             raise ConfigError(

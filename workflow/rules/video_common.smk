@@ -33,4 +33,5 @@ def comparison_videos():
     """The side-by-side videos the all target builds, where both controllers are configured."""
     if not set(COMPARED) <= set(CONTROLLERS):
         return []
-    return expand(rules.comparison_video.output.mp4, trajectory=TRAJECTORIES, seed=VIDEO_SEED)
+    shown = TRAJECTORIES if CFG.report.videos is None else CFG.report.videos
+    return expand(rules.comparison_video.output.mp4, trajectory=shown, seed=VIDEO_SEED)
