@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import json
+import math
 import os
 import re
 import shutil
@@ -21,6 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import imageio.v2 as imageio
 import pandas as pd
 import pytest
 from conftest import ROOT
@@ -29,6 +31,7 @@ from vtd3.claims import load_claims
 from vtd3.config import load_config, read_yaml
 from vtd3.figures import bar_figure_name
 from vtd3.metrics import METRICS
+from vtd3.sim.trajectories import CarPath
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SMOKE = ("--configfile", "config/smoke.yaml")
@@ -277,6 +280,13 @@ def test_smoke_run_builds_every_final_target(smoke):
     assert claims["claim"].nunique() == len(load_claims(repo / "paper" / "claims.yaml").claims)
     report = (repo / "results" / "report" / "reproduction.md").read_text()
     assert "## Claims check" in report and "(../figures/fig12_tracking.png)" in report
+    # The PD | TD3 video of each trajectory in report.videos, seed 0: a frame per control step,
+    # the two runs side by side, each camera view above its plan view.
+    for trajectory in cfg.report.videos:
+        with imageio.get_reader(comparison_video(repo, trajectory)) as reader:
+            frames = [frame.shape for frame in reader]
+        assert len(frames) == rollout_steps(cfg, trajectory)
+        assert set(frames) == {(2 * cfg.camera.height, 2 * cfg.camera.width, 3)}
     # The smoke config never publishes under paper/.
     assert not (repo / "paper" / "results").exists()
 
@@ -290,6 +300,15 @@ def test_a_figure_builds_alone(smoke):
     assert re.search(r"^fig12_tracking\s+1$", rebuilt, flags=re.MULTILINE)
     assert total_jobs(rebuilt) == 1
     assert (repo / target).exists()
+
+
+def comparison_video(repo: Path, trajectory: str) -> Path:
+    return repo / "results" / "videos" / trajectory / "pd_vs_td3_seed0.mp4"
+
+
+def rollout_steps(cfg, trajectory: str) -> int:
+    duration = CarPath(cfg.trajectories[trajectory], cfg.vehicle).duration
+    return math.ceil((duration + cfg.sim.end_hold_s) / cfg.sim.control_period_s)
 
 
 def report_data(html: str, name: str) -> object:
@@ -330,6 +349,18 @@ def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
     for trajectory in cfg.evaluate:
         assert shown[f"results/figures/{bar_figure_name(trajectory)}.png"] == \
             "Section 4.3 Comparison"
+    # The PD | TD3 videos, embedded, beside their trajectory's bar figure.
+    for trajectory in cfg.report.videos:
+        video = comparison_video(repo, trajectory)
+        rel = video.relative_to(repo).as_posix()
+        subcategory = categories["Section 4.3 Comparison"]
+        [beside] = [files for files in subcategory.values()
+                    if f"results/figures/{bar_figure_name(trajectory)}.png" in files]
+        assert rel in beside
+        assert results[rel]["mime_type"] == "video/mp4"
+        assert base64.b64decode(results[rel]["data_uri"].split("base64,", 1)[1]) == \
+            video.read_bytes()
+        assert f"seed {cfg.seeds[0]}" in results[rel]["caption"]
     # Captions carry the run's numbers; the summary table is shown in its caption.
     assert f"seed {cfg.seeds[0]}" in results["results/figures/fig12_tracking.png"]["caption"]
     assert "| triangular | Xdif (m) |" in results["results/tables/summary.md"]["caption"]
