@@ -43,7 +43,7 @@ GRID = (222, 222, 222)
 PAPER = (250, 250, 250)
 INK = (40, 40, 40)
 FONT = cv2.FONT_HERSHEY_SIMPLEX
-GRID_M = 10.0  # plan-view grid and scale bar (m)
+GRID_M = 10.0  # plan-view grid and scale bar (m), at least
 MARGIN_M = 5.0
 # H.264 at constant quality, yuv420p (plays in every browser: the HTML report embeds the
 # side-by-side videos). The ground's noisy texture is what costs bits: crf 28 keeps the box,
@@ -168,23 +168,34 @@ class PlanView:
         row = self.h / 2 - (np.asarray(y) - self.cy) * self.m
         return np.stack([col, row], axis=-1).round().astype(np.int32)
 
+    def _grid_m(self) -> float:
+        """Grid and scale-bar step: 10 m, or the next 2-5-10 step that leaves 20 px between lines
+        (a policy that flees the car stretches the view over hundreds of metres)."""
+        steps = (GRID_M * f * 10**k for k in range(7) for f in (1, 2, 5))
+        return next(step for step in steps if step * self.m >= 20)
+
     def _background(self, walls: Sequence, extent: tuple[float, float, float, float]
                     ) -> np.ndarray:
         img = np.full((self.h, self.w, 3), PAPER, dtype=np.uint8)
         x0, x1, y0, y1 = extent
-        for gx in np.arange(math.ceil(x0 / GRID_M) * GRID_M, x1, GRID_M):
-            cv2.line(img, tuple(self.px(gx, y0 - 1e3)), tuple(self.px(gx, y1 + 1e3)), GRID, 1)
-        for gy in np.arange(math.ceil(y0 / GRID_M) * GRID_M, y1, GRID_M):
-            cv2.line(img, tuple(self.px(x0 - 1e3, gy)), tuple(self.px(x1 + 1e3, gy)), GRID, 1)
+        # Past the extent by half the unused width or height, so the lines fill the panel.
+        pad_x, pad_y = self.w / self.m, self.h / self.m
+        step = self._grid_m()
+        for gx in np.arange(math.floor((x0 - pad_x) / step) * step, x1 + pad_x, step):
+            cv2.line(img, tuple(self.px(gx, y0 - pad_y)), tuple(self.px(gx, y1 + pad_y)), GRID, 1)
+        for gy in np.arange(math.floor((y0 - pad_y) / step) * step, y1 + pad_y, step):
+            cv2.line(img, tuple(self.px(x0 - pad_x, gy)), tuple(self.px(x1 + pad_x, gy)), GRID, 1)
         for wall in walls:
             a = self.px(wall.x - wall.width / 2, wall.y + wall.thickness / 2)
             b = self.px(wall.x + wall.width / 2, wall.y - wall.thickness / 2)
             cv2.rectangle(img, tuple(a), tuple(b), WALL, -1)
-        # Scale bar, bottom right.
-        bar = round(GRID_M * self.m)
+        # Scale bar, bottom right, its length in metres right-aligned above it.
+        bar = round(step * self.m)
         end = (self.w - 6, self.h - 6)
         cv2.line(img, (end[0] - bar, end[1]), end, INK, 2)
-        cv2.putText(img, f"{GRID_M:g} m", (end[0] - bar, end[1] - 5), FONT, self.scale, INK, 1,
+        label = f"{step:g} m"
+        (width, _), _ = cv2.getTextSize(label, FONT, self.scale, 1)
+        cv2.putText(img, label, (end[0] - width, end[1] - 5), FONT, self.scale, INK, 1,
                     cv2.LINE_AA)
         return img
 
