@@ -7,7 +7,8 @@ In one run, on one trajectory with PD and the oracle box: the rollout (the basel
 replay costs by itself), then the single-run video job (replay, draw, encode); then, per frame
 of that run, drawing with OpenCV against the same panels drawn with matplotlib (Agg), and the
 x264 encoding at the preset used (veryfast) against the default (medium), both at crf 28.
-Prints seconds and milliseconds; the machine may be loaded, so compare within one run only.
+Prints wall and CPU seconds (this process and its finished children: ffmpeg) and milliseconds;
+on a loaded machine the CPU times are the ones to compare, within one run only.
 """
 
 from __future__ import annotations
@@ -57,6 +58,12 @@ def matplotlib_panel(step, plan_rows, upto, size):
     return img
 
 
+def cpu_s() -> float:
+    """CPU seconds of this process and of its children that ended (the encoder's ffmpeg)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def encode(frames, path: Path, preset: str) -> float:
     start = time.perf_counter()
     with imageio.get_writer(path, format="FFMPEG", mode="I", fps=10 / 3, codec="libx264",
@@ -83,22 +90,22 @@ def main() -> None:
     print(f"{args.configfile}: camera {size[0]} x {size[1]}, {args.trajectory}, PD, oracle, "
           f"{os.cpu_count()} CPUs")
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), cpu_s()
     log = run_rollout(cfg, args.trajectory, make_controller(cfg, "pd", {}), oracle, 0,
                       progress=False)
-    rollout_s = time.perf_counter() - start
+    rollout_s, rollout_cpu = time.perf_counter() - start, cpu_s() - cpu
     csv = out / "pd.csv"
     log.to_csv(csv, index=False)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), cpu_s()
     mp4 = out / "pd.mp4"
     frames = write_video(cfg, args.trajectory,
                          [Run("PD", make_controller(cfg, "pd", {}), csv)], oracle, 0, mp4)
-    video_s = time.perf_counter() - start
-    print(f"rollout (baseline)   {rollout_s:6.1f} s")
-    print(f"video of that run    {video_s:6.1f} s  ({frames} frames, "
+    video_s, video_cpu = time.perf_counter() - start, cpu_s() - cpu
+    print(f"rollout (baseline)   {rollout_s:6.1f} s wall, {rollout_cpu:6.1f} s CPU")
+    print(f"video of that run    {video_s:6.1f} s wall, {video_cpu:6.1f} s CPU ({frames} frames, "
           f"{mp4.stat().st_size / 1e6:.2f} MB, {mp4.stat().st_size / frames / 1e3:.1f} kB a "
-          f"frame): {video_s - rollout_s:+.1f} s, {(video_s - rollout_s) / frames * 1e3:.1f} ms "
-          "a frame beyond the replay")
+          f"frame): {(video_cpu - rollout_cpu) / frames * 1e3:.1f} ms of CPU a frame beyond "
+          "the replay")
 
     # Drawing and encoding alone, on that run's frames (every 4th step for matplotlib).
     rows: list[list[float]] = []
