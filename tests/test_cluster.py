@@ -184,8 +184,10 @@ def expected_jobs(cfg: Config) -> int:
     td3_figures = 2 if td3 else 0  # fig10_td3_training, fig17_policy_map
     # fig11, fig12, one bar figure per trajectory, tables, claims_check, report (+ publish), all
     comparison = 2 + len(cfg.evaluate) + 3 + cfg.report.publish + 1
-    # One PD | TD3 video per trajectory (comparison_video), where both controllers run.
-    videos = len(cfg.evaluate) if {"pd", "td3"} <= set(cfg.controllers) else 0
+    # One PD | TD3 video per trajectory of report.videos (default: every evaluated one), where
+    # both controllers run.
+    shown = cfg.evaluate if cfg.report.videos is None else cfg.report.videos
+    videos = len(shown) if {"pd", "td3"} <= set(cfg.controllers) else 0
     return 2 * runs + per_seed + perception + td3_figures + comparison + videos
 
 
