@@ -256,6 +256,7 @@ properties:
       bootstrap_seed: {type: integer, minimum: 0, default: 0, description: "Seed of the bootstrap's resampling; each interval starts from it afresh, so adding a trajectory or a controller leaves the other intervals unchanged."}
       bootstrap_method: {type: string, enum: [BCa, percentile, basic], default: BCa, description: "scipy.stats.bootstrap's interval method. BCa (scipy's default) corrects the percentile interval for the bias and skew of the ratio statistic."}
       publish: {type: boolean, default: false, description: "Copy the report, tables and figures under paper/results/ as part of `rule all`; true only in config.yaml (the full study), so smoke or partial runs never overwrite the published results."}
+      videos: {type: [array, "null"], items: {type: string}, uniqueItems: true, default: null, description: "Evaluated trajectories (names in `evaluate`) whose PD | TD3 video of the first seed `rule all` builds and the HTML report embeds, where both controllers run; null: every evaluated one. Each video replays two rollouts, so the smoke run makes one (README, Rollout videos)."}
 
   dataset:
     type: object

@@ -67,6 +67,7 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
     ("unknown-bootstrap-method", "report: {bootstrap_method: jackknife}",
      "report/bootstrap_method"),
     ("too-few-resamples", "report: {bootstrap_resamples: 10}", "report/bootstrap_resamples"),
+    ("video-not-evaluated", "report: {videos: [square, zigzag]}", "report/videos/1"),
     ("nan-max-speed", "sim: {max_speed: .nan}", "sim/max_speed"),
     ("nan-control-period", "sim: {control_period_s: .nan}", "sim/control_period_s"),
     ("inf-gain", "px4: {MC_ROLL_P: .inf}", "px4/MC_ROLL_P"),
@@ -138,6 +139,7 @@ LOAD_CONFIG_ONLY = {
     "leg-too-long-for-drone", "car-overhangs-ground-edge", "wall-grazes-car", "wall-without-y",
     "weights-is-a-folder", "range-negative-duration", "one-waypoint", "unknown-trajectory-heldout",
     "confidence-of-one", "unknown-bootstrap-method", "too-few-resamples",
+    "video-not-evaluated",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 

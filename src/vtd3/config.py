@@ -141,7 +141,8 @@ class SimParams:
 @dataclass(frozen=True)
 class ReportParams:
     """How the claims check judges a reproduced number, how the intervals it reads are drawn
-    (vtd3.intervals), and whether `rule all` publishes."""
+    (vtd3.intervals), whether `rule all` publishes, and the trajectories whose PD | TD3 video
+    it builds (None: every evaluated one)."""
 
     tolerance_pp: float
     confidence: float
@@ -149,6 +150,7 @@ class ReportParams:
     bootstrap_seed: int
     bootstrap_method: str
     publish: bool
+    videos: tuple[str, ...] | None
 
 
 @dataclass(frozen=True)
@@ -393,6 +395,12 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
                 raise ConfigError(
                     f"invalid config at '{key}/{i}': unknown trajectory {name!r} (known: {known})"
                 )
+    for i, name in enumerate(cfg["report"]["videos"] or ()):
+        if name not in cfg["evaluate"]:
+            raise ConfigError(
+                f"invalid config at 'report/videos/{i}': {name!r} is not in 'evaluate'; a video "
+                "replays the rollouts of an evaluated trajectory"
+            )
     for i, name in enumerate(cfg["heldout"]):
         if name in cfg["evaluate"]:
             raise ConfigError(
