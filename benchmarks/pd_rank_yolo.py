@@ -12,8 +12,9 @@ each way, the cost the search saves.
         --weights results/detector/weights/best.pt     # a symlink to a trained detector works
 
 `--gain kp_x,kp_y,kd_x,kd_y` adds a gain set by hand (repeatable); `--paths 1` flies only the
-first tuning path; `--out` keeps every row, appending to the file, and the correlation is over
-all of its rows, so a check can be run in parts (before the search ends, then its result).
+first tuning path; `--out` keeps every row, appended to the file as soon as it is flown, and the
+correlation is over all of its rows, so a check can be run in parts (before the search ends,
+then its result); `--summarize` only prints the correlation of the rows in `--out`.
 Each YOLO rollout takes about 250 control steps of render + YOLO + BoT-SORT (some 25 s on the
 reference machine); the default 6 gain sets on 2 paths are 12 of them.
 """
@@ -61,7 +62,11 @@ def main() -> None:
     parser.add_argument("--gain", action="append", default=[], help="kp_x,kp_y,kd_x,kd_y")
     parser.add_argument("--paths", type=int, default=None, help="first N tuning paths only")
     parser.add_argument("--out", default=None, help="CSV the rows are appended to")
+    parser.add_argument("--summarize", action="store_true", help="only summarize --out")
     args = parser.parse_args()
+    if args.summarize:
+        summarize(pd.read_csv(args.out))
+        return
     torch.set_num_threads(1)  # as in the Snakemake jobs
 
     cfg = load_config(args.config)
@@ -98,22 +103,23 @@ def main() -> None:
                      **{f"{k}_yolo": seen[k] for k in SCORED}})
         print(pd.DataFrame(rows[-1:]).to_string(index=False, header=len(rows) == 1,
                                                 float_format="%.3f"), flush=True)
-    table = pd.DataFrame(rows)
-    if args.out:
-        old = Path(args.out)
-        if old.exists():
-            table = pd.concat([pd.read_csv(old), table], ignore_index=True)
-        table.to_csv(old, index=False)
-        print(f"\n{len(table)} rows in {old}:\n" + table.to_string(index=False,
-                                                                   float_format="%.3f"))
+        if args.out:
+            out = Path(args.out)
+            pd.DataFrame(rows[-1:]).to_csv(out, mode="a", header=not out.exists(), index=False)
+    print(f"one tuning rollout: {cfg.pd_search.perception} {np.median(times['cheap']):.1f} s "
+          f"(median), YOLO {np.median(times['yolo']):.1f} s, on this machine in this run")
+    summarize(pd.read_csv(args.out) if args.out else pd.DataFrame(rows))
+
+
+def summarize(table: pd.DataFrame) -> None:
+    """Spearman's rho between the cheap boxes' and YOLO's objective and jitter."""
+    print(f"\n{len(table)} gain sets:\n" + table.to_string(index=False, float_format="%.3f"))
     rho_obj = table["objective_cheap"].corr(table["objective_yolo"], method="spearman")
     rho_jit = table["jitter_cheap"].corr(table["jitter_yolo"], method="spearman")
     same_best = table["objective_cheap"].idxmin() == table["objective_yolo"].idxmin()
     print(f"\nSpearman rank correlation, cheap boxes against YOLO, over {len(table)} gain "
           f"sets: objective (Xdif + Ydif) {rho_obj:.3f}, jitter (JvX + JvY) {rho_jit:.3f}; "
           f"the same gain set is best with both: {same_best}")
-    print(f"one tuning rollout: {cfg.pd_search.perception} {np.median(times['cheap']):.1f} s "
-          f"(median), YOLO {np.median(times['yolo']):.1f} s, on this machine in this run")
 
 
 if __name__ == "__main__":
