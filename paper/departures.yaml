@@ -315,8 +315,8 @@
     default precision for the CPU) and run on one CPU thread by our own session wrapper
     (src/vtd3/perception/export.py); detector.runtime torch keeps the .pt path.
   reason: >-
-    On the 2-core CPU the PyTorch detector alone cost about 32 ms a frame; OpenVINO runs the same
-    network 2.5 to 3 times faster, with val mAP50 and mAP50-95 equal to the torch model's (the
+    On the 2-core CPU the PyTorch detector alone cost about 32 ms a frame; OpenVINO ran the same
+    network about twice as fast, with val mAP50 and mAP50-95 equal to the torch model's (the
     export job refuses an export that moves either by more than 0.01; README, Performance).
   when: {detector.runtime: openvino}
 - topic: Global motion compensation downscale
@@ -325,6 +325,6 @@
     ultralytics' GMC shrink the frame 2 times).
   ours: GMC (sparse optical flow + RANSAC) on the frame shrunk 4 times (tracker.gmc_downscale).
   reason: >-
-    At 2, GMC was most of BoT-SORT's 11.8 ms a frame; at 4 it costs a quarter of the pixels with
-    the square wave's id switches and PD's rollout metrics unchanged (README, Performance).
+    At 2, GMC was most of BoT-SORT's time a frame; at 4 it works on a quarter of the pixels and
+    cost a third as much (README, Performance).
   when: {tracker.gmc_downscale: 4}
