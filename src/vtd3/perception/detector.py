@@ -3,9 +3,10 @@
 Ultralytics reads its environment once, when it is first imported, and by default it checks
 the network, installs missing packages and downloads fonts and weights. `import_ultralytics`
 is therefore the only way this package imports it: it sets YOLO_OFFLINE=true,
-YOLO_AUTOINSTALL=false, OPENVINO_TELEMETRY_OPTOUT=1 (the export) and a config dir inside the project's results *before* the import, puts a
-font where ultralytics looks for Arial.ttf (so `check_font` never reaches for the network), and
-refuses to go on if ultralytics was imported earlier with other settings.
+YOLO_AUTOINSTALL=false, OPENVINO_TELEMETRY_OPTOUT=1 (the export) and a config dir inside the
+project's results *before* the import, puts a font where ultralytics looks for Arial.ttf (so
+`check_font` never reaches for the network), and refuses to go on if ultralytics was imported
+earlier with other settings.
 
 The model is built from its yaml (``yolov8n.yaml``): no COCO weights are fetched. A user who owns
 weights names them in ``detector.weights``; their matching layers initialise the model.
