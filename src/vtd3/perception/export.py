@@ -130,13 +130,14 @@ class ExportedDetector:
         if self.path.suffix == ".xml":
             import openvino as ov
 
-            model = ov.Core().read_model(str(self.path))
+            core = ov.Core()
+            model = core.read_model(str(self.path))
             model.reshape(list(shape))
             settings: dict[str, Any] = {"PERFORMANCE_HINT": "LATENCY",
                                         "INFERENCE_NUM_THREADS": self.threads}
             if self.inference_precision is not None:
                 settings["INFERENCE_PRECISION_HINT"] = self.inference_precision
-            compiled = ov.Core().compile_model(model, "CPU", settings)
+            compiled = core.compile_model(model, "CPU", settings)
             request = compiled.create_infer_request()
             return lambda x: request.infer({0: x})[compiled.output(0)]
         import onnxruntime as ort
