@@ -279,7 +279,7 @@ properties:
       match_thresh: {type: number, minimum: 0, maximum: 1, default: 0.8, description: "Largest association cost (1 - IoU, fused with the score) accepted as a match."}
       fuse_score: {type: boolean, default: true, description: "Fuse the detection score into the IoU cost."}
       gmc_method: {type: string, enum: [sparseOptFlow, orb, sift, ecc, none], default: sparseOptFlow, description: "Global motion compensation of the moving camera; paper: on (OpenCV sparse optical flow + RANSAC)."}
-      gmc_downscale: {type: integer, minimum: 1, maximum: 16, default: 4, description: "Global motion compensation runs on the frame shrunk by this factor (each side). Paper and ultralytics' BOTSORT: 2; 4 costs a quarter of the pixels with the square wave's id switches and the rollouts' metrics unchanged (README, Tracking)."}
+      gmc_downscale: {type: integer, minimum: 1, maximum: 16, default: 4, description: "Global motion compensation runs on the frame shrunk by this factor (each side). Paper and ultralytics' BOTSORT: 2; 4 works on a quarter of the pixels and cost a third of GMC's time at 2 (README, Performance)."}
 
   env:
     type: object
