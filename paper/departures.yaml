@@ -326,5 +326,6 @@
   ours: GMC (sparse optical flow + RANSAC) on the frame shrunk 4 times (tracker.gmc_downscale).
   reason: >-
     At 2, GMC was most of BoT-SORT's time a frame; at 4 it works on a quarter of the pixels and
-    cost a third as much (README, Performance).
+    cost a third as much, with the square wave's id changes and PD's metrics unchanged (README,
+    Performance).
   when: {tracker.gmc_downscale: 4}
