@@ -264,7 +264,8 @@ def test_smoke_run_builds_every_final_target(smoke):
     repo = smoke.repo
     assert "Nothing to be done" in run(repo, "-n", timeout=120)
     cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
-    n_runs = len(cfg.evaluate) * len(cfg.controllers) * len(cfg.seeds)
+    # metrics.csv holds every run, the held-out trajectories' too.
+    n_runs = len(cfg.evaluate + cfg.heldout) * len(cfg.controllers) * len(cfg.seeds)
     for name in ["fig11_trajectories", "fig12_tracking", *map(bar_figure_name, cfg.evaluate)]:
         for ext in ("png", "pdf"):
             assert (repo / "results" / "figures" / f"{name}.{ext}").stat().st_size > 0
@@ -340,7 +341,10 @@ def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
     figures = sorted((repo / "results" / "figures").glob("*.png"))
     tables = sorted((repo / "results" / "tables").glob("*.csv")) + [
         repo / "results" / "tables" / "summary.md"]
-    assert len(figures) >= 11 and len(tables) == 5
+    cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
+    # summary, metrics, improvement_range, claims (csv), summary.md, and generalisation.csv
+    # where the config holds trajectories out.
+    assert len(figures) >= 11 and len(tables) == 5 + bool(cfg.heldout)
     for path in [*figures, *tables, repo / "results" / "report" / "reproduction.md"]:
         rel = path.relative_to(repo).as_posix()
         assert rel in results, f"{rel} is not in the report"
@@ -350,7 +354,6 @@ def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
         data = entry["data_uri"].split("base64,", 1)[1]
         assert base64.b64decode(data) == path.read_bytes(), rel
     # The categories follow the paper; each trajectory has its own bar figure's subcategory.
-    cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
     assert set(categories) == {"Reproduction report", "Section 4.1 Perception",
                                "Section 4.2 TD3 training", "Section 4.3 Comparison"}
     assert shown["results/figures/fig09_detections.png"] == "Section 4.1 Perception"
@@ -427,6 +430,7 @@ def test_the_smoke_run_ran_offline(smoke):
         expected -= {"fit_box_noise"}
     if cfg.perception != "yolo":  # nothing runs the exported detector (tests/test_export.py)
         expected -= {"export_detector"}
+    expected -= {"fig18_pd_front", "pd_front_point"}  # Fig. 18: its own target, not in rule all
     assert expected <= scripts, f"jobs that ran without the guard: {expected - scripts}"
     assert [line for line in log if line[0] != "guarded"] == [], "a job tried the network"
     # The guard does refuse: an attempt from the same environment fails and is recorded.
@@ -561,8 +565,8 @@ def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke
             assert (repo / rel).stat().st_mtime_ns == mtime, f"{rel} was rewritten"
     assert "Nothing to be done" in run(repo, "-n", *TABLE_TARGETS, timeout=120)
     tables = sorted((repo / "results" / "tables").glob("*.csv"))
-    assert [t.name for t in tables] == ["claims.csv", "improvement_range.csv", "metrics.csv",
-                                        "summary.csv"]
+    assert [t.name for t in tables] == ["claims.csv", "generalisation.csv",
+                                        "improvement_range.csv", "metrics.csv", "summary.csv"]
     for table in tables:
         reference = smoke.repo / "results" / "tables" / table.name
         assert table.read_bytes() == reference.read_bytes(), f"{table.name} differs"
