@@ -324,12 +324,13 @@ def line(*waypoints: tuple[float, float], walls: list | None = None) -> dict[str
 
 def test_the_study_trajectories_pass_with_their_margins(cfg):
     # Default vehicle: 16.5 s segments, 4 s accelerating -> cruise = length / 12.5 s; the
-    # longest leg (60 m, triangular) needs 4.8 m/s, 80 % of the 6 m/s drone.
+    # longest leg (61.5 m, the held-out polyline's third) needs 4.92 m/s, 82 % of the 6 m/s
+    # drone; the paper's longest (60 m, triangular) 4.8 m/s.
     cruise_s = cfg.vehicle.segment_s - cfg.vehicle.accel_s
     limit = config_checks.CAR_SPEED_FRACTION * cfg.sim.max_speed
     speeds = [math.dist(a, b) / cruise_s for trajectory in cfg.trajectories.values()
               for a, b in zip(trajectory.waypoints, trajectory.waypoints[1:], strict=False)]
-    assert max(speeds) == pytest.approx(4.8)
+    assert max(speeds) == pytest.approx(4.922, abs=1e-3)
     assert limit == pytest.approx(5.7)
     assert max(speeds) < limit
 
