@@ -24,3 +24,14 @@ def cfg() -> Config:
 @pytest.fixture(scope="session")
 def small_cfg() -> Config:
     return config_with(camera={"width": 320, "height": 180})
+
+
+@pytest.fixture(scope="module")
+def tiny_cfg() -> Config:
+    """A 16-image dataset at 320 x 180 and a one-epoch detector at 160 px: the detector and
+    export tests train on it in seconds."""
+    return config_with(
+        camera={"width": 320, "height": 180},
+        dataset={"images": 16, "empty_fraction": 0.0, "val_fraction": 0.2, "seed": 1},
+        detector={"epochs": 1, "batch": 8, "imgsz": 160, "warmup_epochs": 0, "threads": 2},
+    )

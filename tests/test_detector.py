@@ -12,7 +12,6 @@ import socket
 import numpy as np
 import pytest
 import torch
-from conftest import config_with
 
 from vtd3.perception.dataset import render_dataset
 from vtd3.perception.detector import (
@@ -46,15 +45,6 @@ def block_network(mp: pytest.MonkeyPatch) -> list[str]:
 @pytest.fixture()
 def no_network(monkeypatch):
     return block_network(monkeypatch)
-
-
-@pytest.fixture(scope="module")
-def tiny_cfg():
-    return config_with(
-        camera={"width": 320, "height": 180},
-        dataset={"images": 16, "empty_fraction": 0.0, "val_fraction": 0.2, "seed": 1},
-        detector={"epochs": 1, "batch": 8, "imgsz": 160, "warmup_epochs": 0, "threads": 2},
-    )
 
 
 @pytest.fixture(scope="module")

@@ -42,15 +42,6 @@ FRAMES = 20
 
 
 @pytest.fixture(scope="module")
-def tiny_cfg():
-    return config_with(
-        camera={"width": 320, "height": 180},
-        dataset={"images": 16, "empty_fraction": 0.0, "val_fraction": 0.2, "seed": 1},
-        detector={"epochs": 1, "batch": 8, "imgsz": 160, "warmup_epochs": 0, "threads": 2},
-    )
-
-
-@pytest.fixture(scope="module")
 def tiny(tiny_cfg, tmp_path_factory):
     """A one-epoch detector, its dataset and the torch model's val metrics."""
     data = tmp_path_factory.mktemp("dataset")
