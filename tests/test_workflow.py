@@ -550,13 +550,15 @@ def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke
         run(repo, "--unlock", timeout=120)
     final = run(repo, *TABLE_TARGETS)
 
-    # Snakemake's own account of what each run started: the killed jobs again, none that had
-    # finished. The first kill's training is retrained by the second run, the rollout by the
-    # third.
-    for (_, killed, _, finished), terminal in zip(kills, [kills[1][2], final], strict=True):
-        started = started_jobs(terminal)
-        assert killed <= set(started), f"killed jobs not redone: {killed - set(started)}"
-        redone = set(finished) & set(started)
+    # Snakemake's own account of what each later run started: the killed jobs again, none that
+    # had finished. The first kill's training is retrained by the second run, the rollout by the
+    # third; a job killed beside the training may wait for the third run (the second is killed
+    # at its TD3 rollout, whatever else the scheduler had not yet restarted).
+    terminals = [kills[1][2], final]
+    for i, (_, killed, _, finished) in enumerate(kills):
+        started = set().union(*(started_jobs(t) for t in terminals[i:]))
+        assert killed <= started, f"killed jobs not redone: {killed - started}"
+        redone = set(finished) & started
         assert not redone, f"finished jobs were redone: {sorted(redone)}"
     assert started_jobs(kills[1][2])[TRAINING] == "train_td3"
     assert started_jobs(final)[kills[1][0]] == "rollout"
