@@ -23,3 +23,9 @@ variants:
   - name: E_moving_dense_caps_increment
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, action: increment, max_increment: 0.25}}
+  # E's increments cost at most 1/64 of what a full jump costs under Wc = 1, and its actors
+  # saturate the increment; Wc = 16 prices a full increment at 1/4 of Rerror's range.
+  - name: F_moving_dense_caps_increment_wc16
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0,
+                                                dense_weights: [1.0, 16.0]},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, action: increment, max_increment: 0.25}}

@@ -49,6 +49,19 @@ def test_bad_config_names_the_key(overlay, key):
         config_with(**overlay)
 
 
+def test_lost_target_bound_follows_the_largest_change_of_command():
+    """Dense reward, gamma 0.99: with absolute actions Rchange >= -1, so Wc = 16 needs a
+    penalty below -1700; with increments of at most 0.25 Max, Rchange >= -1/64 and the bound is
+    -(1 + 16 / 64) / 0.01 = -125."""
+    dense = {"form": "dense", "dense_weights": [1.0, 16.0], "lost_target": -250.0}
+    with pytest.raises(ConfigError, match=r"reward/lost_target.*-1700"):
+        config_with(reward=dense)
+    increment = {"action": "increment", "max_increment": 0.25, "observe_command": True}
+    assert config_with(reward=dense, td3=increment).reward.lost_target == -250.0
+    with pytest.raises(ConfigError, match=r"reward/lost_target.*-125\b"):
+        config_with(reward={**dense, "lost_target": -120.0}, td3=increment)
+
+
 def test_user_can_add_a_trajectory_without_code():
     cfg = config_with(trajectories={"zigzag": {"waypoints": [[30, 100], [50, 120], [70, 100]]}},
                       evaluate=["zigzag"])

@@ -25,7 +25,9 @@ Rs is a potential difference (Ng et al. 1999): summed over an episode it is |s_0
 path that chatters around the target costs no more than one that holds still. Rerror prices the
 error itself on every step, as dense-reward trackers do (Luo et al. 2018), and Rchange the
 change of command that chatter is made of. Both are bounded, so a lost-target penalty below
--(We + Wc) / (1 - gamma) makes losing the car never pay (config check).
+-(We + Wc) / (1 - gamma) makes losing the car never pay (config check); with incremental
+actions (td3.action: increment) a step changes each axis by at most max_increment Max, so
+Rchange >= -max_increment^2 / 4 and the bound is -(We + Wc max_increment^2 / 4) / (1 - gamma).
 
 Every step computes all five terms, whichever form pays, so a training log shows what each
 form would have said.
