@@ -207,6 +207,29 @@ def test_report_states_the_training_outcomes(tmp_path, report_cfg):
     assert f"| 7 | 300 | yolo | 15.0 | 99.5 % | {mean_s1:.3g} | 0.3 | {mean_reward:.3g} |" in text
 
 
+def test_report_states_what_each_rule_cost_from_its_benchmark_files(tmp_path, report_cfg):
+    """Per rule: jobs, summed and largest wall time, summed CPU time, largest memory, the
+    costliest rule first; a value Snakemake could not measure ("NA") is left out of the sums."""
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+
+    def bench(name: str, seconds: float, rss: str, cpu: str) -> Path:
+        path = tmp_path / f"{name}.tsv"
+        path.write_text(header + f"{seconds}\t0:00:00\t{rss}\t0\t0\t0\t0\t0\t0\t{cpu}\n")
+        return path
+
+    costs = {"tables": [bench("tables", 3.0, "NA", "NA")],
+             "rollout": [bench("r0", 60.0, "400.5", "57.0"), bench("r1", 120.0, "512.25", "111.0")]}
+    inputs = dataclasses.replace(build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5}),
+                                 job_costs=costs)
+    out = tmp_path / "reproduction.md"
+    write_report(report_cfg, inputs, out)
+    text = out.read_text()
+    assert "(3 jobs, 3.0 min of job wall time in all;" in " ".join(text.split())
+    rows = [line for line in text.splitlines() if line.startswith(("| rollout", "| tables"))]
+    assert rows == ["| rollout | 2 | 3.00 | 2.00 | 2.80 | 512 |",
+                    "| tables | 1 | 0.05 | 0.05 | - | - |"]
+
+
 def test_report_without_td3_says_so(tmp_path):
     cfg = config_with(controllers=["pd"], seeds=[0])
     inputs = build_inputs(tmp_path, {"pd": 2.0})

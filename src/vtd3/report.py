@@ -12,7 +12,7 @@ import json
 import os
 import shutil
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -312,6 +312,25 @@ def box_noise_summary(model_json: Path, errors_csv: Path) -> dict[str, Any]:
             "bias": bias, "table": markdown_table(pd.DataFrame(rows))}
 
 
+def job_costs(benchmarks: Mapping[str, Sequence[Path]]) -> dict[str, Any]:
+    """Per rule, what its jobs cost, from their Snakemake benchmark files (a TSV row per job,
+    wall time `s`, `cpu_time` in s and `max_rss` in MB): jobs, summed and largest wall time,
+    summed CPU time and the largest resident memory, the costliest rule first."""
+    rows = []
+    for rule, paths in benchmarks.items():
+        runs = pd.concat([pd.read_csv(path, sep="\t") for path in paths], ignore_index=True)
+        # Snakemake writes "NA" for what it could not measure (a job too short to sample).
+        cpu, rss = (pd.to_numeric(runs[c], errors="coerce") for c in ("cpu_time", "max_rss"))
+        rows.append({"rule": rule, "jobs": len(paths), "wall (min)": runs["s"].sum() / 60,
+                     "largest job (min)": runs["s"].max() / 60, "CPU (min)": cpu.sum(min_count=1) / 60,
+                     "peak memory (MB)": rss.max()})
+    table = pd.DataFrame(rows).sort_values("wall (min)", ascending=False, kind="stable")
+    minutes = {c: (lambda x: "-" if pd.isna(x) else f"{float(x):.2f}")
+               for c in ("wall (min)", "largest job (min)", "CPU (min)")}
+    return {"jobs": int(table["jobs"].sum()), "wall_min": f"{table['wall (min)'].sum():.1f}",
+            "table": markdown_table(table, {**minutes, "peak memory (MB)": num})}
+
+
 def _section(markdown: str) -> str:
     """A standalone markdown file as a report section: its title dropped, headings one down."""
     lines = markdown.strip().splitlines()
@@ -341,6 +360,8 @@ class ReportInputs:
     td3_provenance: Sequence[Path] = ()  # and its provenance.json, in the same order
     box_noise: Path | None = None  # the fitted detector box noise, where TD3 trained with it
     box_errors: Path | None = None  # and the validation errors it was fitted on
+    # Each rule's Snakemake benchmark files (one per job), the jobs behind the report.
+    job_costs: Mapping[str, Sequence[Path]] = field(default_factory=dict)
 
 
 def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
@@ -372,6 +393,7 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
                 if inputs.td3_training else None),
         "box_noise": (box_noise_summary(inputs.box_noise, inputs.box_errors)
                       if inputs.box_noise else None),
+        "job_costs": job_costs(inputs.job_costs) if inputs.job_costs else None,
     }
     with atomic_path(out) as tmp:
         tmp.write_text(render(inputs.template, context))

@@ -187,6 +187,7 @@ rule fig_bars:
 rule report:
     input:
         unpack(training_inputs),
+        unpack(job_cost_inputs),
         template="paper/report_template.md",
         departures="paper/departures.yaml",
         metrics_csv=rules.tables.output.metrics_csv,

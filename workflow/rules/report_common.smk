@@ -143,6 +143,36 @@ def training_inputs(wildcards):
     return inputs
 
 
+def job_cost_inputs(wildcards):
+    """The Snakemake benchmark file of every job behind the report, by rule: the rollouts and
+    their metrics, the trainings and the PD search the config uses, the tables and the
+    figures (Fig. 18's jobs once it is built). Declared as inputs, so the report's cost table
+    lists exactly this run's jobs, each one finished."""
+    runs = metrics_runs()
+    zipped = {"trajectory": [r[0] for r in runs], "controller": [r[1] for r in runs],
+              "seed": [r[2] for r in runs]}
+    costs = {"rollout": expand(rules.rollout.benchmark, zip, **zipped),
+             "metrics": expand(rules.metrics.benchmark, zip, **zipped),
+             "fig_bars": expand(rules.fig_bars.benchmark, bar_figure=list(BAR_FIGURES))}
+    single = ["tables", "claims_check", "fig11_trajectories", "fig12_tracking"]
+    single += list(dict.fromkeys(Path(f).stem for f in upstream_figures()))
+    if CFG.perception == "yolo":
+        single += ["render_dataset", "train_detector"]
+        single += ["export_detector"] if CFG.detector.runtime != "torch" else []
+    if "td3" in CONTROLLERS:
+        costs["train_td3"] = expand(rules.train_td3.benchmark, seed=SEEDS)
+        if CFG.env.box == "projected" and CFG.env.box_noise == "detector":
+            single.append("fit_box_noise")
+    if "pd_tuned" in CONTROLLERS:
+        single.append("tune_pd")
+    if built_optional_figures():
+        single.append("fig18_pd_front")
+        costs["pd_front_point"] = expand(rules.pd_front_point.benchmark,
+                                         point=range(CFG.pd_front.grid**2))
+    costs.update({name: [getattr(rules, name).benchmark] for name in single})
+    return {f"cost_{name}": paths for name, paths in costs.items()}
+
+
 # Figures of targets outside `rule all` that the report shows once they are built.
 OPTIONAL_FIGURES = [f"{RESULTS}/figures/fig18_pd_front.png"]
 

@@ -22,5 +22,7 @@ with job_log(sm.log[0]):
             td3_provenance=[Path(p) for p in sm.input.get("td3_provenance", [])],
             box_noise=Path(noise) if noise else None,
             box_errors=Path(sm.input.box_errors) if noise else None,
+            job_costs={key.removeprefix("cost_"): [Path(p) for p in sm.input[key]]
+                       for key in sm.input.keys() if key.startswith("cost_")},
         )
         write_report(cfg, inputs, sm.output.md)
