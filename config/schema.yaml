@@ -78,12 +78,28 @@ properties:
     default: []
   perception:
     type: string
-    enum: [oracle, yolo]
+    enum: [oracle, yolo, yolo_raw]
     description: >
       How the box is found in each frame. oracle: the box of the car's visible pixels from the
       segmentation mask (ground truth). yolo: the trained YOLOv8 detector and BoT-SORT tracker
-      (src/vtd3/perception/tracker.py), the paper's pipeline.
+      (src/vtd3/perception/tracker.py), the paper's pipeline. yolo_raw: the same detector
+      without the tracker, each frame's highest-confidence box at or above
+      tracker.track_high_thresh and nothing carried between frames
+      (src/vtd3/perception/raw.py), the ablation of BoT-SORT.
     default: oracle
+  ablation:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Ablations (ours, not in rule all; README, Targets). `snakemake --cores 2 ablation_perception` flies every controller on the evaluation trajectories and seeds under each perception below and writes results/tables/ablation_perception.csv and .md, which the report shows once built."
+    properties:
+      perceptions:
+        type: array
+        items: {type: string, enum: [oracle, yolo, yolo_raw]}
+        minItems: 1
+        uniqueItems: true
+        default: [oracle, yolo, yolo_raw]
+        description: "Perceptions (values of `perception`) compared with the study's own `perception`, which is the reference of each paired change and whose runs are the study's rollouts, not flown again (it is added first if missing). The others' runs go under results/ablations/perception/{perception}/. At least one must differ from `perception`."
 
   trajectories:
     type: object
@@ -328,7 +344,7 @@ properties:
         type: string
         enum: [perception, projected]
         default: perception
-        description: "Where a training step's box comes from. perception: render the frame and run the configured `perception` (oracle or yolo), the paper's end-to-end setting. projected: the training fast path, the car's shape projected into the camera with no frame rendered (within a pixel of the mask box; src/vtd3/perception/projected.py), so a step costs its physics alone. Rollouts always render."
+        description: "Where a training step's box comes from. perception: render the frame and run the configured `perception` (oracle, yolo or yolo_raw), the paper's end-to-end setting. projected: the training fast path, the car's shape projected into the camera with no frame rendered (within a pixel of the mask box; src/vtd3/perception/projected.py), so a step costs its physics alone. Rollouts always render."
       box_noise:
         type: string
         enum: [detector, none]

@@ -40,6 +40,9 @@ BAD = [
     ({"env": {"box": "mesh"}}, "env/box"),
     ({"reward": {"form": "dense", "lost_target": -150.0}}, "reward/lost_target"),
     ({"td3": {"caps_spatial": 1.0}}, "td3/caps_sigma"),
+    ({"perception": "yolo_sort"}, "perception"),
+    ({"ablation": {"perceptions": ["oracle", "sort"]}}, "ablation/perceptions/1"),
+    ({"ablation": {"perceptions": ["yolo"]}}, "ablation/perceptions"),  # the study's alone
 ]
 
 

@@ -185,6 +185,13 @@ class PDFrontParams:
 
 
 @dataclass(frozen=True)
+class AblationParams:
+    """The ablations outside rule all (workflow/rules/ablation.smk)."""
+
+    perceptions: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class DatasetParams:
     """The rendered vehicle dataset of Section 4.1.1: how many images, which poses, which split."""
 
@@ -322,6 +329,7 @@ class Config:
     pd: PDParams
     pd_search: PDSearchParams
     pd_front: PDFrontParams
+    ablation: AblationParams
     report: ReportParams
     dataset: DatasetParams
     detector: DetectorParams
@@ -343,6 +351,13 @@ class Config:
     @property
     def physics_steps_per_log(self) -> int:
         return round(self.sim.log_period_s * self.sim.physics_hz)
+
+    @property
+    def ablation_perceptions(self) -> tuple[str, ...]:
+        """The perception ablation's perceptions: the study's own first, the reference of every
+        paired change, then the others of ablation.perceptions in their order."""
+        return (self.perception,
+                *(p for p in self.ablation.perceptions if p != self.perception))
 
 
 def _build(cls: type, section: Mapping[str, Any]) -> Any:
@@ -407,6 +422,12 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
                 f"invalid config at 'heldout/{i}': {name!r} is also in 'evaluate'; a held-out "
                 "trajectory is one nothing was tuned or evaluated on"
             )
+    if set(cfg["ablation"]["perceptions"]) <= {cfg["perception"]}:
+        raise ConfigError(
+            f"invalid config at 'ablation/perceptions': {cfg['ablation']['perceptions']} holds "
+            f"no perception but the study's own ({cfg['perception']!r}), so the ablation would "
+            "compare it with nothing; add another of oracle, yolo, yolo_raw"
+        )
     veh = cfg["vehicle"]
     if 2 * veh["accel_s"] >= veh["segment_s"]:
         raise ConfigError(
@@ -528,6 +549,7 @@ def load_config(source: str | Path | Mapping[str, Any]) -> Config:
         pd=_build(PDParams, cfg["pd"]),
         pd_search=_build(PDSearchParams, cfg["pd_search"]),
         pd_front=_build(PDFrontParams, cfg["pd_front"]),
+        ablation=_build(AblationParams, cfg["ablation"]),
         report=_build(ReportParams, cfg["report"]),
         dataset=_build(DatasetParams, cfg["dataset"]),
         detector=_build(DetectorParams, cfg["detector"]),

@@ -1,7 +1,8 @@
 """Build the controller and the perception a rollout job asks for, by name.
 
-The one place that maps the config's names (`pd`, `pd_tuned`, `td3`; `oracle`, `yolo`; the
-training's `env.box`) to objects, so the jobs, the benchmarks and the tests pick them the same way.
+The one place that maps the config's names (`pd`, `pd_tuned`, `td3`; `oracle`, `yolo`,
+`yolo_raw`; the training's `env.box`) to objects, so the jobs, the benchmarks and the tests pick
+them the same way.
 """
 
 from __future__ import annotations
@@ -41,26 +42,40 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, td3")
 
 
+def _detector(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Any:
+    """The trained YOLOv8 as the configured detector.runtime runs it (best.pt in torch, else its
+    export), at the tracker's confidence floor: one model per job, shared by its flights."""
+    # Imported here so that oracle runs never import ultralytics.
+    from vtd3.perception.detector import load_detector
+    from vtd3.perception.export import ExportedDetector
+    from vtd3.perception.tracker import YoloDetector
+
+    weights = inputs.get("weights")  # .get: works on dicts and on Snakemake's input list
+    if weights is None:
+        raise ValueError(f"perception {name!r} needs inputs['weights'], the trained detector "
+                         "(best.pt, or its export for detector.runtime openvino or onnx)")
+    if cfg.detector.runtime == "torch":
+        return YoloDetector(load_detector(weights), cfg.detector.imgsz,
+                            cfg.tracker.track_low_thresh)
+    return ExportedDetector(weights, cfg.detector.imgsz, cfg.tracker.track_low_thresh)
+
+
 def make_perception(cfg: Config, name: str, inputs: Mapping[str, Any]) -> PerceptionFactory:
     if name == "oracle":
         return lambda flight: OraclePerception(flight.uid)
     if name == "yolo":
-        # Imported here so that oracle runs never import ultralytics.
-        from vtd3.perception.detector import load_detector
-        from vtd3.perception.export import ExportedDetector
-        from vtd3.perception.tracker import YoloDetector, YoloPerception
+        from vtd3.perception.tracker import YoloPerception
 
-        weights = inputs.get("weights")  # .get: works on dicts and on Snakemake's input list
-        if weights is None:
-            raise ValueError("perception 'yolo' needs inputs['weights'], the trained detector "
-                             "(best.pt, or its export for detector.runtime openvino or onnx)")
-        # One model per job; a fresh tracker (and target lock) per flight.
-        detector = (YoloDetector(load_detector(weights), cfg.detector.imgsz,
-                                 cfg.tracker.track_low_thresh)
-                    if cfg.detector.runtime == "torch" else
-                    ExportedDetector(weights, cfg.detector.imgsz, cfg.tracker.track_low_thresh))
+        detector = _detector(cfg, name, inputs)
+        # A fresh tracker (and target lock) per flight.
         return lambda flight: YoloPerception(detector, cfg.tracker)
-    raise ValueError(f"unknown perception {name!r}; expected one of: oracle, yolo")
+    if name == "yolo_raw":
+        from vtd3.perception.raw import RawYoloPerception
+
+        detector = _detector(cfg, name, inputs)
+        # BoT-SORT's first-association score, so that only the tracker differs from yolo.
+        return lambda flight: RawYoloPerception(detector, cfg.tracker.track_high_thresh)
+    raise ValueError(f"unknown perception {name!r}; expected one of: oracle, yolo, yolo_raw")
 
 
 def training_box_noise(cfg: Config, inputs: Mapping[str, Any]) -> BoxNoise | None:

@@ -5,6 +5,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
 from vtd3.config import load_config  # noqa: E402
+from vtd3.perception import DETECTOR_PERCEPTIONS  # noqa: E402
 from vtd3.perception.export import model_path  # noqa: E402
 
 # One typed, cross-checked view of the config (trajectory names, stage lengths, ...). The schema
@@ -63,17 +64,22 @@ def detector_model_files():
 
 def export_targets():
     """The exported detector's val metrics, where the configured perception runs it."""
-    if CFG.perception != "yolo" or CFG.detector.runtime == "torch":
+    if CFG.perception not in DETECTOR_PERCEPTIONS or CFG.detector.runtime == "torch":
         return []
     return [f"{RESULTS}/detector/export_metrics.json"]
 
 
-def perception_inputs(wildcards):
-    """Files a job needs for the configured perception: the trained detector for yolo, as the
+def perception_files(perception):
+    """Files a job needs to fly `perception`: the trained detector for yolo and yolo_raw, as the
     configured detector.runtime loads it."""
-    if CFG.perception != "yolo":
+    if perception not in DETECTOR_PERCEPTIONS:
         return {}
     return {"weights": detector_model(), "weights_files": detector_model_files()}
+
+
+def perception_inputs(wildcards):
+    """Files a job needs for the configured perception."""
+    return perception_files(CFG.perception)
 
 
 def training_box_inputs(wildcards):
