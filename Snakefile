@@ -20,6 +20,8 @@ include: "workflow/rules/evaluate.smk"
 # Last: the report shows the figures and provenance of the stages above.
 include: "workflow/rules/report.smk"
 include: "workflow/rules/video.smk"
+# Targets of their own, not in rule all: `snakemake --cores 2 ablation_perception`.
+include: "workflow/rules/ablation.smk"
 
 
 rule all:

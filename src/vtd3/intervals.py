@@ -121,9 +121,11 @@ def smallest(x: np.ndarray) -> np.ndarray:
     return x.min(axis=0)
 
 
-def interval(pairs: Sequence[Paired], reduce: Reduce, boot: Bootstrap) -> Interval:
+def interval(pairs: Sequence[Paired], reduce: Reduce, boot: Bootstrap,
+             baseline: str = "PD") -> Interval:
     """The statistic reduce(per-pair improvements) and its bootstrap interval, the seeds
-    resampled together across `pairs` (scipy's paired=True)."""
+    resampled together across `pairs` (scipy's paired=True). `baseline` names the baseline in
+    the reason an interval is undefined (the perception ablation's is a perception)."""
     n = {len(p.baseline) for p in pairs} | {len(p.candidate) for p in pairs}
     if len(n) != 1:
         raise ValueError(f"paired runs of different lengths {sorted(n)}")
@@ -132,11 +134,11 @@ def interval(pairs: Sequence[Paired], reduce: Reduce, boot: Bootstrap) -> Interv
     estimate = float(reduce(percent_improvement(base, cand)))
     seeds = n.pop()
     if math.isnan(estimate):
-        return Interval(estimate, math.nan, math.nan, "PD's mean is 0")
+        return Interval(estimate, math.nan, math.nan, f"{baseline}'s mean is 0")
     if seeds < 2:
         return Interval(estimate, math.nan, math.nan, "one seed")
     if (base == 0).any():
-        return Interval(estimate, math.nan, math.nan, "PD's metric is 0 on a seed")
+        return Interval(estimate, math.nan, math.nan, f"{baseline}'s metric is 0 on a seed")
     k = len(pairs)
 
     def statistic(*samples: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -159,9 +161,9 @@ def interval(pairs: Sequence[Paired], reduce: Reduce, boot: Bootstrap) -> Interv
     return Interval(estimate, low, high)
 
 
-def pair_interval(pair: Paired, boot: Bootstrap) -> Interval:
+def pair_interval(pair: Paired, boot: Bootstrap, baseline: str = "PD") -> Interval:
     """The interval of one (metric, trajectory)'s improvement."""
-    return interval([pair], single, boot)
+    return interval([pair], single, boot, baseline)
 
 
 def from_report(params: ReportParams) -> Bootstrap:

@@ -95,10 +95,10 @@ def _seed_expanded(pattern):
 
 def upstream_figures(ext="png"):
     """The figures of the stages the rollouts used (paper Figs. 7 to 10: the detector's where
-    the perception is yolo; TD3's training and its policy map, Fig. 17, where td3 runs), where a
+    the perception runs it; TD3's training and its policy map, Fig. 17, where td3 runs), where a
     rule of that name exists with an output of that extension."""
     wanted = []
-    if CFG.perception == "yolo":
+    if CFG.perception in DETECTOR_PERCEPTIONS:
         wanted += ["fig07_dataset", "fig08_detector_training", "fig09_detections"]
     if "td3" in CONTROLLERS:
         wanted += ["fig10_td3_training", "fig17_policy_map"]
@@ -119,7 +119,8 @@ def provenance_inputs():
         controller=CONTROLLERS,
         seed=SEEDS,
     )
-    stages = ["render_dataset", "train_detector"] if CFG.perception == "yolo" else []
+    detector = CFG.perception in DETECTOR_PERCEPTIONS
+    stages = ["render_dataset", "train_detector"] if detector else []
     stages += ["train_td3"] if "td3" in CONTROLLERS else []
     for name in stages:
         if rules.has(name) and hasattr(getattr(rules, name).output, "provenance"):
@@ -129,10 +130,10 @@ def provenance_inputs():
 
 def training_inputs(wildcards):
     """The training outcomes the report states: the detector's validation metrics where the
-    perception is yolo, each seed's TD3 training log and its provenance where td3 runs, and
-    the detector box noise it trained with on the fast path."""
+    perception runs the detector, each seed's TD3 training log and its provenance where td3
+    runs, and the detector box noise it trained with on the fast path."""
     inputs = {}
-    if CFG.perception == "yolo" and rules.has("train_detector"):
+    if CFG.perception in DETECTOR_PERCEPTIONS and rules.has("train_detector"):
         inputs["detector_metrics"] = rules.train_detector.output.metrics
     if "td3" in CONTROLLERS and rules.has("train_td3"):
         inputs["td3_training"] = expand(rules.train_td3.output.training_csv, seed=SEEDS)
@@ -149,6 +150,16 @@ OPTIONAL_FIGURES = [f"{RESULTS}/figures/fig18_pd_front.png"]
 
 def built_optional_figures():
     return [f for f in OPTIONAL_FIGURES if Path(f).exists()]
+
+
+# Tables of targets outside `rule all` that the report shows once they are built, by the name the
+# report's input gives each: the perception ablation's (workflow/rules/ablation.smk). Each is
+# shown as markdown; the csv of the same name beside it is published with it.
+OPTIONAL_TABLES = {"ablation_perception": f"{RESULTS}/tables/ablation_perception.md"}
+
+
+def built_optional_tables():
+    return {name: md for name, md in OPTIONAL_TABLES.items() if Path(md).exists()}
 
 
 def report_figures():
@@ -169,6 +180,8 @@ def published_sources():
         f"{RESULTS}/tables/improvement_range.csv",
         *([f"{RESULTS}/tables/generalisation.csv"] if HELDOUT else []),
         f"{RESULTS}/tables/claims.csv",
+        *[f for md in built_optional_tables().values()
+          for f in (md, md.removesuffix(".md") + ".csv")],
     ]
 
 

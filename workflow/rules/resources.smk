@@ -54,8 +54,9 @@ def _frame_pixels():
 
 
 def _perception_step_s(perception):
-    """One closed-loop step's perception: a render, plus YOLO and BoT-SORT for yolo."""
-    detect = DETECT_S * _yolo_scale()[0] if perception == "yolo" else 0.0
+    """One closed-loop step's perception: a render, plus YOLO and BoT-SORT for yolo (yolo_raw,
+    without BoT-SORT, is given the same: a bound, BoT-SORT being a fraction of DETECT_S)."""
+    detect = DETECT_S * _yolo_scale()[0] if perception in DETECTOR_PERCEPTIONS else 0.0
     return RENDER_S * _frame_pixels() + detect
 
 
@@ -99,9 +100,18 @@ def rollout_steps(trajectory):
     return math.ceil((duration + CFG.sim.end_hold_s) / CFG.sim.control_period_s)
 
 
+def _rollout_minutes(trajectory, perception, attempt):
+    step = PHYSICS_S + _perception_step_s(perception)
+    return _minutes(rollout_steps(trajectory) * step, attempt)
+
+
 def rollout_runtime(wildcards, attempt):
-    step = PHYSICS_S + _perception_step_s(CFG.perception)
-    return _minutes(rollout_steps(wildcards.trajectory) * step, attempt)
+    return _rollout_minutes(wildcards.trajectory, CFG.perception, attempt)
+
+
+def ablation_rollout_runtime(wildcards, attempt):
+    """A rollout of the perception ablation, under its own perception."""
+    return _rollout_minutes(wildcards.trajectory, wildcards.perception, attempt)
 
 
 def video_runtime(wildcards, attempt, runs):

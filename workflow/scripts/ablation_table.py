@@ -1,0 +1,19 @@
+"""Snakemake job: the perception ablation's table -> results/tables/ablation_perception.{csv,md}"""
+
+from pathlib import Path
+
+from vtd3.ablation import write_ablation
+from vtd3.config import load_config
+from vtd3.intervals import from_report
+from vtd3.jobs import Provenance, job_log
+from vtd3.tables import Run
+
+sm = snakemake  # noqa: F821  (injected by Snakemake)
+with job_log(sm.log[0]) as log:
+    cfg = load_config(sm.config)
+    with Provenance(sm.output.provenance, cfg.raw):
+        runs = [(p, Run(t, c, int(s)), path)
+                for (p, t, c, s), path in zip(sm.params.runs, sm.input.metrics, strict=True)]
+        table = write_ablation(runs, sm.params.reference, from_report(cfg.report),
+                               Path(sm.output.csv), Path(sm.output.md))
+    log.info("%d runs, %d rows", len(runs), len(table))
