@@ -161,3 +161,16 @@ def test_smoke_dag_of_the_ablation_target(repo):
     # Nothing of it is in rule all.
     assert not any(j.rule.startswith("ablation") for j in dry_run(repo))
 
+
+def test_the_report_takes_the_table_once_built(repo):
+    target = "results/report/reproduction.md"
+    table = repo / "results" / "tables" / "ablation_perception.md"
+    [before] = [j for j in dry_run(repo, target) if j.rule == "report"]
+    assert str(table.relative_to(repo)) not in before.inputs
+    table.parent.mkdir(parents=True, exist_ok=True)
+    table.write_text("# Perception ablation\n")
+    try:
+        [after] = [j for j in dry_run(repo, target) if j.rule == "report"]
+    finally:
+        table.unlink()
+    assert str(table.relative_to(repo)) in after.inputs

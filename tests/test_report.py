@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from conftest import ROOT, config_with
 
+from vtd3.ablation import write_ablation
 from vtd3.claims import check_claims, claims_table, load_claims
 from vtd3.intervals import Bootstrap
 from vtd3.metrics import METRICS
@@ -170,6 +171,28 @@ def test_held_out_trajectories_are_in_the_setup_and_their_own_table(tmp_path):
     assert "### Generalisation: held-out trajectories" in text
     assert ("| loop | Xdif (m) | 2 | 2.1 ± 0.141 | 1.05 ± 0.0707 | +50.0 % [+50.0, +50.0] (2/2) "
             "|") in text
+
+
+def test_report_shows_the_perception_ablation_once_built(tmp_path, report_cfg):
+    """The table of target ablation_perception (outside rule all) is a section of the report
+    where the report job got it (workflow/rules/report_common.smk: once built), verbatim."""
+    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5})
+    runs = []
+    for perception, value in {"yolo": 2.0, "yolo_raw": 3.0}.items():
+        for seed in (0, 1):
+            path = tmp_path / f"ablation_{perception}_{seed}.json"
+            path.write_text(json.dumps({m: value * (1 + seed / 10) for m in METRICS}))
+            runs.append((perception, Run("square", "pd", seed), path))
+    md = tmp_path / "ablation_perception.md"
+    write_ablation(runs, "yolo", BOOT, tmp_path / "ablation_perception.csv", md)
+    without, with_table = tmp_path / "without.md", tmp_path / "with.md"
+    write_report(report_cfg, inputs, without)
+    write_report(report_cfg, dataclasses.replace(inputs, ablation_perception=md), with_table)
+    assert "Perception ablation" not in without.read_text()
+    text = with_table.read_text()
+    assert "### Perception ablation" in text
+    assert "| square | PD | Xdif (m) | 2 | 2.1 | 3.15 | +50.0 % [+50.0, +50.0] |" in text
+    assert all(line in text for line in md.read_text().splitlines() if line.startswith("|"))
 
 
 def test_report_states_the_training_outcomes(tmp_path, report_cfg):

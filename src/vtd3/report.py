@@ -341,6 +341,8 @@ class ReportInputs:
     td3_provenance: Sequence[Path] = ()  # and its provenance.json, in the same order
     box_noise: Path | None = None  # the fitted detector box noise, where TD3 trained with it
     box_errors: Path | None = None  # and the validation errors it was fitted on
+    # Tables of targets outside rule all, once built: the perception ablation's markdown.
+    ablation_perception: Path | None = None
 
 
 def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
@@ -372,6 +374,8 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
                 if inputs.td3_training else None),
         "box_noise": (box_noise_summary(inputs.box_noise, inputs.box_errors)
                       if inputs.box_noise else None),
+        "ablation_perception": (_section(inputs.ablation_perception.read_text())
+                                if inputs.ablation_perception else None),
     }
     with atomic_path(out) as tmp:
         tmp.write_text(render(inputs.template, context))

@@ -195,6 +195,7 @@ rule report:
         claims_csv=rules.claims_check.output.csv,
         figures=report_figures(),
         provenance=provenance_inputs(),
+        **built_optional_tables(),
     output:
         md=report(
             f"{RESULTS}/report/reproduction.md",

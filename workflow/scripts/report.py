@@ -11,6 +11,7 @@ with job_log(sm.log[0]):
     cfg = load_config(sm.config)
     detector = sm.input.get("detector_metrics")  # only where the perception is yolo
     noise = sm.input.get("box_noise")  # only where TD3 trained on the fast path with it
+    ablation = sm.input.get("ablation_perception")  # only once its target is built
     with Provenance(sm.output.provenance, cfg.raw):
         inputs = ReportInputs(
             **{k: Path(sm.input[k]) for k in ("template", "departures", "metrics_csv",
@@ -22,5 +23,6 @@ with job_log(sm.log[0]):
             td3_provenance=[Path(p) for p in sm.input.get("td3_provenance", [])],
             box_noise=Path(noise) if noise else None,
             box_errors=Path(sm.input.box_errors) if noise else None,
+            ablation_perception=Path(ablation) if ablation else None,
         )
         write_report(cfg, inputs, sm.output.md)
