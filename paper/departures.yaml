@@ -84,6 +84,14 @@
     oracle).
   reason: This run's config chose the oracle perception, which isolates the controllers.
   when: {perception: oracle}
+- topic: Perception
+  paper: YOLOv8 detections tracked by BoT-SORT.
+  ours: >-
+    YOLOv8 detections without a tracker: each frame's highest-confidence box at or above
+    tracker.track_high_thresh, nothing carried from one frame to the next (perception: yolo_raw,
+    src/vtd3/perception/raw.py).
+  reason: This run's config chose the raw detections, the ablation of what BoT-SORT contributes.
+  when: {perception: yolo_raw}
 - topic: Dataset source and labels
   paper: >-
     400 images of the vehicle collected in SIGMA (UE4) at 1280 x 720 and labelled by hand with

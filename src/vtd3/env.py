@@ -3,7 +3,7 @@
 One step is one control period (0.3 s): the action in [-1, 1]^2 is scaled to the max speed as
 the setpoint (vx, vy) (or, with td3.action increment, as its change: `command_from_action`),
 `Flight.fly` holds it for the period, the camera frame goes through the configured perception
-(oracle or yolo, the same objects the rollouts use) and the box becomes the observation
+(oracle, yolo or yolo_raw, the same objects the rollouts use) and the box becomes the observation
 (s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) or the dense form (`control/reward.py`).
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100

@@ -2,8 +2,9 @@
 
 The rollout (and the training environment) calls `observe` once per control step with the
 rendered frame; it returns the target's box or None for "no target". Implementations:
-`oracle` (the ground-truth box of the car's visible pixels), `yolo` (YOLOv8 + BoT-SORT), and
-for training only `projected` (the car's shape projected into the camera, no frame rendered).
+`oracle` (the ground-truth box of the car's visible pixels), `yolo` (YOLOv8 + BoT-SORT),
+`yolo_raw` (YOLOv8's best box of each frame, no tracker), and for training only `projected` (the
+car's shape projected into the camera, no frame rendered).
 """
 
 from __future__ import annotations
