@@ -154,6 +154,15 @@ def test_smoke_dag_of_the_ablation_target(repo):
             assert any(f.endswith("best.xml") for f in job.inputs)  # the exported detector
             assert job.outputs[0].startswith(
                 f"results/ablations/perception/{job.wildcards['perception']}/rollouts/")
+    # Resources as every rule declares them (workflow/rules/resources.smk): a YOLO rollout's
+    # time limit covers at least the oracle rollout's of the same trajectory.
+    limit = {j.wildcards["trajectory"]: int(j.resources["runtime"])
+             for j in jobs if j.rule == "rollout"}
+    for job in jobs:
+        if job.rule.startswith("ablation"):
+            assert job.threads == 1 and int(job.resources["mem_mb"]) >= 1500
+        if job.rule == "ablation_rollout":
+            assert int(job.resources["runtime"]) >= limit[job.wildcards["trajectory"]]
     [table] = [j for j in jobs if j.rule == "ablation_perception"]
     assert "results/tables/ablation_perception.md" in table.outputs
     assert sum(f.startswith("results/metrics/") for f in table.inputs) == runs

@@ -32,6 +32,7 @@ from vtd3.perception.export import (
     export_detector,
     model_path,
 )
+from vtd3.perception.raw import RawYoloPerception
 from vtd3.perception.tracker import YoloDetector, YoloPerception
 from vtd3.sim.camera import Frame
 from vtd3.sim.flight import Flight
@@ -184,6 +185,10 @@ def test_make_perception_runs_the_configured_runtime(offline_exports, tiny_cfg):
     assert isinstance(perception, YoloPerception)
     assert isinstance(perception.detector, ExportedDetector)
     assert perception.reads_segmentation is False
+    # The tracker's ablation runs the same exported detector, without BoT-SORT.
+    raw = make_perception(tiny_cfg, "yolo_raw",
+                          {"weights": model_path(root, "openvino", "fp32")})(None)
+    assert isinstance(raw, RawYoloPerception) and isinstance(raw.detector, ExportedDetector)
     with pytest.raises(WeightsError, match="not found"):
         make_perception(tiny_cfg, "yolo", {"weights": root / "missing.onnx"})
 

@@ -31,7 +31,7 @@ from vtd3.tables import UNITS, Run, markdown_table, num, read_metrics
 
 # What each perception is, for the line above the markdown table.
 PERCEPTIONS = {
-    "oracle": "the box of the car's visible pixels (ground truth)",
+    "oracle": "the box of the car's visible pixels, the ground truth",
     "yolo": "YOLOv8 + BoT-SORT, the paper's pipeline",
     "yolo_raw": "YOLOv8's best box of each frame, no tracker",
 }
