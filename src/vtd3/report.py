@@ -362,6 +362,8 @@ class ReportInputs:
     box_errors: Path | None = None  # and the validation errors it was fitted on
     # Each rule's Snakemake benchmark files (one per job), the jobs behind the report.
     job_costs: Mapping[str, Sequence[Path]] = field(default_factory=dict)
+    # Tables of targets outside rule all, once built: the perception ablation's markdown.
+    ablation_perception: Path | None = None
 
 
 def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
@@ -394,6 +396,8 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
         "box_noise": (box_noise_summary(inputs.box_noise, inputs.box_errors)
                       if inputs.box_noise else None),
         "job_costs": job_costs(inputs.job_costs) if inputs.job_costs else None,
+        "ablation_perception": (_section(inputs.ablation_perception.read_text())
+                                if inputs.ablation_perception else None),
     }
     with atomic_path(out) as tmp:
         tmp.write_text(render(inputs.template, context))
