@@ -157,7 +157,7 @@ def job_cost_inputs(wildcards):
              "fig_bars": expand(rules.fig_bars.benchmark, bar_figure=list(BAR_FIGURES))}
     single = ["tables", "claims_check", "fig11_trajectories", "fig12_tracking"]
     single += list(dict.fromkeys(Path(f).stem for f in upstream_figures()))
-    if CFG.perception == "yolo":
+    if CFG.perception in DETECTOR_PERCEPTIONS:
         single += ["render_dataset", "train_detector"]
         single += ["export_detector"] if CFG.detector.runtime != "torch" else []
     if "td3" in CONTROLLERS:
