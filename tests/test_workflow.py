@@ -292,6 +292,15 @@ def test_smoke_run_builds_every_final_target(smoke):
         assert set(claims["verdict"]) <= {"undecided", "not evaluated"}
     report = (repo / "results" / "report" / "reproduction.md").read_text()
     assert "## Claims check" in report and "(../figures/fig12_tracking.png)" in report
+    # The Training section's cost table: one row per rule behind the report, its job count.
+    lines = report.splitlines()
+    table = lines[lines.index("| rule | jobs | wall (min) | largest job (min) | CPU (min) | "
+                              "peak memory (MB) |") + 2:]
+    rows = [line.strip("| ").split(" | ") for line in table[:table.index("")]]
+    costs = {cells[0]: int(cells[1]) for cells in rows}
+    assert costs["rollout"] == costs["metrics"] == n_runs
+    assert costs["train_td3"] == len(cfg.seeds) and costs["tune_pd"] == costs["tables"] == 1
+    assert not {"report", "publish", "comparison_video", "video"} & set(costs)
     # The PD | TD3 video of each trajectory in report.videos, seed 0: a frame per control step,
     # the two runs side by side, each camera view above its plan view.
     for trajectory in cfg.report.videos:
@@ -516,14 +525,8 @@ def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke
     steps by the job's own progress bar), then, after `--unlock`, in the middle of a TD3 rollout
     (past 30 %); after `--unlock` the same command finishes, each run starts again exactly the
     jobs that were killed (and those not yet run), never one that had finished, and the tables
-    are the smoke fixture's byte for byte.
-
-    The fixture is the reference, so no third run of the DAG is needed: the same config, but
-    interrupted elsewhere (a Ctrl-C and a SIGKILL once rollouts have finished; its TD3 training,
-    which starts first with priority 10 and is shorter than a rollout, normally runs whole), and
-    the rollout killed here is one that ran whole there. So each job killed here ran whole in the
-    reference, and the tables match only if a redone job writes what an uninterrupted one does.
-    """
+    are byte for byte those of an uninterrupted run of the same command in a fresh copy (and
+    those of the smoke fixture, interrupted elsewhere)."""
     repo = copy_repo(tmp_path / "repo")
     make_offline(repo)
     fixture_killed = set().union(*smoke.killed)
@@ -570,6 +573,10 @@ def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke
     tables = sorted((repo / "results" / "tables").glob("*.csv"))
     assert [t.name for t in tables] == ["claims.csv", "generalisation.csv",
                                         "improvement_range.csv", "metrics.csv", "summary.csv"]
+    reference = copy_repo(tmp_path / "uninterrupted")
+    make_offline(reference)
+    run(reference, *TABLE_TARGETS)
     for table in tables:
-        reference = smoke.repo / "results" / "tables" / table.name
-        assert table.read_bytes() == reference.read_bytes(), f"{table.name} differs"
+        for ref in (reference, smoke.repo):
+            expected = (ref / "results" / "tables" / table.name).read_bytes()
+            assert table.read_bytes() == expected, f"{table.name} differs from {ref.name}'s"
