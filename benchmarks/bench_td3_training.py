@@ -1,7 +1,8 @@
 """What 1000 TD3 training steps cost on one thread: the fast path beside the rendered paths.
 
-    python benchmarks/bench_td3_training.py [--steps 1000] [--paths projected oracle yolo]
-        [--weights results/detector/weights/best.pt] [--box-noise results/detector/box_noise.json]
+    python benchmarks/bench_td3_training.py [--steps 1000]
+        [--paths projected oracle yolo yolo_torch] [--weights results/detector/weights/best.pt]
+        [--export results/detector/export] [--box-noise results/detector/box_noise.json]
 
 Each path trains the study's TD3 (config/config.yaml: its updates, observation and reward)
 for --steps steps from scratch with seed 0, the first half random and every later step updated
@@ -9,7 +10,10 @@ as the study updates, and prints the wall time per 1000 steps:
 
     projected   env.box: projected with the fitted detector box noise (the study's fast path)
     oracle      rendered frames, the mask box (ground truth)
-    yolo        rendered frames, YOLOv8 + BoT-SORT (the paper's setting)
+    yolo        rendered frames, YOLOv8 + BoT-SORT on the configured detector.runtime: the
+                model export_detector wrote under --export (the study's training)
+    yolo_torch  the same on best.pt in PyTorch (detector.runtime: torch, the loop before the
+                export), the baseline of the same run
 
 All run in this process, one after the other, so they share the machine's state.
 """
@@ -25,6 +29,7 @@ import torch
 from vtd3.config import load_config, merge, read_yaml
 from vtd3.control.td3 import train_td3
 from vtd3.evaluation import make_training_perception, training_box_noise
+from vtd3.perception.export import model_path
 from vtd3.perception.projected import state_noise_std
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,11 +39,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1000)
     parser.add_argument("--weights", default=str(ROOT / "results/detector/weights/best.pt"))
+    parser.add_argument("--export", default=str(ROOT / "results/detector/export"))
     parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
-    parser.add_argument("--paths", nargs="+", default=["projected", "oracle", "yolo"])
+    parser.add_argument("--paths", nargs="+", choices=["projected", "oracle", "yolo", "yolo_torch"],
+                        default=["projected", "oracle", "yolo", "yolo_torch"])
     args = parser.parse_args()
     torch.set_num_threads(1)
-    inputs = {"weights": args.weights, "box_noise": args.box_noise}
     half = args.steps // 2
     for path in args.paths:
         env = ({"box": "projected"} if path == "projected"
@@ -46,7 +52,13 @@ def main() -> None:
         overlay = {"env": env, "perception": "oracle" if path == "oracle" else "yolo",
                    "td3": {"random_steps": half, "noise_steps": args.steps - half,
                            "policy_steps": 0}}
+        if path == "yolo_torch":
+            overlay["detector"] = {"runtime": "torch", "precision": "fp32"}
         cfg = load_config(merge(read_yaml(ROOT / "config/config.yaml"), overlay))
+        det = cfg.detector
+        weights = (args.weights if det.runtime == "torch"
+                   else model_path(args.export, det.runtime, det.precision))
+        inputs = {"weights": weights, "box_noise": args.box_noise}
         noise = training_box_noise(cfg, inputs)
         sigma = None if noise is None else state_noise_std(cfg, noise)
         start = time.perf_counter()
