@@ -3,7 +3,7 @@
     nice -n 10 python benchmarks/td3_variant.py --name NAME [--set '{td3: {...}}']
     nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
         [--only NAME ...] [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
-        [--weights results/detector/weights/best.pt] [--box-noise results/detector/box_noise.json]
+        [--weights DETECTOR] [--box-noise results/detector/box_noise.json]
         [--out results/variants]
 
 A variant is config/config.yaml with the YAML mapping of its `set` merged on top; --variants
@@ -45,6 +45,16 @@ BAR = {"Xdif": 1.0, "Ydif": 1.10, "JvX": 1.25, "JvY": 1.25}
 def variant_config(overlay: dict, perception: str):
     return load_config(merge(read_yaml(ROOT / "config/config.yaml"),
                              {**overlay, "perception": perception}))
+
+
+def default_detector() -> str:
+    """The study's detector as config/config.yaml's detector.runtime runs it."""
+    from vtd3.perception.export import model_path
+
+    detector = variant_config({}, "oracle").detector
+    if detector.runtime == "torch":
+        return str(ROOT / "results/detector/weights/best.pt")
+    return str(model_path(ROOT / "results/detector/export", detector.runtime, detector.precision))
 
 
 def fly(cfg, controller: str, inputs: dict, seed: int) -> pd.DataFrame:
@@ -140,7 +150,8 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
-    parser.add_argument("--weights", default=str(ROOT / "results/detector/weights/best.pt"))
+    parser.add_argument("--weights", help="the detector the config's detector.runtime loads "
+                        "(default: results/detector/weights/best.pt for torch, else its export)")
     parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
     args = parser.parse_args()
@@ -156,7 +167,7 @@ def main() -> None:
     else:
         parser.error("give --name (and --set) or --variants")
 
-    inputs = {"weights": args.weights, "box_noise": args.box_noise}
+    inputs = {"weights": args.weights or default_detector(), "box_noise": args.box_noise}
     pd_out = args.out / f"pd_{args.perception}"
     with ProcessPoolExecutor(args.jobs) as pool:
         pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")

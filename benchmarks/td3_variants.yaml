@@ -29,3 +29,9 @@ variants:
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0,
                                                 dense_weights: [1.0, 16.0]},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, action: increment, max_increment: 0.25}}
+  # D sees s_t and its last command but not s_t-1, so it cannot form the derivative PD and the
+  # velocity-form PI act on (Kp (s_t - s_t-1)), nor see how fast a driving car pulls away.
+  # The last two observations stacked give it s_t-1 and the command before the last.
+  - name: G_moving_dense_caps_stack2
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2}}
