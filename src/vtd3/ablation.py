@@ -27,7 +27,7 @@ import pandas as pd
 from vtd3.intervals import LABELS, Bootstrap, Interval, Paired, format_interval, pair_interval
 from vtd3.jobs import atomic_path
 from vtd3.metrics import METRICS
-from vtd3.tables import UNITS, Run, markdown_table, num, read_metrics
+from vtd3.tables import UNITS, Run, by_seed, markdown_table, num, read_metrics
 
 # What each perception is, for the line above the markdown table.
 PERCEPTIONS = {
@@ -71,12 +71,7 @@ def ablation_table(metrics: pd.DataFrame, reference: str, boot: Bootstrap) -> pd
     for trajectory, controller in cases:
         runs = metrics[(metrics["trajectory"] == trajectory)
                        & (metrics["controller"] == controller)]
-        by = {p: runs[runs["perception"] == p].set_index("seed").sort_index()
-              for p in perceptions}
-        seeds = {p: tuple(t.index) for p, t in by.items()}
-        if len(set(seeds.values())) != 1:
-            raise ValueError(f"{controller} on {trajectory!r}: the perceptions ran different "
-                             f"seeds {seeds}; the ablation pairs runs by seed")
+        by = by_seed(runs, "perception", perceptions, f"{controller} on {trajectory!r}")
         for metric in METRICS:
             row: dict[str, object] = {"trajectory": trajectory, "controller": controller,
                                       "metric": metric, "unit": UNITS[metric],

@@ -133,6 +133,18 @@ def compared(summary: pd.DataFrame) -> list[str]:
     return [c.removeprefix(prefix) for c in summary.columns if c.startswith(prefix)]
 
 
+def by_seed(runs: pd.DataFrame, column: str, names: Sequence[str],
+            what: str) -> dict[str, pd.DataFrame]:
+    """The runs of each of `names` in `column`, indexed by seed in order; a ValueError naming
+    `what` unless all ran the same seeds, since every comparison pairs runs by seed."""
+    by = {n: runs[runs[column] == n].set_index("seed").sort_index() for n in names}
+    seeds = {n: tuple(t.index) for n, t in by.items()}
+    if len(set(seeds.values())) != 1:
+        raise ValueError(f"{what}: the {column}s ran different seeds {seeds}; the comparison "
+                         "pairs runs by seed")
+    return by
+
+
 def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) -> pd.DataFrame:
     """One row per trajectory and metric; see the module docstring for the columns."""
     controllers = _ordered(metrics["controller"])
@@ -140,12 +152,8 @@ def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) ->
     pairs = {b: paired_runs(metrics, b) for b in baselines if CANDIDATE in controllers}
     rows = []
     for trajectory in _ordered(metrics["trajectory"]):
-        runs = metrics[metrics["trajectory"] == trajectory]
-        by = {c: runs[runs["controller"] == c].set_index("seed").sort_index() for c in controllers}
-        seeds = {c: tuple(t.index) for c, t in by.items()}
-        if len(set(seeds.values())) != 1:
-            raise ValueError(f"trajectory {trajectory!r}: the controllers ran different seeds "
-                             f"{seeds}; the comparison pairs runs by seed")
+        by = by_seed(metrics[metrics["trajectory"] == trajectory], "controller", controllers,
+                     f"trajectory {trajectory!r}")
         for metric in METRICS:
             row: dict[str, object] = {"trajectory": trajectory, "metric": metric,
                                       "unit": UNITS[metric],
