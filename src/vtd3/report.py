@@ -322,8 +322,8 @@ def job_costs(benchmarks: Mapping[str, Sequence[Path]]) -> dict[str, Any]:
         # Snakemake writes "NA" for what it could not measure (a job too short to sample).
         cpu, rss = (pd.to_numeric(runs[c], errors="coerce") for c in ("cpu_time", "max_rss"))
         rows.append({"rule": rule, "jobs": len(paths), "wall (min)": runs["s"].sum() / 60,
-                     "largest job (min)": runs["s"].max() / 60, "CPU (min)": cpu.sum(min_count=1) / 60,
-                     "peak memory (MB)": rss.max()})
+                     "largest job (min)": runs["s"].max() / 60,
+                     "CPU (min)": cpu.sum(min_count=1) / 60, "peak memory (MB)": rss.max()})
     table = pd.DataFrame(rows).sort_values("wall (min)", ascending=False, kind="stable")
     minutes = {c: (lambda x: "-" if pd.isna(x) else f"{float(x):.2f}")
                for c in ("wall (min)", "largest job (min)", "CPU (min)")}

@@ -21,24 +21,9 @@ import numpy as np
 from vtd3.config import PX4Params
 from vtd3.sim.quadrotor import GRAVITY, DroneState, Quadrotor
 
-# The quaternion and vector helpers unpack to Python floats: the same float64 arithmetic, bit
-# for bit (a 40-step flight gives identical states), without numpy's per-scalar overhead on
-# every 240 Hz step. np.cross alone was a quarter of a training step's profile.
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    aw, ax, ay, az = a.tolist()
-    bw, bx, by, bz = b.tolist()
-    return np.array([
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ])
-
-
-def _quat_conj(q: np.ndarray) -> np.ndarray:
-    return np.array([q[0], -q[1], -q[2], -q[3]])
+# The 240 Hz loops (attitude, rate, allocation) compute on Python floats: numpy's overhead on
+# 3- and 4-vectors was most of a training step's profile (np.cross alone a quarter of it).
+# Quaternions are (w, x, y, z) tuples there.
 
 
 def _quat_from_rotation(R: np.ndarray) -> np.ndarray:
@@ -67,17 +52,38 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
-def _quat_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+def _quat_mul(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def _quat_conj(q: tuple[float, ...]) -> tuple[float, float, float, float]:
+    return (q[0], -q[1], -q[2], -q[3])
+
+
+def _body_z(q: tuple[float, ...]) -> tuple[float, float, float]:
+    """Body z in the world: the third column of the rotation matrix of q."""
+    w, x, y, z = q
+    return (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
+
+
+def _quat_between(u: tuple[float, ...], v: tuple[float, ...]) -> tuple[float, float, float, float]:
     """Shortest rotation taking unit vector u to unit vector v."""
-    w = 1.0 + float(u @ v)
-    axis = _cross(u, v)
+    u0, u1, u2 = u
+    v0, v1, v2 = v
+    w = 1.0 + (u0 * v0 + u1 * v1 + u2 * v2)
+    axis = (u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0)
     if w < 1e-9:  # opposite vectors: rotate about any axis orthogonal to u
-        axis = _cross(u, [1.0, 0.0, 0.0])
-        if np.linalg.norm(axis) < 1e-6:
-            axis = _cross(u, [0.0, 1.0, 0.0])
+        axis = (0.0, u2, -u1)  # u x (1, 0, 0)
+        if math.hypot(*axis) < 1e-6:
+            axis = (-u2, 0.0, u0)  # u x (0, 1, 0)
         w = 0.0
-    q = np.array([w, *axis])
-    return q / np.linalg.norm(q)
+    norm = math.sqrt(w * w + axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+    return (w / norm, axis[0] / norm, axis[1] / norm, axis[2] / norm)
 
 
 def _lowpass_alpha(cutoff_hz: float, dt: float) -> float:
@@ -183,39 +189,29 @@ class AttitudeControl:
     """PX4 AttitudeControl: tilt first, yaw with reduced weight, P gains to body rates."""
 
     def __init__(self, prm: PX4Params) -> None:
-        self.gains = np.array([prm.MC_ROLL_P, prm.MC_PITCH_P, prm.MC_YAW_P])
+        self.gains = (prm.MC_ROLL_P, prm.MC_PITCH_P, prm.MC_YAW_P)
         self.yaw_w = prm.MC_YAW_WEIGHT
-        self.rate_max = np.radians([prm.MC_ROLLRATE_MAX, prm.MC_PITCHRATE_MAX, prm.MC_YAWRATE_MAX])
+        self.rate_max = tuple(math.radians(r) for r in (
+            prm.MC_ROLLRATE_MAX, prm.MC_PITCHRATE_MAX, prm.MC_YAWRATE_MAX))
 
     def update(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        R = _rotation(q)
-        e_z, e_z_d = R[:, 2], _rotation(qd)[:, 2]
-        qd_red = _quat_mul(_quat_between(e_z, e_z_d), q)  # reduced attitude: tilt only
+        q, qd = tuple(q.tolist()), tuple(qd.tolist())
+        qd_red = _quat_mul(_quat_between(_body_z(q), _body_z(qd)), q)  # reduced attitude: tilt only
         q_mix = _quat_mul(_quat_conj(qd_red), qd)
         if q_mix[0] < 0:
-            q_mix = -q_mix
+            q_mix = tuple(-c for c in q_mix)
         w = min(max(q_mix[0], -1.0), 1.0)
         z = min(max(q_mix[3], -1.0), 1.0)
-        q_mix = np.array([math.cos(self.yaw_w * math.acos(w)), 0, 0,
-                          math.sin(self.yaw_w * math.asin(z))])
-        qd_full = _quat_mul(qd_red, q_mix)
-        qe = _quat_mul(_quat_conj(q), qd_full)
+        q_mix = (math.cos(self.yaw_w * math.acos(w)), 0.0, 0.0,
+                 math.sin(self.yaw_w * math.asin(z)))
+        qe = _quat_mul(_quat_conj(q), _quat_mul(qd_red, q_mix))
         if qe[0] < 0:
-            qe = -qe
-        rate_sp = 2.0 * qe[1:] * self.gains
+            qe = tuple(-c for c in qe)
+        rate_sp = [2.0 * e * g for e, g in zip(qe[1:], self.gains, strict=True)]
         # Restore the yaw gain that the yaw weight took away (PX4 does the same).
         if self.yaw_w > 1e-4:
             rate_sp[2] /= self.yaw_w
-        return np.clip(rate_sp, -self.rate_max, self.rate_max)
-
-
-def _rotation(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = q.tolist()
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+        return np.array([min(max(r, -m), m) for r, m in zip(rate_sp, self.rate_max, strict=True)])
 
 
 class RateControl:
@@ -223,32 +219,36 @@ class RateControl:
 
     def __init__(self, prm: PX4Params, dt: float) -> None:
         self.dt = dt
-        self.p = np.array([prm.MC_ROLLRATE_P, prm.MC_PITCHRATE_P, prm.MC_YAWRATE_P])
-        self.i = np.array([prm.MC_ROLLRATE_I, prm.MC_PITCHRATE_I, prm.MC_YAWRATE_I])
-        self.d = np.array([prm.MC_ROLLRATE_D, prm.MC_PITCHRATE_D, prm.MC_YAWRATE_D])
-        self.int_lim = np.array([prm.MC_RR_INT_LIM, prm.MC_PR_INT_LIM, prm.MC_YR_INT_LIM])
+        self.p = (prm.MC_ROLLRATE_P, prm.MC_PITCHRATE_P, prm.MC_YAWRATE_P)
+        self.i = (prm.MC_ROLLRATE_I, prm.MC_PITCHRATE_I, prm.MC_YAWRATE_I)
+        self.d = (prm.MC_ROLLRATE_D, prm.MC_PITCHRATE_D, prm.MC_YAWRATE_D)
+        self.int_lim = (prm.MC_RR_INT_LIM, prm.MC_PR_INT_LIM, prm.MC_YR_INT_LIM)
         self._alpha = _lowpass_alpha(prm.MC_DTERM_CUTOFF, dt)
         self.reset()
 
     def reset(self) -> None:
-        self.integral = np.zeros(3)
-        self._rate_f: np.ndarray | None = None
-        self._rate_prev = np.zeros(3)
+        self.integral = [0.0, 0.0, 0.0]
+        self._rate_f: list[float] | None = None
+        self._rate_prev = [0.0, 0.0, 0.0]
 
-    def update(self, rates: np.ndarray, rate_sp: np.ndarray) -> np.ndarray:
+    def update(self, rates: np.ndarray, rate_sp: np.ndarray) -> tuple[float, float, float]:
+        rates, rate_sp = rates.tolist(), rate_sp.tolist()
         if self._rate_f is None:
-            self._rate_f = rates.copy()
-            self._rate_prev = rates.copy()
-        self._rate_f = self._rate_f + self._alpha * (rates - self._rate_f)
-        ang_acc = (self._rate_f - self._rate_prev) / self.dt
-        self._rate_prev = self._rate_f.copy()
-        err = rate_sp - rates
-        torque = self.p * err + self.integral - self.d * ang_acc
-        # PX4 shrinks the integration of large errors (i_factor) to avoid wind-up in flips.
-        i_factor = np.clip(1.0 - (err / math.radians(400.0)) ** 2, 0.0, 1.0)
-        self.integral = np.clip(self.integral + i_factor * self.i * err * self.dt,
-                                -self.int_lim, self.int_lim)
-        return torque
+            self._rate_f = list(rates)
+            self._rate_prev = list(rates)
+        a, dt, limit = self._alpha, self.dt, math.radians(400.0)
+        torque = []
+        for k in range(3):
+            rate_f = self._rate_f[k] + a * (rates[k] - self._rate_f[k])
+            ang_acc = (rate_f - self._rate_prev[k]) / dt
+            self._rate_f[k] = self._rate_prev[k] = rate_f
+            err = rate_sp[k] - rates[k]
+            torque.append(self.p[k] * err + self.integral[k] - self.d[k] * ang_acc)
+            # PX4 shrinks the integration of large errors (i_factor) to avoid wind-up in flips.
+            i_factor = min(max(1.0 - (err / limit) ** 2, 0.0), 1.0)
+            self.integral[k] = min(max(self.integral[k] + i_factor * self.i[k] * err * dt,
+                                       -self.int_lim[k]), self.int_lim[k])
+        return tuple(torque)
 
 
 class ControlAllocator:
@@ -276,22 +276,26 @@ class ControlAllocator:
         M[:, :2] /= rp_scale
         M[:, 2] /= float(M[:, 2].max())
         self.M = M
+        # Its columns as floats, for the per-step arithmetic below.
+        self._rp = tuple(zip(M[:, 0].tolist(), M[:, 1].tolist(), strict=True))
+        self._yaw, self._thr = tuple(M[:, 2].tolist()), tuple(M[:, 3].tolist())
 
-    def allocate(self, torque: np.ndarray, collective: float) -> np.ndarray:
-        u_rp = self.M[:, :2] @ torque[:2]
-        u_thr = self.M[:, 3] * collective
-        u_yaw = self.M[:, 2] * torque[2]
-        u = u_rp + u_thr
+    def allocate(self, torque: tuple[float, float, float], collective: float) -> np.ndarray:
+        roll, pitch, yaw = torque
+        u_rp = [m0 * roll + m1 * pitch for m0, m1 in self._rp]
+        u_thr = [m * collective for m in self._thr]
+        u_yaw = [m * yaw for m in self._yaw]
+        u = [a + b for a, b in zip(u_rp, u_thr, strict=True)]
         # Keep roll/pitch authority: shift the collective, then scale roll/pitch if still over.
-        lo, hi = float(u.min()), float(u.max())
+        lo, hi = min(u), max(u)
         if hi - lo > 1.0:
             scale = 1.0 / (hi - lo)
-            u = u_rp * scale + u_thr
-            lo, hi = float(u.min()), float(u.max())
+            u = [a * scale + b for a, b in zip(u_rp, u_thr, strict=True)]
+            lo, hi = min(u), max(u)
         if hi > 1.0:
-            u -= hi - 1.0
+            u = [a - (hi - 1.0) for a in u]
         elif lo < 0.0:
-            u -= lo
+            u = [a - lo for a in u]
         # Add as much yaw as fits.
         k = 1.0
         for ui, yi in zip(u, u_yaw, strict=True):
@@ -299,7 +303,8 @@ class ControlAllocator:
                 k = min(k, (1.0 - ui) / yi)
             elif yi < 0 and ui + yi < 0.0:
                 k = min(k, -ui / yi)
-        return np.clip(u + max(k, 0.0) * u_yaw, 0.0, 1.0)
+        k = max(k, 0.0)
+        return np.array([min(max(a + k * y, 0.0), 1.0) for a, y in zip(u, u_yaw, strict=True)])
 
 
 class PX4Controller:
@@ -345,4 +350,4 @@ class PX4Controller:
 
     @property
     def tilt_setpoint(self) -> float:
-        return math.acos(max(-1.0, min(1.0, _rotation(self._q_sp)[2, 2])))
+        return math.acos(max(-1.0, min(1.0, _body_z(tuple(self._q_sp.tolist()))[2])))

@@ -59,9 +59,10 @@ class Quadrotor:
         self.max_thrust = params.rotor_thrust_coef * params.rotor_max_speed**2  # per rotor, N
         self.moment_ratio = params.rotor_moment_coef / params.rotor_thrust_coef  # Q/T, m
         self._lag = 1.0 - math.exp(-dt / params.motor_time_constant)
-        self._drag = np.array([params.drag_coef_xy, params.drag_coef_xy, params.drag_coef_z])
-        self._speeds = np.zeros(4)
-        self._speed_cmd = np.zeros(4)
+        self._drag = (params.drag_coef_xy, params.drag_coef_xy, params.drag_coef_z)
+        self._rotor_xy = tuple(tuple(xy) for xy in self.rotor_xy.tolist())
+        self._speeds = [0.0] * 4  # rotor speeds and their commands, rad/s
+        self._speed_cmd = [0.0] * 4
 
         half = [params.arm_length * 0.75, params.arm_length * 0.75, 0.05]
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
@@ -89,8 +90,8 @@ class Quadrotor:
         )
         p.resetBaseVelocity(self.uid, [0, 0, 0], [0, 0, 0], self.client)
         hover = math.sqrt(self.params.mass * GRAVITY / (4 * self.params.rotor_thrust_coef))
-        self._speeds[:] = hover
-        self._speed_cmd[:] = hover
+        self._speeds = [hover] * 4
+        self._speed_cmd = [hover] * 4
 
     def state(self) -> DroneState:
         pos, orn = p.getBasePositionAndOrientation(self.uid, self.client)
@@ -107,26 +108,36 @@ class Quadrotor:
     def command(self, u: np.ndarray) -> None:
         """Set the four normalised motor commands in [0, 1]; the ESC maps them linearly to
         thrust (w_cmd = w_max sqrt(u)), as PX4 assumes with THR_MDL_FAC = 0."""
-        self._speed_cmd = self.params.rotor_max_speed * np.sqrt(np.clip(u, 0.0, 1.0))
+        w_max = self.params.rotor_max_speed
+        self._speed_cmd = [w_max * math.sqrt(min(max(c, 0.0), 1.0)) for c in u.tolist()]
 
     def apply_forces(self, state: DroneState) -> None:
         """Advance the motor lag by one step and apply rotor and drag forces for the next one.
 
         `state` is the state just read for the controller, so PyBullet is queried once a step.
+        Python floats, not numpy: this runs at the physics rate on 4-vectors.
         """
-        self._speeds += self._lag * (self._speed_cmd - self._speeds)
-        w2 = self._speeds**2
-        thrust = self.params.rotor_thrust_coef * w2
-        torque_body = np.array([
-            float(self.rotor_xy[:, 1] @ thrust),
-            float(-self.rotor_xy[:, 0] @ thrust),
+        lag, k_f, k_m = self._lag, self.params.rotor_thrust_coef, self.params.rotor_moment_coef
+        self._speeds = [w + lag * (c - w) for w, c in zip(self._speeds, self._speed_cmd,
+                                                         strict=True)]
+        w2 = [w * w for w in self._speeds]
+        thrust = [k_f * x for x in w2]
+        torque_body = (
+            sum(y * t for (_, y), t in zip(self._rotor_xy, thrust, strict=True)),
+            sum(-x * t for (x, _), t in zip(self._rotor_xy, thrust, strict=True)),
             # A CCW rotor drags the airframe clockwise (negative z).
-            float(-self.rotor_ccw @ (self.params.rotor_moment_coef * w2)),
-        ])
-        R = state.rotation
-        force = R[:, 2] * thrust.sum() - self._drag * state.velocity
+            sum(-ccw * (k_m * x) for ccw, x in zip(_ROTOR_CCW, w2, strict=True)),
+        )
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = state.rotation.tolist()
+        total = sum(thrust)
+        vx, vy, vz = state.velocity.tolist()
+        dx, dy, dz = self._drag
+        force = [r02 * total - dx * vx, r12 * total - dy * vy, r22 * total - dz * vz]
+        tx, ty, tz = torque_body
+        torque = [r00 * tx + r01 * ty + r02 * tz, r10 * tx + r11 * ty + r12 * tz,
+                  r20 * tx + r21 * ty + r22 * tz]
         # World-frame force at the centre of mass and world-frame torque: PyBullet's LINK_FRAME
         # torque flag is unreliable, so the rotation is done here.
-        p.applyExternalForce(self.uid, -1, force.tolist(), state.position.tolist(), p.WORLD_FRAME,
+        p.applyExternalForce(self.uid, -1, force, state.position.tolist(), p.WORLD_FRAME,
                              self.client)
-        p.applyExternalTorque(self.uid, -1, (R @ torque_body).tolist(), p.WORLD_FRAME, self.client)
+        p.applyExternalTorque(self.uid, -1, torque, p.WORLD_FRAME, self.client)
