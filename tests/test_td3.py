@@ -165,6 +165,9 @@ def test_stacked_states_reach_the_actor_oldest_first(tmp_path):
     # A loss restarts the stack, as the end of a training episode does.
     controller.act(None)
     np.testing.assert_allclose(controller.act(c), expected([0, 0, *c]), atol=1e-5)
+    # The policy map's steady point: every stacked frame is the state, as after hovering there.
+    controller.reset(at=b)
+    np.testing.assert_allclose(controller.act(b), expected([*b, *b]), atol=1e-5)
 
 
 def test_previous_command_is_observed_in_training_and_in_rollouts(tmp_path):

@@ -1,7 +1,8 @@
 """Fig. 17 (not in the paper): what each trained TD3 policy does over the state plane.
 
 For a grid of (s1, s2) the actor's command (vx, vy) / Max is drawn as a colour map, with the
-previous command at rest (zero) where the actor sees it, one column per seed and one row per
+previous command at rest (zero) where the actor sees it and, where it sees stacked frames, the
+earlier ones equal to this one (the drone hovering there), one column per seed and one row per
 axis (with td3.action increment, the first command from rest is the change the actor asks for,
 at most max_increment). A PD controller's map is two planes: vx grows with s1 alone and vy
 falls with s2 alone, so the zero contours are the axes. A policy whose contours wander off
@@ -30,13 +31,13 @@ S2 = np.linspace(-0.8, 0.8, 81)  # the training placements' -0.75 to +0.78 with 
 
 def policy_map(model_path: str | os.PathLike[str], params: TD3Params,
                max_speed: float) -> np.ndarray:
-    """(2, len(S2), len(S1)): the command / Max on each axis over the grid, from a fresh
-    controller (previous command zero, no stacked history) for every point."""
+    """(2, len(S2), len(S1)): the command / Max on each axis over the grid, from a controller
+    reset at each point (previous command zero, stacked frames the same state)."""
     controller = TD3Controller(model_path, max_speed, params)
     out = np.empty((2, len(S2), len(S1)))
     for i, s2 in enumerate(S2):
         for j, s1 in enumerate(S1):
-            controller.reset()
+            controller.reset(at=(float(s1), float(s2)))
             out[:, i, j] = controller.act((float(s1), float(s2))) / max_speed
     return out
 

@@ -327,9 +327,15 @@ class TD3Controller:
             )
         self.reset()
 
-    def reset(self) -> None:
+    def reset(self, at: tuple[float, float] | None = None) -> None:
+        """A fresh flight: no command yet, and a stack of zeros; or, with `at`, a stack of
+        that state with the drone at rest, as if it had hovered there (the policy map's
+        steady point, where a zero history would read as a jump of the state)."""
         self._last = np.zeros(2)
         self._stack = np.zeros(self.model.observation_space.shape, dtype=np.float32)
+        if at is not None:
+            frame = [*at, 0.0, 0.0] if self.observe_command else list(at)
+            self._stack[:] = np.tile(np.asarray(frame, dtype=np.float32), self.params.frame_stack)
 
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:
