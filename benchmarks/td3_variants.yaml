@@ -35,3 +35,16 @@ variants:
   - name: G_moving_dense_caps_stack2
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2}}
+  # The stage-2 noise decays by 0.998 a step (the paper's), so it is under 0.02 Max after 1000
+  # of the base's 4000 noisy steps; in the paper's 500 it ends at 0.37 of its start. H decays it
+  # in the paper's proportion over the base's 4000 steps: 0.37 ** (1 / 4000) = 0.99975.
+  - name: H_moving_dense_caps_stack2_noise
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, noise_decay: 0.99975}}
+  # G's policies return less than PD in G's own training env (training_env_return.py): the
+  # budget, 50000 steps in the base's proportions with one gradient step per step collected
+  # (TD3's own ratio; the base's 10000 steps make four).
+  - name: G50k_moving_dense_caps_stack2_50k
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, random_steps: 10000,
+                noise_steps: 20000, policy_steps: 20000, gradient_steps: 50}}
