@@ -48,3 +48,9 @@ variants:
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, random_steps: 10000,
                 noise_steps: 20000, policy_steps: 20000, gradient_steps: 50}}
+  # G's policies change their command less than PD does (Rchange -0.003 to -0.03 a step against
+  # PD's -0.054 in the training env) and lag: CAPS prices exactly that change. I is G without
+  # CAPS (C with the stacked frames).
+  - name: I_moving_dense_stack2
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {frame_stack: 2}}
