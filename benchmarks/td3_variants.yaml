@@ -4,12 +4,16 @@
 # `base` is the fast path with the study's observation and reward (parked cars, the paper's
 # reward form with Rstability reachable on each axis), 10000 steps with four gradient steps
 # per step collected, so the rows do not move when config/config.yaml does.
+# The base also pins, at the schema's values, every key a variant's set changes, so that a
+# study config that sets one (a parked car, one frame, no CAPS, the paper's reward form) leaves
+# each row as measured.
 base:
-  env: {box: projected, box_noise: detector}
+  env: {box: projected, box_noise: detector, moving_fraction: 0.0}
   td3: {random_steps: 2000, noise_steps: 4000, policy_steps: 4000, gradient_steps: 200,
-        observe_command: true}
-  reward: {near_s1: 0.05, near_s2: 0.1, still_speed: 0.5, stability_axes: each,
-           weights: [100.0, 0.1, 1.0], lost_target: -150.0}
+        observe_command: true, frame_stack: 1, caps_temporal: 0.0, caps_spatial: 0.0,
+        action: absolute, noise_decay: 0.998}
+  reward: {form: paper, near_s1: 0.05, near_s2: 0.1, still_speed: 0.5, stability_axes: each,
+           weights: [100.0, 0.1, 1.0], lost_target: -150.0, dense_weights: [1.0, 1.0]}
 variants:
   - name: A_fast_path
     set: {}
