@@ -34,12 +34,11 @@ import yaml
 
 from vtd3.config import load_config, merge, read_yaml
 from vtd3.metrics import command_diagnostics, tracking_metrics
+from vtd3.tables import QUALITY_BAR as BAR
 
 ROOT = Path(__file__).resolve().parents[1]
 SHOWN = ["Xdif", "Ydif", "JvX", "JvY", "JrmsX", "JrmsY", "chatter_x", "chatter_y", "flips_x",
          "flips_y", "seen_visible"]
-# The issue's bar: TD3's mean over seeds against PD's, on every trajectory.
-BAR = {"Xdif": 1.0, "Ydif": 1.10, "JvX": 1.25, "JvY": 1.25}
 
 
 def variant_config(overlay: dict, perception: str):

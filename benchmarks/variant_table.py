@@ -18,10 +18,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from vtd3.tables import QUALITY_BAR as BAR
+
 ROOT = Path(__file__).resolve().parents[1]
 MEANS = ["Xdif", "Ydif", "JvX", "JvY"]
 RANGES = [("chatter_x", "chatter_y"), ("flips_x", "flips_y")]
-BAR = {"Xdif": 1.0, "Ydif": 1.10, "JvX": 1.25, "JvY": 1.25}  # td3_variant.BAR
 
 
 def means(folder: Path, seeds: list[int]) -> pd.DataFrame:
