@@ -1,6 +1,7 @@
 # The full study, sized for a 2-core CPU. Only the study's choices are here; every other key takes
 # its default from config/schema.yaml. Overlays: config/smoke.yaml (CI), config/paper.yaml (GPU).
-seeds: [0, 1, 2]
+# Five seeds: the tables pair PD's and TD3's runs by seed for the bootstrap intervals.
+seeds: [0, 1, 2, 3, 4]
 # pd: the paper-style PD with hand gains; pd_tuned: its gains searched (rule tune_pd, pd_search).
 controllers: [pd, pd_tuned, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
@@ -12,23 +13,34 @@ perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
-# TD3 in four times the paper's 2000 steps, the stages in the paper's proportions: with 2000
-# steps (config/paper.yaml) the policy loses or flees the car on 8 of 12 rollouts. The actor
-# also sees its previous command, and Rstability can be earned, on each axis: with the paper's
-# state and thresholds the policy chattered between full-speed commands and missed the issue's
-# bar on |s1| and |s2| (paper/departures.yaml; README, "TD3: what we changed and why").
+# TD3 as variant G of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
+# without rendering (projected boxes with the detector's fitted box error), cars driving in
+# half the episodes, the dense reward, CAPS, and the last two observations stacked, each with
+# the previous command; 10000 steps with four gradient steps per step collected. On five seeds
+# it tracks like the rendered recipe it replaces (8000 steps with YOLO in the loop, three
+# seeds) at a third of its training cost. Every change from the paper is listed in the report
+# (paper/departures.yaml); config/paper.yaml puts the paper's recipe back.
+env:
+  box: projected
+  box_noise: detector
+  moving_fraction: 0.5
 td3:
-  random_steps: 4000
-  noise_steps: 2000
-  policy_steps: 2000
+  random_steps: 2000
+  noise_steps: 4000
+  policy_steps: 4000
+  gradient_steps: 200
   observe_command: true
+  frame_stack: 2
+  caps_temporal: 0.5
+  caps_spatial: 0.5
 reward:
+  form: dense
+  lost_target: -250.0
   near_s1: 0.05
   near_s2: 0.1
   still_speed: 0.5
   stability_axes: each
   weights: [100.0, 0.1, 1.0]
-  lost_target: -150.0
 
 # Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
 # 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays

@@ -21,10 +21,9 @@ perception: oracle
 report:
   publish: false
   videos: [triangular]
-# TD3 on the training fast path (env.box: projected), with exact boxes: a one-epoch detector
-# finds no car to fit its box noise on. The full config renders its training frames.
+# TD3 on the training fast path, as the full config, with exact boxes: a one-epoch detector
+# finds no car to fit its box noise on, so CAPS' spatial noise is given here.
 env:
-  box: projected
   box_noise: none
 # TD3: 200 steps (100 random, 50 noisy, 50 pure policy), 4 updates of 50 gradient steps: the
 # training job runs in seconds; the policy is not expected to track yet.
@@ -33,6 +32,7 @@ td3:
   noise_steps: 50
   policy_steps: 50
   gradient_steps: 50
+  caps_sigma: [0.01, 0.03]
 # The PD search in 3 trials on one single-leg tuning path (seconds), and one held-out
 # trajectory, the short one with a wall: the smoke DAG covers tune_pd, pd_tuned and heldout.
 pd_search:

@@ -195,6 +195,18 @@
     best at s1 = 0, 0.1 and 0.3 alike, where s1 > 0 calls for +x. README, "TD3: what we changed
     and why", has the numbers of each variant.
   when: {td3.observe_command: true}
+- topic: TD3 observation, two stacked frames
+  paper: The state is (s1, s2) of Eqs. (7)-(8), of the current frame.
+  ours: >-
+    The actor and the critics see the last two observations, oldest first (td3.frame_stack 2,
+    SB3's VecFrameStack; zeros before the first after a reset), each with its previous command.
+  reason: >-
+    A PD acts on the change of the state and a velocity-form PI on s_t - s_t-1; with one frame
+    the policy cannot see how fast the box moves, so it cannot tell a car that pulls away from
+    one that stands. With YOLO in the rollouts (benchmarks/td3_variants.yaml, variant D on
+    seeds 0-3 against G on seeds 0-4) the second frame cut the mean Xdif by 26-51 % and the mean
+    Ydif by 42-61 % on the four trajectories (README, "TD3 on the fast path").
+  when: {td3.frame_stack: 2}
 - topic: TD3 reward, which state gates Rspeed and Rstability
   paper: Eqs. (11)-(12) test s1, s2 and the speeds fb, lr without a time index.
   ours: >-
@@ -208,8 +220,8 @@
   ours: >-
     The episode terminates on that step with reward reward.lost_target, which the config check
     keeps below -(W2 + W3) v / (1 - gamma), the worst return of going on, so that losing the car
-    never pays: -50 against -30 with the paper's weights (config/paper.yaml), -150 against -110
-    with the study's (config/config.yaml). The observation is the last state seen. In rollouts
+    never pays: -50 against -30 with the paper's reward and weights (config/paper.yaml), -250
+    against -(We + Wc) / (1 - gamma) = -200 with the study's dense reward (config/config.yaml). The observation is the last state seen. In rollouts
     the TD3 controller then hovers (td3.lost_target), like the PD.
   reason: Without a box there is no state; ending the episode keeps the replay buffer free of made-up states.
   when: {controllers: td3}
@@ -238,7 +250,8 @@
     gradient steps per update, tau, the policy delay and the target policy noise are not given;
     Explore_noise 0.15 with decay 0.998 without units.
   ours: >-
-    SB3 TD3 with train_freq 50 and 500 gradient steps per update, starting after the random
+    SB3 TD3 with train_freq 50 and td3.gradient_steps per update (500 in config/paper.yaml, 200
+    in the study's 10000 steps), starting after the random
     steps of stage 1 (SB3 learning_starts); tau 0.005, policy delay 2, target noise 0.2 clipped at
     0.5 (TD3 defaults); the exploration noise is in units of the max action, its std decays by
     0.998 per step of stage 2 only, and it is off in stage 3.
@@ -257,15 +270,17 @@
 - topic: TD3 training budget
   paper: 2000 steps (Table 2 MAX_STEPS) in three stages of 1000, 500 and 500.
   ours: >-
-    8000 steps, the stages in the paper's proportions (4000 random, 2000 noisy, 2000 pure
-    policy); config/paper.yaml keeps 2000.
+    10000 steps on the training fast path: 2000 random, 4000 noisy, 4000 pure policy, with an
+    update of 200 gradient steps every 50 steps (four per step collected); config/paper.yaml
+    keeps 2000 steps and 500 gradient steps an update.
   reason: >-
     In our PyBullet plant (PX4-style velocity loop lagging the 0.3 s step, pixel-quantised box)
     2000 steps left a policy that fled or lost the car on 8 of 12 rollouts (3 seeds x 4
     trajectories, measured with the oracle perception and the paper's state and reward, at an
-    earlier commit); after 8000 steps it had the car in view at the end of all 12. The Training
-    section gives this run's tracking error at the end of training.
-  when: {td3.random_steps: 4000}
+    earlier commit). On the fast path a step costs its physics and its updates alone, so five
+    seeds of 10000 steps cost less than three of the 8000 rendered steps the study trained with
+    before. The Training section gives this run's tracking error at the end of training.
+  when: {td3.random_steps: 2000}
 - topic: TD3 training boxes, the fast path
   paper: Every training step renders the simulator's frame and runs YOLOv8 + BoT-SORT on it.
   ours: >-

@@ -16,6 +16,22 @@ def config_with(**overlay: object) -> Config:
     return load_config(merge(read_yaml(ROOT / "config" / "config.yaml"), overlay))
 
 
+# The training recipe the env and TD3 unit tests are about: boxes from the perception each test
+# passes (rendered frames), parked cars, the paper's reward form, one observation, no CAPS. The
+# study's config/config.yaml trains otherwise (variant G of benchmarks/td3_variants.yaml); the
+# fast path, moving cars, the dense reward, stacking and CAPS each have tests of their own.
+RENDERED_TRAINING = {
+    "env": {"box": "perception", "box_noise": "none", "moving_fraction": 0.0},
+    "reward": {"form": "paper", "lost_target": -150.0},
+    "td3": {"frame_stack": 1, "caps_temporal": 0.0, "caps_spatial": 0.0},
+}
+
+
+def rendered_config_with(**overlay: object) -> Config:
+    """The study config with RENDERED_TRAINING, then `overlay`, merged on top."""
+    return config_with(**merge(RENDERED_TRAINING, overlay))
+
+
 @pytest.fixture(scope="session")
 def cfg() -> Config:
     return load_config(ROOT / "config" / "config.yaml")

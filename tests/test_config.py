@@ -39,7 +39,7 @@ BAD = [
     ({"env": {"legs": [0, 2]}}, "env/legs/0"),
     ({"env": {"box": "mesh"}}, "env/box"),
     ({"reward": {"form": "dense", "lost_target": -150.0}}, "reward/lost_target"),
-    ({"td3": {"caps_spatial": 1.0}}, "td3/caps_sigma"),
+    ({"td3": {"caps_spatial": 1.0}, "env": {"box_noise": "none"}}, "td3/caps_sigma"),
     ({"perception": "yolo_sort"}, "perception"),
     ({"ablation": {"perceptions": ["oracle", "sort"]}}, "ablation/perceptions/1"),
     ({"ablation": {"perceptions": ["yolo"]}}, "ablation/perceptions"),  # the study's alone
@@ -98,4 +98,4 @@ def test_smoke_and_paper_overlays_are_valid():
         path = ROOT / "config" / name
         if path.exists():
             load_config(read_yaml(ROOT / "config" / "config.yaml", path))
-    assert load_config(base).seeds == (0, 1, 2)
+    assert load_config(base).seeds == (0, 1, 2, 3, 4)  # issue 12: five seeds by default

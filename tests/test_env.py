@@ -7,7 +7,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-from conftest import config_with
+from conftest import rendered_config_with
 from stable_baselines3.common.env_checker import check_env
 
 from vtd3.control.pd import PDController
@@ -20,7 +20,7 @@ def oracle(flight):
 
 
 def make(**overlay) -> VisualTrackingEnv:
-    cfg = config_with(camera={"width": 320, "height": 180}, **overlay)
+    cfg = rendered_config_with(camera={"width": 320, "height": 180}, **overlay)
     return gym.make(ENV_ID, cfg=cfg, perception=oracle).unwrapped
 
 
@@ -141,8 +141,8 @@ def test_moving_fraction_mixes_parked_and_moving_episodes():
 def test_fast_path_renders_nothing_and_sees_what_the_camera_would():
     from vtd3.evaluation import make_training_perception
 
-    cfg = config_with(camera={"width": 320, "height": 180}, env={"box": "projected",
-                                                                  "box_noise": "none"})
+    cfg = rendered_config_with(camera={"width": 320, "height": 180},
+                               env={"box": "projected", "box_noise": "none"})
     fast = VisualTrackingEnv(cfg, make_training_perception(cfg, {}, seed=0))
     slow = VisualTrackingEnv(cfg, oracle)
     try:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import config_with
+from conftest import rendered_config_with
 
 from vtd3.config import Config, ConfigError
 from vtd3.control.td3 import (
@@ -25,7 +25,7 @@ from vtd3.sim.camera import Box
 
 # A short run: 60 random steps, 40 noisy, 20 pure policy; an update of 10 gradient steps every
 # 20 steps; a new car placement every 30 steps. The actor sees the paper's state (s1, s2) alone;
-# the study's previous-command observation has its own test.
+# the study's previous-command observation has its own test (conftest.RENDERED_TRAINING).
 SHORT = {"random_steps": 60, "noise_steps": 40, "policy_steps": 20, "train_freq": 20,
          "gradient_steps": 10, "batch_size": 16, "observe_command": False}
 GRID = np.array([[s1, s2] for s1 in (-0.5, -0.1, 0.0, 0.1, 0.5) for s2 in (-0.5, 0.0, 0.5, 2.0)],
@@ -33,8 +33,8 @@ GRID = np.array([[s1, s2] for s1 in (-0.5, -0.1, 0.0, 0.1, 0.5) for s2 in (-0.5,
 
 
 def short_cfg(**td3) -> Config:
-    return config_with(camera={"width": 320, "height": 180}, env={"relocate_steps": 30},
-                       td3={**SHORT, **td3})
+    return rendered_config_with(camera={"width": 320, "height": 180},
+                                env={"relocate_steps": 30}, td3={**SHORT, **td3})
 
 
 def oracle(flight):
@@ -53,8 +53,8 @@ def test_stages_follow_the_config():
 
 
 def test_noise_is_zero_then_decaying_gaussian_then_zero():
-    cfg = config_with(td3={"random_steps": 3, "noise_steps": 4000, "policy_steps": 1,
-                           "noise_sigma": 0.15, "noise_decay": 0.998})
+    cfg = rendered_config_with(td3={"random_steps": 3, "noise_steps": 4000, "policy_steps": 1,
+                                    "noise_sigma": 0.15, "noise_decay": 0.998})
     noise = StagedGaussianNoise(cfg.td3, 2, np.random.default_rng(0))
     assert noise.std(2) == 0.0 and noise.std(4003) == 0.0
     assert noise.std(3) == pytest.approx(0.15)
@@ -242,11 +242,12 @@ def test_config_rejects_a_lost_target_penalty_that_pays():
     # -(W2 + W3) v / (1 - gamma) = -(0.1 + 0.2) / 0.01 = -30 with the schema's W3 = 0.2.
     paper_weights = {"weights": [100.0, 0.1, 0.2]}
     with pytest.raises(ConfigError, match=r"reward/lost_target.*-30"):
-        config_with(reward={**paper_weights, "lost_target": -20.0})
-    assert config_with(reward={**paper_weights, "lost_target": -31.0}).reward.lost_target == -31.0
+        rendered_config_with(reward={**paper_weights, "lost_target": -20.0})
+    cfg = rendered_config_with(reward={**paper_weights, "lost_target": -31.0})
+    assert cfg.reward.lost_target == -31.0
     # The study's W3 = 1 moves the bound to -110.
     with pytest.raises(ConfigError, match=r"reward/lost_target.*-110"):
-        config_with(reward={"lost_target": -100.0})
+        rendered_config_with(reward={"lost_target": -100.0})
 
 
 def test_policy_map_is_the_controller_over_the_state_grid(trained, tmp_path):
