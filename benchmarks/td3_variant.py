@@ -41,6 +41,13 @@ SHOWN = ["Xdif", "Ydif", "JvX", "JvY", "JrmsX", "JrmsY", "chatter_x", "chatter_y
          "flips_y", "seen_visible"]
 
 
+def read_variants(path: Path) -> list[dict]:
+    """The variants of a {base, variants: [{name, set}]} file, each set merged onto the base."""
+    spec = yaml.safe_load(path.read_text())
+    return [{"name": v["name"], "set": merge(spec.get("base") or {}, v["set"] or {})}
+            for v in spec["variants"]]
+
+
 def variant_config(overlay: dict, perception: str):
     return load_config(merge(read_yaml(ROOT / "config/config.yaml"),
                              {**overlay, "perception": perception}))
@@ -155,9 +162,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
     args = parser.parse_args()
     if args.variants:
-        spec = yaml.safe_load(args.variants.read_text())
-        variants = [{"name": v["name"], "set": merge(spec.get("base") or {}, v["set"] or {})}
-                    for v in spec["variants"]]
+        variants = read_variants(args.variants)
         if args.only:  # in the order given
             by_name = {v["name"]: v for v in variants}
             variants = [by_name[name] for name in args.only]

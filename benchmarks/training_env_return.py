@@ -3,7 +3,7 @@ is higher under the reward TD3 was trained on?
 
     nice -n 10 python benchmarks/training_env_return.py --variant G_moving_dense_caps_stack2 \
         [--variants benchmarks/td3_variants.yaml] [--model results/variants/NAME/seed0/model.zip]
-        [--episodes 40] [--seed 0] [--perception projected]
+        [--episodes 40] [--seed 0]
 
 This separates the two ways TD3 can lose to PD. If PD's return in the training env is higher
 than the policy's, TD3 did not find what its reward asks for (an optimisation failure: more
@@ -12,10 +12,10 @@ the reward asks for something else than what the rollouts measure, and no traini
 that. Episode k is reset with seed (seed + k) for every controller, so the placements and the
 moving cars' paths are the same; the projected boxes draw their noise from the same seed.
 
-The variant's config is built as benchmarks/td3_variant.py builds it (config/config.yaml, the
-variants file's base, the variant's set). Printed per controller: the mean undiscounted and
-discounted (td3.gamma) return per episode, the episodes that lost the car, the mean of the dense
-reward's terms and of |s1| and |s2|.
+The variant's config is the one benchmarks/td3_variant.py trains it with (its read_variants and
+variant_config: config/config.yaml, the variants file's base, the variant's set). Printed per
+controller: the mean undiscounted and discounted (td3.gamma) return per episode, the episodes
+that lost the car, the mean of the dense reward's terms and of |s1| and |s2|.
 """
 
 from __future__ import annotations
@@ -24,9 +24,8 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-import yaml
+from td3_variant import read_variants, variant_config
 
-from vtd3.config import load_config, merge, read_yaml
 from vtd3.control.pd import PDController
 from vtd3.control.td3 import TD3Controller
 from vtd3.env import VisualTrackingEnv
@@ -35,13 +34,12 @@ from vtd3.evaluation import make_training_perception
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def variant_config(variants: Path, name: str):
-    spec = yaml.safe_load(variants.read_text())
-    by_name = {v["name"]: v for v in spec["variants"]}
+def variant_of(variants: Path, name: str):
+    """The config td3_variant.py trains `name` with (the perception plays no part here)."""
+    by_name = {v["name"]: v["set"] for v in read_variants(variants)}
     if name not in by_name:
         raise SystemExit(f"--variant {name!r} is not in {variants}; it has {sorted(by_name)}")
-    overlay = merge(spec.get("base") or {}, by_name[name]["set"] or {})
-    return load_config(merge(read_yaml(ROOT / "config/config.yaml"), overlay))
+    return variant_config(by_name[name], "oracle")
 
 
 def action_of(command: np.ndarray, last: np.ndarray, cfg) -> np.ndarray:
@@ -91,7 +89,7 @@ def main() -> None:
     parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
     args = parser.parse_args()
 
-    cfg = variant_config(args.variants, args.variant)
+    cfg = variant_of(args.variants, args.variant)
     if cfg.env.box != "projected":
         raise SystemExit(f"variant {args.variant} trains on rendered frames (env.box "
                          f"{cfg.env.box!r}); this check flies the fast path only")
