@@ -50,12 +50,13 @@ Damage = Callable[[Path], None]
 
 
 def fast_cfg() -> Config:
-    """Small camera, one 18 m leg (62 control steps), 40 TD3 steps on the fast path."""
+    """Small camera, one 18 m leg (62 control steps), 40 TD3 steps on the fast path with exact
+    boxes (so CAPS' spatial noise is given, as config/smoke.yaml gives it)."""
     return config_with(
         camera={"width": 320, "height": 180},
         env={"box": "projected", "box_noise": "none", "relocate_steps": 10},
         td3={"random_steps": 20, "noise_steps": 10, "policy_steps": 10, "train_freq": 10,
-             "gradient_steps": 2, "batch_size": 16},
+             "gradient_steps": 2, "batch_size": 16, "caps_sigma": [0.01, 0.03]},
         trajectories={"short": {"waypoints": [[30, 100], [45, 110]]}}, evaluate=["short"])
 
 

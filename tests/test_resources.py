@@ -106,11 +106,15 @@ def world_cycle(cfg: Config) -> Callable[[int], None]:
     return cycle
 
 
+# Without the fitted box noise the config asks for CAPS' spatial noise (td3.caps_sigma).
+EXACT_BOXES_CAPS = {"caps_sigma": [0.01, 0.03]}
 KINDS = {
     "training env, projected box": lambda: env_cycle(config_with(
-        camera=SMALL_CAMERA, env={"box": "projected", "box_noise": "none"})),
+        camera=SMALL_CAMERA, env={"box": "projected", "box_noise": "none"},
+        td3=EXACT_BOXES_CAPS)),
     "training env, rendered oracle": lambda: env_cycle(config_with(
-        camera=SMALL_CAMERA, env={"box": "perception"}, perception="oracle")),
+        camera=SMALL_CAMERA, env={"box": "perception"}, perception="oracle",
+        td3=EXACT_BOXES_CAPS)),
     "rollout world": lambda: world_cycle(config_with(camera=SMALL_CAMERA)),
 }
 

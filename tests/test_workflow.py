@@ -41,7 +41,9 @@ OUTPUT_DIRS = ("rollouts", "metrics", "controller", "detector", "dataset", "tabl
 # The long jobs (simulation, training): the interruptions wait for one of them to be running.
 LONG_JOBS = ("results/rollouts/", "results/controller/", "results/detector/", "results/dataset/")
 START_TIMEOUT_S = 300
-RUN_TIMEOUT_S = 480
+# A guard against a hung run, not a speed check (speed lives in benchmarks/): the smoke run takes
+# a few minutes on an idle 2-core host and ran past 480 s beside a detector training.
+RUN_TIMEOUT_S = 1200
 
 
 def copy_repo(dst: Path) -> Path:
