@@ -17,9 +17,9 @@ report:
 # without rendering (projected boxes with the detector's fitted box error), cars driving in
 # half the episodes, the dense reward, CAPS, and the last two observations stacked, each with
 # the previous command; 10000 steps with four gradient steps per step collected. On five seeds
-# it tracks like the rendered recipe it replaces (8000 steps with YOLO in the loop, three
-# seeds) at a third of its training cost. Every change from the paper is listed in the report
-# (paper/departures.yaml); config/paper.yaml puts the paper's recipe back.
+# it tracks about as well as the rendered recipe it replaces (8000 steps with YOLO in the loop,
+# three seeds) at a quarter of its training cost. Every change from the paper is listed in the
+# report (paper/departures.yaml); config/paper.yaml puts the paper's recipe back.
 env:
   box: projected
   box_noise: detector
