@@ -225,7 +225,7 @@ def test_whole_metrics_json_is_read(outputs):
                          ids=["cut in half", "empty"])
 def test_damaged_model_zip_is_named_by_load_model(outputs, tmp_path, damage, what):
     whole = load_model(outputs["dir"] / "model.zip")
-    # Two stacked frames of (s1, s2) and the previous command, as the study trains.
+    # The configured stack of (s1, s2) and the previous command (two frames in the study).
     assert whole.observation_space.shape == (4 * outputs["cfg"].td3.frame_stack,)
     path = damaged(outputs, "model.zip", tmp_path, damage)
     assert path.stat().st_size < (outputs["dir"] / "model.zip").stat().st_size

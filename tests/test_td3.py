@@ -24,8 +24,9 @@ from vtd3.perception.oracle import OraclePerception
 from vtd3.sim.camera import Box
 
 # A short run: 60 random steps, 40 noisy, 20 pure policy; an update of 10 gradient steps every
-# 20 steps; a new car placement every 30 steps. The actor sees the paper's state (s1, s2) alone;
-# the study's previous-command observation has its own test (conftest.RENDERED_TRAINING).
+# 20 steps; a new car placement every 30 steps; the rendered recipe of conftest.RENDERED_TRAINING.
+# The actor sees the paper's state (s1, s2) alone; the study's previous-command observation has
+# its own test.
 SHORT = {"random_steps": 60, "noise_steps": 40, "policy_steps": 20, "train_freq": 20,
          "gradient_steps": 10, "batch_size": 16, "observe_command": False}
 GRID = np.array([[s1, s2] for s1 in (-0.5, -0.1, 0.0, 0.1, 0.5) for s2 in (-0.5, 0.0, 0.5, 2.0)],
