@@ -174,12 +174,14 @@ def main() -> None:
     inputs = {"weights": args.weights or default_detector(), "box_noise": args.box_noise}
     pd_out = args.out / f"pd_{args.perception}"
     with ProcessPoolExecutor(args.jobs) as pool:
-        pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")
-                   for s in args.seeds if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
+        # The trainings first: the longest jobs first leave the short PD rollouts to fill the
+        # pool's tail, so two workers finish together.
         jobs = {v["name"]: [pool.submit(run_seed, v["set"] or {}, args.perception, inputs, s,
                                         args.out / v["name"] / f"seed{s}")
                             for s in args.seeds]
                 for v in variants}
+        pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")
+                   for s in args.seeds if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
         for job in pd_jobs:
             job.result()
         for v in variants:

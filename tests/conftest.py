@@ -27,6 +27,11 @@ RENDERED_TRAINING = {
 }
 
 
+# Exact boxes (env.box_noise: none) leave CAPS' spatial noise to td3.caps_sigma, which the config
+# check then asks for: the smoke config's value, for every test that trains on exact boxes.
+EXACT_BOXES_CAPS_SIGMA = read_yaml(ROOT / "config" / "smoke.yaml")["td3"]["caps_sigma"]
+
+
 def rendered_config_with(**overlay: object) -> Config:
     """The study config with RENDERED_TRAINING, then `overlay`, merged on top."""
     return config_with(**merge(RENDERED_TRAINING, overlay))

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import config_with
+from conftest import EXACT_BOXES_CAPS_SIGMA, config_with
 
 from vtd3.config import Config
 from vtd3.control.plots import TrainingLogError, read_training_log
@@ -56,7 +56,7 @@ def fast_cfg() -> Config:
         camera={"width": 320, "height": 180},
         env={"box": "projected", "box_noise": "none", "relocate_steps": 10},
         td3={"random_steps": 20, "noise_steps": 10, "policy_steps": 10, "train_freq": 10,
-             "gradient_steps": 2, "batch_size": 16, "caps_sigma": [0.01, 0.03]},
+             "gradient_steps": 2, "batch_size": 16, "caps_sigma": EXACT_BOXES_CAPS_SIGMA},
         trajectories={"short": {"waypoints": [[30, 100], [45, 110]]}}, evaluate=["short"])
 
 

@@ -30,7 +30,7 @@ from collections.abc import Callable
 import numpy as np
 import pybullet as p
 import pytest
-from conftest import config_with
+from conftest import EXACT_BOXES_CAPS_SIGMA, config_with
 
 from vtd3.config import Config
 from vtd3.env import VisualTrackingEnv
@@ -106,8 +106,7 @@ def world_cycle(cfg: Config) -> Callable[[int], None]:
     return cycle
 
 
-# Without the fitted box noise the config asks for CAPS' spatial noise (td3.caps_sigma).
-EXACT_BOXES_CAPS = {"caps_sigma": [0.01, 0.03]}
+EXACT_BOXES_CAPS = {"caps_sigma": EXACT_BOXES_CAPS_SIGMA}
 KINDS = {
     "training env, projected box": lambda: env_cycle(config_with(
         camera=SMALL_CAMERA, env={"box": "projected", "box_noise": "none"},
