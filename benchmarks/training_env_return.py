@@ -16,6 +16,19 @@ The variant's config is the one benchmarks/td3_variant.py trains it with (its re
 variant_config: config/config.yaml, the variants file's base, the variant's set). Printed per
 controller: the mean undiscounted and discounted (td3.gamma) return per episode, the episodes
 that lost the car, the mean of the dense reward's terms and of |s1| and |s2|.
+
+Then, on the states the policy visits (PD shadowing it on the same boxes), where the
+optimisation fails: its critic's value of the policy's own action against the discounted
+return that followed (the critic's bias; the tail after a truncation bootstrapped with the
+critic, as TD3 does), and the critic's value of PD's action there against the policy's. A
+critic that prefers PD's action on many states has an actor that does not climb it; a critic
+that prefers the policy's action while PD returns more is wrong about PD's actions, which
+training never tried. With --branches N, that is checked on N states without the critic: at a
+random step of an episode, the policy's action or PD's is flown, then the policy to the end
+(a fresh env of the same seed for each branch, so both see the same placement and box noise up
+to that step), and the discounted returns are compared with the critic's guess of their
+difference. If no single step of PD's improves on the policy's while PD's whole flight returns
+more, the policy is a local optimum that TD3's greedy update cannot leave on this observation.
 """
 
 from __future__ import annotations
@@ -24,6 +37,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+import torch
 from td3_variant import read_variants, variant_config
 
 from vtd3.control.pd import PDController
@@ -79,6 +93,124 @@ def episodes(cfg, controller, inputs: dict, seed: int, count: int) -> dict[str, 
             "lost": lost, "Rerror": Rerror, "Rchange": Rchange, "s1": s1, "s2": s2}
 
 
+def critic_check(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: int,
+                 count: int) -> dict[str, float]:
+    """The policy's critic on the policy's own states (module docstring), over `count`
+    episodes with the same placements as `episodes`."""
+    env = VisualTrackingEnv(cfg, make_training_perception(cfg, inputs, seed))
+    gamma = cfg.td3.gamma
+    observations, own, pds, to_go = [], [], [], []
+    tails = []  # (first index of the episode, its length, the observation after its last step)
+    for k in range(count):
+        state, _ = env.reset(seed=seed + k)
+        td3.reset()
+        pd.reset()
+        last = np.zeros(2)
+        rewards, start, tail = [], len(observations), None
+        for _ in range(cfg.env.relocate_steps):
+            seen = tuple(float(s) for s in state)
+            command = td3.act(seen)
+            observations.append(td3.observation)
+            own.append(action_of(command, last, cfg))
+            pds.append(action_of(pd.act(seen), last, cfg))
+            state, reward, terminated, truncated, info = env.step(own[-1])
+            last = info["command"]
+            rewards.append(reward)
+            if terminated:
+                break
+            if truncated:
+                td3.act(tuple(float(s) for s in state))
+                tail = td3.observation
+                break
+        returns = np.zeros(len(rewards))
+        running = 0.0
+        for t in reversed(range(len(rewards))):
+            running = rewards[t] + gamma * running
+            returns[t] = running
+        to_go.extend(returns)
+        tails.append((start, len(rewards), tail))
+    env.close()
+    critic = td3.model.critic
+    with torch.no_grad():
+        obs = torch.as_tensor(np.array(observations), dtype=torch.float32)
+        q_own = critic(obs, torch.as_tensor(np.array(own), dtype=torch.float32))[0].squeeze(1)
+        q_pd = critic(obs, torch.as_tensor(np.array(pds), dtype=torch.float32))[0].squeeze(1)
+        target = np.array(to_go)
+        for start, length, tail in tails:  # a truncated episode's value goes on past its end
+            if tail is None:
+                continue
+            tail_obs = torch.as_tensor(tail[None], dtype=torch.float32)
+            tail_q = float(critic(tail_obs, td3.model.actor(tail_obs))[0])
+            target[start:start + length] += gamma ** np.arange(length, 0, -1) * tail_q
+    q_own, q_pd = q_own.numpy(), q_pd.numpy()
+    return {"states": len(target), "q_own": float(q_own.mean()),
+            "returned": float(target.mean()), "prefers_pd": float((q_pd > q_own).mean()),
+            "pd_minus_own": float((q_pd - q_own).mean())}
+
+
+def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: int,
+                  deviate_at: int, take_pd: bool) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """The discounted return from step `deviate_at` of the episode of `seed`, flying the policy
+    except at that step, where PD's command is flown if `take_pd`; with the observation and the
+    two actions (policy's, PD's) at that step. A truncated episode's tail is the critic's value.
+    None where the policy loses the car before that step."""
+    env = VisualTrackingEnv(cfg, make_training_perception(cfg, inputs, seed))
+    state, _ = env.reset(seed=seed)
+    td3.reset()
+    pd.reset()
+    last = np.zeros(2)
+    gamma, value = cfg.td3.gamma, 0.0
+    for t in range(cfg.env.relocate_steps):
+        seen = tuple(float(s) for s in state)
+        command, pd_command = td3.act(seen), pd.act(seen)
+        if t == deviate_at:
+            at = (td3.observation, action_of(command, last, cfg), action_of(pd_command, last, cfg))
+            if take_pd:
+                command = pd_command
+                td3._last = pd_command.copy()  # its next observation holds the command flown
+        state, reward, terminated, truncated, info = env.step(action_of(command, last, cfg))
+        last = info["command"]
+        if t >= deviate_at:
+            value += gamma ** (t - deviate_at) * reward
+        if terminated:
+            break
+        if truncated:
+            td3.act(tuple(float(s) for s in state))
+            obs = torch.as_tensor(td3.observation[None], dtype=torch.float32)
+            with torch.no_grad():
+                tail = float(td3.model.critic(obs, td3.model.actor(obs))[0])
+            value += gamma ** (t + 1 - deviate_at) * tail
+            break
+    env.close()
+    if t < deviate_at:
+        return None
+    return value, at[0], np.stack(at[1:])
+
+
+def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: int,
+                        count: int) -> dict[str, float]:
+    """PD's action at one step against the policy's, by rollouts and by the critic, on `count`
+    episodes (seed + k) at a step drawn uniformly from the first half of each."""
+    steps = np.random.default_rng(seed).integers(0, cfg.env.relocate_steps // 2, count)
+    true, guessed = [], []
+    for k, deviate_at in enumerate(steps):
+        own = branch_return(cfg, td3, pd, inputs, seed + k, int(deviate_at), False)
+        if own is None:
+            continue
+        own, obs, actions = own
+        with_pd = branch_return(cfg, td3, pd, inputs, seed + k, int(deviate_at), True)[0]
+        with torch.no_grad():
+            q = td3.model.critic(torch.as_tensor(np.stack([obs, obs]), dtype=torch.float32),
+                                 torch.as_tensor(actions, dtype=torch.float32))[0].squeeze(1)
+        true.append(with_pd - own)
+        guessed.append(float(q[1] - q[0]))
+    true, guessed = np.array(true), np.array(guessed)
+    return {"count": len(true), "mean": float(true.mean()),
+            "sem": float(true.std(ddof=1) / np.sqrt(len(true))), "better": float((true > 0).mean()),
+            "guessed": float(np.mean(guessed)),
+            "agree": float((np.sign(true) == np.sign(guessed)).mean())}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=Path, default=ROOT / "benchmarks/td3_variants.yaml")
@@ -86,6 +218,8 @@ def main() -> None:
     parser.add_argument("--model", type=Path, help="default: results/variants/VARIANT/seedN")
     parser.add_argument("--episodes", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--branches", type=int, default=0,
+                        help="states on which to fly PD's action once, then the policy")
     parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
     args = parser.parse_args()
 
@@ -106,6 +240,19 @@ def main() -> None:
         print(f"{name:4s} return {m['return']:9.2f}  discounted {m['discounted']:9.2f}  "
               f"lost {m['lost']:3d}  Rerror {m['Rerror']:.3f}  Rchange {m['Rchange']:.4f}  "
               f"|s1| {m['s1']:.3f}  |s2| {m['s2']:.3f}", flush=True)
+    c = critic_check(cfg, controllers["td3"], controllers["pd"], inputs, args.seed,
+                     args.episodes)
+    print(f"critic on the policy's {c['states']} states: Q(s, policy) {c['q_own']:.2f} against "
+          f"the discounted return that followed {c['returned']:.2f}; Q(s, PD's action) above "
+          f"Q(s, policy) on {100 * c['prefers_pd']:.0f} % of them, by {c['pd_minus_own']:+.3f} "
+          "on average", flush=True)
+    if args.branches:
+        d = one_step_deviations(cfg, controllers["td3"], controllers["pd"], inputs, args.seed,
+                                args.branches)
+        print(f"PD's action once, then the policy, on {d['count']} states: the discounted return "
+              f"changes by {d['mean']:+.3f} +- {d['sem']:.3f} (s.e.), up on "
+              f"{100 * d['better']:.0f} % of them; the critic guessed {d['guessed']:+.3f}, with "
+              f"the sign right on {100 * d['agree']:.0f} %", flush=True)
 
 
 if __name__ == "__main__":

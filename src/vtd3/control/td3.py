@@ -337,6 +337,11 @@ class TD3Controller:
             frame = [*at, 0.0, 0.0] if self.observe_command else list(at)
             self._stack[:] = np.tile(np.asarray(frame, dtype=np.float32), self.params.frame_stack)
 
+    @property
+    def observation(self) -> np.ndarray:
+        """What the actor saw on the last `act`: the vector its critic scores too."""
+        return self._stack.copy()
+
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:
             self._stack[:] = 0.0
