@@ -11,7 +11,7 @@ base:
   env: {box: projected, box_noise: detector, moving_fraction: 0.0}
   td3: {random_steps: 2000, noise_steps: 4000, policy_steps: 4000, gradient_steps: 200,
         observe_command: true, frame_stack: 1, caps_temporal: 0.0, caps_spatial: 0.0,
-        action: absolute, noise_decay: 0.998}
+        action: absolute, noise_decay: 0.998, warmup: random}
   reward: {form: paper, near_s1: 0.05, near_s2: 0.1, still_speed: 0.5, stability_axes: each,
            weights: [100.0, 0.1, 1.0], lost_target: -150.0, dense_weights: [1.0, 1.0]}
 variants:
@@ -58,3 +58,9 @@ variants:
   - name: I_moving_dense_stack2
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {frame_stack: 2}}
+  # G's critics rank PD's action 0.3 to 0.9 below their policy's where flying it once gains a
+  # little (training_env_return.py --branches): their stage 1 was random actions, then their
+  # own. J lets the PD baseline fly stage 1, with the stage-2 noise's start added.
+  - name: J_moving_dense_caps_stack2_pdwarmup
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, warmup: pd}}

@@ -27,8 +27,10 @@ training never tried. With --branches N, that is checked on N states without the
 random step of an episode, the policy's action or PD's is flown, then the policy to the end
 (a fresh env of the same seed for each branch, so both see the same placement and box noise up
 to that step), and the discounted returns are compared with the critic's guess of their
-difference. If no single step of PD's improves on the policy's while PD's whole flight returns
-more, the policy is a local optimum that TD3's greedy update cannot leave on this observation.
+difference; once with the policy flying the steps before (its own states: could TD3's greedy
+step gain there?), once with PD flying them (PD's states: by the performance difference lemma,
+J(PD) - J(policy) is the discounted sum of exactly this advantage along PD's flights, so it is
+where PD's better return comes from, and where the critic has to see it).
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from td3_variant import read_variants, variant_config
 
 from vtd3.control.pd import PDController
 from vtd3.control.td3 import TD3Controller
-from vtd3.env import VisualTrackingEnv
+from vtd3.env import VisualTrackingEnv, action_for_command
 from vtd3.evaluation import make_training_perception
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,9 +60,7 @@ def variant_of(variants: Path, name: str):
 
 def action_of(command: np.ndarray, last: np.ndarray, cfg) -> np.ndarray:
     """The env action that makes it fly `command` (m/s) after `last`, in either action mode."""
-    if cfg.td3.action == "increment":
-        return (command - last) / (cfg.td3.max_increment * cfg.sim.max_speed)
-    return command / cfg.sim.max_speed
+    return action_for_command(command, last, cfg.sim.max_speed, cfg.td3)
 
 
 def episodes(cfg, controller, inputs: dict, seed: int, count: int) -> dict[str, float]:
@@ -149,25 +149,27 @@ def critic_check(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: 
 
 
 def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: int,
-                  deviate_at: int, take_pd: bool) -> tuple[float, np.ndarray, np.ndarray] | None:
-    """The discounted return from step `deviate_at` of the episode of `seed`, flying the policy
-    except at that step, where PD's command is flown if `take_pd`; with the observation and the
-    two actions (policy's, PD's) at that step. A truncated episode's tail is the critic's value.
-    None where the policy loses the car before that step."""
+                  lead: str, deviate_at: int, take_pd: bool
+                  ) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """The discounted return from step `deviate_at` of the episode of `seed`: `lead` ("pd" or
+    "policy") flies the steps before it, PD's command (`take_pd`) or the policy's that step,
+    the policy the rest; with the policy's observation and both actions (policy's, PD's) at
+    that step. A truncated episode's tail is the critic's value. None where the car is lost
+    before that step."""
     env = VisualTrackingEnv(cfg, make_training_perception(cfg, inputs, seed))
     state, _ = env.reset(seed=seed)
     td3.reset()
     pd.reset()
     last = np.zeros(2)
-    gamma, value = cfg.td3.gamma, 0.0
+    gamma, value, at = cfg.td3.gamma, 0.0, None
     for t in range(cfg.env.relocate_steps):
         seen = tuple(float(s) for s in state)
         command, pd_command = td3.act(seen), pd.act(seen)
         if t == deviate_at:
             at = (td3.observation, action_of(command, last, cfg), action_of(pd_command, last, cfg))
-            if take_pd:
-                command = pd_command
-                td3._last = pd_command.copy()  # its next observation holds the command flown
+        if (t < deviate_at and lead == "pd") or (t == deviate_at and take_pd):
+            command = pd_command
+            td3.flew(command)
         state, reward, terminated, truncated, info = env.step(action_of(command, last, cfg))
         last = info["command"]
         if t >= deviate_at:
@@ -182,23 +184,24 @@ def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed:
             value += gamma ** (t + 1 - deviate_at) * tail
             break
     env.close()
-    if t < deviate_at:
+    if at is None:
         return None
     return value, at[0], np.stack(at[1:])
 
 
 def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: int,
-                        count: int) -> dict[str, float]:
+                        count: int, lead: str) -> dict[str, float]:
     """PD's action at one step against the policy's, by rollouts and by the critic, on `count`
-    episodes (seed + k) at a step drawn uniformly from the first half of each."""
+    episodes (seed + k) at a step drawn uniformly from the first half of each, `lead` flying
+    the steps before it."""
     steps = np.random.default_rng(seed).integers(0, cfg.env.relocate_steps // 2, count)
     true, guessed = [], []
     for k, deviate_at in enumerate(steps):
-        own = branch_return(cfg, td3, pd, inputs, seed + k, int(deviate_at), False)
+        own = branch_return(cfg, td3, pd, inputs, seed + k, lead, int(deviate_at), False)
         if own is None:
             continue
         own, obs, actions = own
-        with_pd = branch_return(cfg, td3, pd, inputs, seed + k, int(deviate_at), True)[0]
+        with_pd = branch_return(cfg, td3, pd, inputs, seed + k, lead, int(deviate_at), True)[0]
         with torch.no_grad():
             q = td3.model.critic(torch.as_tensor(np.stack([obs, obs]), dtype=torch.float32),
                                  torch.as_tensor(actions, dtype=torch.float32))[0].squeeze(1)
@@ -206,8 +209,8 @@ def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict,
         guessed.append(float(q[1] - q[0]))
     true, guessed = np.array(true), np.array(guessed)
     return {"count": len(true), "mean": float(true.mean()),
-            "sem": float(true.std(ddof=1) / np.sqrt(len(true))), "better": float((true > 0).mean()),
-            "guessed": float(np.mean(guessed)),
+            "sem": float(true.std(ddof=1) / np.sqrt(len(true))),
+            "better": float((true > 0).mean()), "guessed": float(np.mean(guessed)),
             "agree": float((np.sign(true) == np.sign(guessed)).mean())}
 
 
@@ -246,11 +249,11 @@ def main() -> None:
           f"the discounted return that followed {c['returned']:.2f}; Q(s, PD's action) above "
           f"Q(s, policy) on {100 * c['prefers_pd']:.0f} % of them, by {c['pd_minus_own']:+.3f} "
           "on average", flush=True)
-    if args.branches:
+    for lead in ("policy", "pd") if args.branches else ():
         d = one_step_deviations(cfg, controllers["td3"], controllers["pd"], inputs, args.seed,
-                                args.branches)
-        print(f"PD's action once, then the policy, on {d['count']} states: the discounted return "
-              f"changes by {d['mean']:+.3f} +- {d['sem']:.3f} (s.e.), up on "
+                                args.branches, lead)
+        print(f"PD's action once, then the policy, on {d['count']} states {lead} flew to: the "
+              f"discounted return changes by {d['mean']:+.3f} +- {d['sem']:.3f} (s.e.), up on "
               f"{100 * d['better']:.0f} % of them; the critic guessed {d['guessed']:+.3f}, with "
               f"the sign right on {100 * d['agree']:.0f} %", flush=True)
 

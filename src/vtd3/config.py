@@ -291,6 +291,7 @@ class TD3Params:
     train_freq: int
     gradient_steps: int
     random_steps: int
+    warmup: str
     noise_steps: int
     policy_steps: int
     noise_sigma: float

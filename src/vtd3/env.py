@@ -172,6 +172,18 @@ def command_from_action(action: np.ndarray, previous: np.ndarray, max_speed: flo
     return u * max_speed
 
 
+def action_for_command(command: np.ndarray, previous: np.ndarray, max_speed: float,
+                       params: TD3Params) -> np.ndarray:
+    """The actor's output in [-1, 1]^2 that flies `command` (m/s) after `previous`: the inverse
+    of `command_from_action`, clipped to what one action can ask for."""
+    command = np.asarray(command, dtype=float)
+    if params.action == "increment":
+        u = (command - np.asarray(previous, dtype=float)) / (params.max_increment * max_speed)
+    else:
+        u = command / max_speed
+    return np.clip(u, -1.0, 1.0)
+
+
 def _on_ground(x: float, y: float) -> bool:
     """Whether (x, y) lies on the ground, at least GROUND_MARGIN inside its edge."""
     reach = GROUND_HALF_SIZE - GROUND_MARGIN

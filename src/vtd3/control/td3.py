@@ -5,6 +5,7 @@ terms in the actor loss, where td3.caps_* ask for them), with the paper's three 
 onto SB3's own mechanisms:
 
     stage 1  random actions     steps [0, random_steps)          SB3 learning_starts
+             (or, td3.warmup pd, the PD baseline with noise: `vtd3.control.warmup`)
     stage 2  policy + noise     next noise_steps                 `StagedGaussianNoise`
     stage 3  pure policy        next policy_steps                the same noise, now zero
 
@@ -42,6 +43,7 @@ from tqdm import tqdm
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
 from vtd3.control.reward import TERMS
+from vtd3.control.warmup import PDDemonstrator, PDWarmupCapsTD3, PDWarmupTD3
 from vtd3.env import VisualTrackingEnv, command_from_action
 from vtd3.jobs import atomic_path
 from vtd3.rollout import PerceptionFactory
@@ -71,7 +73,8 @@ def stage_of(step: int, params: TD3Params) -> int:
 
 class StagedGaussianNoise(ActionNoise):
     """The paper's exploration noise: N(0, sigma_k) with sigma_k = sigma * decay^k on the k-th
-    step of stage 2, zero in stages 1 and 3.
+    step of stage 2, zero in stage 3 and in stage 1, whose actions are random; sigma in stage 1
+    where PD flies it (td3.warmup pd), so that its demonstrations vary around PD's commands.
 
     SB3 calls the noise once per environment step from step 0 (it also adds it to the random
     actions of learning_starts), so the call count is the training step; `reset`, which SB3
@@ -83,12 +86,15 @@ class StagedGaussianNoise(ActionNoise):
         self.start = params.random_steps
         self.stop = params.random_steps + params.noise_steps
         self.sigma, self.decay = params.noise_sigma, params.noise_decay
+        self.warmup_sigma = params.noise_sigma if params.warmup == "pd" else 0.0
         self.dim, self.rng = dim, rng
         self.calls = 0
 
     def std(self, step: int) -> float:
-        """The noise std on training step `step` (0 outside stage 2)."""
-        if self.start <= step < self.stop:
+        """The noise std on training step `step`."""
+        if step < self.start:
+            return self.warmup_sigma
+        if step < self.stop:
             return self.sigma * self.decay ** (step - self.start)
         return 0.0
 
@@ -138,6 +144,8 @@ def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
 
     def make() -> gym.Env:
         env = VisualTrackingEnv(cfg, perception)
+        if cfg.td3.warmup == "pd":
+            env = PDDemonstrator(env, cfg)
         return PreviousCommand(env) if cfg.td3.observe_command else env
 
     return VecCheckNan(VecFrameStack(DummyVecEnv([make]), cfg.td3.frame_stack),
@@ -194,14 +202,19 @@ def observed_state_dims(params: TD3Params) -> list[int]:
 def build_model(cfg: Config, env: VecEnv, seed: int,
                 caps_sigma: tuple[float, float] | None = None) -> TD3:
     """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing);
-    `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise on (s1, s2)."""
+    `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise on (s1, s2);
+    either with the PD baseline flying stage 1 where td3.warmup is pd."""
     p = cfg.td3
     noise_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
     caps = {}
     if p.caps_temporal > 0 or p.caps_spatial > 0:
         caps = {"caps_temporal": p.caps_temporal, "caps_spatial": p.caps_spatial,
                 "caps_sigma": caps_sigma or (0.0, 0.0), "state_dims": observed_state_dims(p)}
-    return (CapsTD3 if caps else TD3)(
+    if p.warmup == "pd":
+        algorithm = PDWarmupCapsTD3 if caps else PDWarmupTD3
+    else:
+        algorithm = CapsTD3 if caps else TD3
+    return algorithm(
         "MlpPolicy",
         env,
         learning_rate=p.learning_rate,
@@ -341,6 +354,11 @@ class TD3Controller:
     def observation(self) -> np.ndarray:
         """What the actor saw on the last `act`: the vector its critic scores too."""
         return self._stack.copy()
+
+    def flew(self, command: np.ndarray) -> None:
+        """`command` (m/s) was flown instead of the last `act`'s (a diagnostic overrode it):
+        the next observation holds the command flown, as in training."""
+        self._last = np.asarray(command, dtype=float).copy()
 
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:

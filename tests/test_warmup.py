@@ -1,0 +1,84 @@
+"""Stage 1 flown by the PD baseline (td3.warmup: pd): what lands in the replay buffer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import config_with
+
+from vtd3.config import Config, ConfigError
+from vtd3.control.td3 import StagedGaussianNoise, train_td3
+from vtd3.control.warmup import PDWarmupTD3
+from vtd3.env import action_for_command, command_from_action
+from vtd3.evaluation import make_training_perception
+
+
+def fast_cfg(**td3) -> Config:
+    """The fast path with exact boxes, the paper's state, no CAPS: 200 PD steps, then 20."""
+    return config_with(
+        env={"box": "projected", "box_noise": "none", "relocate_steps": 40},
+        td3={"random_steps": 200, "noise_steps": 10, "policy_steps": 10, "train_freq": 10,
+             "gradient_steps": 2, "batch_size": 16, "observe_command": False,
+             "frame_stack": 1, "caps_temporal": 0.0, "caps_spatial": 0.0, "warmup": "pd",
+             **td3})
+
+
+def pd_actions(cfg: Config, observations: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """The hand PD's commands / Max on buffered states, its derivative restarting per episode."""
+    kp, kd, period = np.array(cfg.pd.kp), np.array(cfg.pd.kd), cfg.sim.control_period_s
+    sign = np.array([1.0, -1.0])
+    previous = np.where(starts[:, None], observations, np.roll(observations, 1, axis=0))
+    command = sign * (kp * observations + kd * (observations - previous) / period)
+    return np.clip(command, -cfg.sim.max_speed, cfg.sim.max_speed) / cfg.sim.max_speed
+
+
+def stage_one(cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stage 1's buffered states, actions, and which of them start an episode."""
+    training = train_td3(cfg, make_training_perception(cfg, {}, 0), seed=5, progress=False)
+    assert isinstance(training.model, PDWarmupTD3)
+    buffer, n = training.model.replay_buffer, cfg.td3.random_steps
+    dones = buffer.dones[:n, 0].astype(bool)
+    starts = np.concatenate([[True], dones[:-1]])
+    return buffer.observations[:n, 0], buffer.actions[:n, 0], starts
+
+
+def test_without_noise_stage_one_flies_the_pd_baseline():
+    cfg = fast_cfg(noise_sigma=0.0)
+    observations, actions, starts = stage_one(cfg)
+    assert starts.sum() >= 5  # several placements, so the derivative restarts are exercised
+    np.testing.assert_allclose(actions, pd_actions(cfg, observations, starts), atol=1e-5)
+
+
+def test_stage_one_noise_is_the_stage_two_start_around_pd():
+    cfg = fast_cfg(noise_sigma=0.15)
+    observations, actions, starts = stage_one(cfg)
+    noise = actions - pd_actions(cfg, observations, starts)
+    free = np.abs(actions) < 1.0  # clipping at +-1 cuts the noise off
+    assert free.mean() > 0.8
+    assert noise[free].std() == pytest.approx(0.15, rel=0.15)
+    assert abs(noise[free].mean()) < 0.03
+    # The paper's warmup (random actions) draws no noise in stage 1; PD's draws the start's.
+    schedule = StagedGaussianNoise(cfg.td3, 2, np.random.default_rng(0))
+    assert schedule.std(0) == 0.15 and schedule.std(200) == 0.15
+    paper = StagedGaussianNoise(fast_cfg(warmup="random").td3, 2, np.random.default_rng(0))
+    assert paper.std(0) == 0.0 and paper.std(200) == 0.15
+
+
+@pytest.mark.parametrize("mode", ["absolute", "increment"])
+def test_action_for_command_inverts_command_from_action(mode):
+    params = fast_cfg(action=mode, max_increment=0.25, observe_command=True).td3
+    previous, max_speed = np.array([1.0, -2.0]), 6.0
+    for command in ([0.5, -1.5], [2.0, -0.5], [-6.0, 6.0]):
+        action = action_for_command(np.array(command), previous, max_speed, params)
+        assert np.all(np.abs(action) <= 1.0)
+        flown = command_from_action(action, previous, max_speed, params)
+        # Reachable commands are flown exactly; farther ones as far as one increment goes.
+        expected = np.array(command)
+        if mode == "increment":
+            expected = np.clip(expected, previous - 0.25 * max_speed, previous + 0.25 * max_speed)
+        np.testing.assert_allclose(flown, expected, atol=1e-9)
+
+
+def test_warmup_must_be_random_or_pd():
+    with pytest.raises(ConfigError, match="td3/warmup"):
+        fast_cfg(warmup="expert")
