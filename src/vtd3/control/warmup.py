@@ -2,14 +2,14 @@
 
 The paper fills stage 1 with uniformly random actions. A critic trained from those, and then
 from its own policy with a noise that decays within a thousand steps, has seen few of the
-actions a tracking controller takes on the states where it tracks. Measured on variant G's
-policies (`benchmarks/training_env_return.py --branches`): flying PD's command once, then the
-policy, changes the discounted return by +0.01 to +0.06, while the critic puts it 0.3 to 0.9
-below the policy's own, so the actor's greedy step never moves toward PD's law although PD's
-flights return more. With `warmup: pd` the PD baseline flies stage 1, with the stage-2 noise's
-initial std added (`StagedGaussianNoise`), so the critic starts from the states a tracking
-flight visits and the actions around PD's there, as DDPGfD seeds its buffer with demonstrations
-(Vecerik et al., 2017). Stages 2 and 3 are the paper's.
+actions a tracking controller takes on the states where it tracks. On variant G's policies
+(`benchmarks/training_env_return.py --branches`, numbers in the README) flying PD's command
+once, then the policy, gains a little, while the critic ranks it well below the policy's own:
+the actor's greedy step does not move toward PD's law although PD's flights return more.
+With `warmup: pd` the PD baseline flies stage 1, with the stage-2 noise's initial std added
+(`StagedGaussianNoise`), so the critic starts from the states a tracking flight visits and the
+actions around PD's there, as DDPGfD seeds its buffer with demonstrations (Vecerik et al.,
+2017). Stages 2 and 3 are the paper's.
 
 Two parts: `PDDemonstrator`, a wrapper of the training env that flies a shadow PD on the same
 states and offers its command as an action (`demonstration`), and `PDWarmup`, a mixin for SB3's
