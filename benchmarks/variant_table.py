@@ -2,12 +2,15 @@
 variant and one for PD, each the mean over the variant's seeds per trajectory.
 
     python benchmarks/variant_table.py NAME [NAME ...] [--out results/variants]
+        [--seeds 0 1 2 3] [--perception yolo]
 
 Rows: Xdif, Ydif, JvX, JvY per trajectory (in the order flown), the range over the trajectories
 of the command's chatter and sign flips per axis and of the share of frames with the car seen
 where at least half of it is visible, and then the issue's bar (checks met of 16) against PD's
 mean over the same seeds. Reads OUT/NAME/variant.json and OUT/NAME/seedN/metrics.csv, and PD's
 OUT/pd_PERCEPTION/seedN/metrics.csv; every variant must have been flown with one perception.
+--seeds gives the rows of those seeds alone, also for a variant whose run has not finished
+(no variant.json yet: its perception is then --perception's).
 """
 
 from __future__ import annotations
@@ -61,8 +64,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="+")
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
+    parser.add_argument("--seeds", type=int, nargs="+", help="these seeds of every variant")
+    parser.add_argument("--perception", default="yolo",
+                        help="with --seeds: a variant without variant.json was flown with it")
     args = parser.parse_args()
-    specs = {n: json.loads((args.out / n / "variant.json").read_text()) for n in args.names}
+    specs = {}
+    for name in args.names:
+        spec = args.out / name / "variant.json"
+        if spec.exists():
+            specs[name] = json.loads(spec.read_text())
+        elif not args.seeds:
+            raise SystemExit(f"{spec} does not exist (its run has not finished): give --seeds")
+        else:
+            specs[name] = {"perception": args.perception}
+        if args.seeds:
+            specs[name]["seeds"] = args.seeds
     perceptions = {s["perception"] for s in specs.values()}
     if len(perceptions) != 1:
         raise SystemExit(f"the variants were flown with different perceptions {perceptions}")
