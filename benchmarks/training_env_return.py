@@ -93,6 +93,16 @@ def episodes(cfg, controller, inputs: dict, seed: int, count: int) -> dict[str, 
             "lost": lost, "Rerror": Rerror, "Rchange": Rchange, "s1": s1, "s2": s2}
 
 
+def q_value(td3: TD3Controller, observations, actions=None) -> np.ndarray:
+    """The policy's first critic at (observation, action) rows; with no actions, at the
+    actor's own: the state's value under the policy, as TD3 bootstraps a truncation."""
+    obs = torch.as_tensor(np.asarray(observations), dtype=torch.float32)
+    with torch.no_grad():
+        act = td3.model.actor(obs) if actions is None else torch.as_tensor(
+            np.asarray(actions), dtype=torch.float32)
+        return td3.model.critic(obs, act)[0].squeeze(1).numpy()
+
+
 def critic_check(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: int,
                  count: int) -> dict[str, float]:
     """The policy's critic on the policy's own states (module docstring), over `count`
@@ -130,19 +140,12 @@ def critic_check(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: 
         to_go.extend(returns)
         tails.append((start, len(rewards), tail))
     env.close()
-    critic = td3.model.critic
-    with torch.no_grad():
-        obs = torch.as_tensor(np.array(observations), dtype=torch.float32)
-        q_own = critic(obs, torch.as_tensor(np.array(own), dtype=torch.float32))[0].squeeze(1)
-        q_pd = critic(obs, torch.as_tensor(np.array(pds), dtype=torch.float32))[0].squeeze(1)
-        target = np.array(to_go)
-        for start, length, tail in tails:  # a truncated episode's value goes on past its end
-            if tail is None:
-                continue
-            tail_obs = torch.as_tensor(tail[None], dtype=torch.float32)
-            tail_q = float(critic(tail_obs, td3.model.actor(tail_obs))[0])
+    q_own, q_pd = q_value(td3, observations, own), q_value(td3, observations, pds)
+    target = np.array(to_go)
+    for start, length, tail in tails:  # a truncated episode's value goes on past its end
+        if tail is not None:
+            tail_q = float(q_value(td3, tail[None])[0])
             target[start:start + length] += gamma ** np.arange(length, 0, -1) * tail_q
-    q_own, q_pd = q_own.numpy(), q_pd.numpy()
     return {"states": len(target), "q_own": float(q_own.mean()),
             "returned": float(target.mean()), "prefers_pd": float((q_pd > q_own).mean()),
             "pd_minus_own": float((q_pd - q_own).mean())}
@@ -178,10 +181,7 @@ def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed:
             break
         if truncated:
             td3.act(tuple(float(s) for s in state))
-            obs = torch.as_tensor(td3.observation[None], dtype=torch.float32)
-            with torch.no_grad():
-                tail = float(td3.model.critic(obs, td3.model.actor(obs))[0])
-            value += gamma ** (t + 1 - deviate_at) * tail
+            value += gamma ** (t + 1 - deviate_at) * float(q_value(td3, td3.observation[None])[0])
             break
     env.close()
     if at is None:
@@ -202,9 +202,7 @@ def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict,
             continue
         own, obs, actions = own
         with_pd = branch_return(cfg, td3, pd, inputs, seed + k, lead, int(deviate_at), True)[0]
-        with torch.no_grad():
-            q = td3.model.critic(torch.as_tensor(np.stack([obs, obs]), dtype=torch.float32),
-                                 torch.as_tensor(actions, dtype=torch.float32))[0].squeeze(1)
+        q = q_value(td3, np.stack([obs, obs]), actions)
         true.append(with_pd - own)
         guessed.append(float(q[1] - q[0]))
     true, guessed = np.array(true), np.array(guessed)
