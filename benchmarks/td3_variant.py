@@ -4,7 +4,7 @@
     nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
         [--only NAME ...] [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
         [--weights DETECTOR] [--box-noise results/detector/box_noise.json]
-        [--out results/variants]
+        [--out results/variants] [--keep benchmarks/variants]
 
 A variant is config/config.yaml with the YAML mapping of its `set` merged on top; --variants
 reads {base, variants: [{name, set}]}, each set merged onto the base. Every seed trains with
@@ -19,12 +19,19 @@ the mean over seeds beside PD's; variant.json. Printed per variant: the training
 steps, the mean of each metric and diagnostic per trajectory for TD3 and PD, and the issue's
 bar on each trajectory (TD3 Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 %
 above).
+
+Kept in the repository as each seed finishes, under KEEP/NAME/seed{N} (and KEEP/pd_PERCEPTION):
+metrics.csv, seed.json with the variant's set, the perception and the commit that ran it, and
+curve.csv, the training log's means per 1000 steps. results/ goes with the machine; these few
+kB a seed are what benchmarks/variant_table.py builds the README's table from.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
+import subprocess
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -80,11 +87,59 @@ def fly(cfg, controller: str, inputs: dict, seed: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path) -> dict:
-    """Train and fly one seed (in a worker process, on one thread); a seed whose seed.json
-    exists is done and is read back, so an interrupted run resumes where it stopped."""
+CURVE_BLOCK = 1000  # training steps per row of curve.csv
+
+
+def learning_curve(log: pd.DataFrame, block: int = CURVE_BLOCK) -> pd.DataFrame:
+    """The training log's means per `block` steps: the reward, each of its terms and |s1|, |s2|
+    (steps that lost the car excluded), and the steps that lost it, per block."""
+    from vtd3.control.reward import TERMS
+
+    blocks = log.assign(abs_s1=log["s1"].abs(), abs_s2=log["s2"].abs(),
+                        lost=~log["detected"].astype(bool)).groupby(log["step"] // block)
+    curve = blocks[["reward", *TERMS, "abs_s1", "abs_s2"]].mean()
+    curve.insert(0, "stage", blocks["stage"].max())
+    curve.insert(0, "step_end", blocks["step"].max() + 1)
+    curve["lost"] = blocks["lost"].sum()
+    return curve.reset_index(drop=True)
+
+
+def commit() -> str:
+    """The commit of the code that runs, with '+' where the working tree differs from it."""
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
+                          capture_output=True).stdout.strip()
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                            ":!benchmarks/variants"],  # a rerun's kept files are no code
+                           cwd=ROOT, text=True, capture_output=True).stdout.strip()
+    return head + ("+" if dirty else "")
+
+
+def keep(out: Path, kept: Path, record: dict, curve: bool) -> None:
+    """Copy a finished seed's metrics into the repository's KEEP folder, each file atomically
+    and seed.json last, so a kept seed.json means the seed's files are whole."""
+    from vtd3.jobs import atomic_path, write_json
+
+    kept.mkdir(parents=True, exist_ok=True)
+    with atomic_path(kept / "metrics.csv") as tmp:
+        shutil.copyfile(out / "metrics.csv", tmp)
+    if curve:
+        with atomic_path(kept / "curve.csv") as tmp:
+            learning_curve(pd.read_csv(out / "training.csv")).to_csv(
+                tmp, index=False, float_format="%.5g")
+    write_json(kept / "seed.json", record)
+
+
+def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
+             kept: Path) -> dict:
+    """Train and fly one seed (in a worker process, on one thread), then keep its metrics; a
+    seed whose seed.json exists is done and is read back, so an interrupted run resumes where
+    it stopped."""
     if (out / "seed.json").exists():
-        return json.loads((out / "seed.json").read_text())
+        done = {"set": overlay, "perception": perception,
+                **json.loads((out / "seed.json").read_text())}
+        if not (kept / "seed.json").exists():
+            keep(out, kept, done, curve=True)
+        return done
     import torch
 
     from vtd3.control.td3 import train_td3
@@ -102,18 +157,21 @@ def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path)
     training.save(out / "model.zip", out / "training.csv")
     metrics = fly(cfg, "td3", {**inputs, "model": str(out / "model.zip")}, seed)
     metrics.to_csv(out / "metrics.csv", index=False)
-    done = {"seed": seed, "train_s": seconds, "steps": cfg.td3.total_steps, **training.summary()}
+    done = {"seed": seed, "set": overlay, "perception": perception, "commit": commit(),
+            "train_s": seconds, "steps": cfg.td3.total_steps, **training.summary()}
     (out / "seed.json").write_text(json.dumps(done, indent=2, default=float))
+    keep(out, kept, done, curve=True)
     return done
 
 
-def run_pd(perception: str, inputs: dict, seed: int, out: Path) -> None:
+def run_pd(perception: str, inputs: dict, seed: int, out: Path, kept: Path) -> None:
     import torch
 
     torch.set_num_threads(1)
     cfg = variant_config({}, perception)
     out.mkdir(parents=True, exist_ok=True)
     fly(cfg, "pd", inputs, seed).to_csv(out / "metrics.csv", index=False)
+    keep(out, kept, {"seed": seed, "perception": perception, "commit": commit()}, curve=False)
 
 
 def mean_by_trajectory(folder: Path, seeds: list[int]) -> pd.DataFrame:
@@ -160,6 +218,8 @@ def main() -> None:
                         "(default: results/detector/weights/best.pt for torch, else its export)")
     parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
+    parser.add_argument("--keep", type=Path, default=ROOT / "benchmarks/variants",
+                        help="where each finished seed's metrics are kept (in the repository)")
     args = parser.parse_args()
     if args.variants:
         variants = read_variants(args.variants)
@@ -172,16 +232,23 @@ def main() -> None:
         parser.error("give --name (and --set) or --variants")
 
     inputs = {"weights": args.weights or default_detector(), "box_noise": args.box_noise}
-    pd_out = args.out / f"pd_{args.perception}"
+    pd_name = f"pd_{args.perception}"
+    pd_out = args.out / pd_name
     with ProcessPoolExecutor(args.jobs) as pool:
-        # The trainings first: the longest jobs first leave the short PD rollouts to fill the
-        # pool's tail, so two workers finish together.
-        jobs = {v["name"]: [pool.submit(run_seed, v["set"] or {}, args.perception, inputs, s,
-                                        args.out / v["name"] / f"seed{s}")
-                            for s in args.seeds]
-                for v in variants}
-        pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}")
-                   for s in args.seeds if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
+        # The first variant's trainings first: the longest jobs first leave the short PD
+        # rollouts to fill the pool's tail, so two workers finish together, and PD's rows are
+        # there when the first variant's are (the next variants' trainings queue behind).
+        jobs, pd_jobs = {}, []
+        for i, v in enumerate(variants):
+            jobs[v["name"]] = [pool.submit(run_seed, v["set"] or {}, args.perception, inputs, s,
+                                           args.out / v["name"] / f"seed{s}",
+                                           args.keep / v["name"] / f"seed{s}")
+                               for s in args.seeds]
+            if i == 0:
+                pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}",
+                                       args.keep / pd_name / f"seed{s}")
+                           for s in args.seeds
+                           if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
         for job in pd_jobs:
             job.result()
         for v in variants:

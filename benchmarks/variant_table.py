@@ -1,16 +1,17 @@
-"""The README's variant table, from what benchmarks/td3_variant.py wrote: one markdown row per
-variant and one for PD, each the mean over the variant's seeds per trajectory.
+"""The README's variant tables, from the seeds benchmarks/td3_variant.py kept: one markdown row
+per variant and one for PD, each the mean over the variant's seeds per trajectory.
 
-    python benchmarks/variant_table.py NAME [NAME ...] [--out results/variants]
-        [--seeds 0 1 2 3] [--perception yolo]
+    python benchmarks/variant_table.py NAME [NAME ...] [--seeds 0 1 2 3 4]
+        [--kept benchmarks/variants] [--variants benchmarks/td3_variants.yaml]
 
 Rows: Xdif, Ydif, JvX, JvY per trajectory (in the order flown), the range over the trajectories
 of the command's chatter and sign flips per axis and of the share of frames with the car seen
 where at least half of it is visible, and then the issue's bar (checks met of 16) against PD's
-mean over the same seeds. Reads OUT/NAME/variant.json and OUT/NAME/seedN/metrics.csv, and PD's
-OUT/pd_PERCEPTION/seedN/metrics.csv; every variant must have been flown with one perception.
---seeds gives the rows of those seeds alone, also for a variant whose run has not finished
-(no variant.json yet: its perception is then --perception's).
+mean over the same seeds. Reads KEPT/NAME/seedN/{metrics.csv, seed.json} and PD's
+KEPT/pd_PERCEPTION/seedN/metrics.csv. Without --seeds a variant's row is every seed kept for it;
+variants with the same seeds share one PD row. A kept seed whose variant is in --variants must
+have been run with the set that file gives it now, and all with one perception: the table never
+mixes a changed recipe or another perception into a row.
 """
 
 from __future__ import annotations
@@ -26,12 +27,24 @@ from vtd3.tables import QUALITY_BAR as BAR
 ROOT = Path(__file__).resolve().parents[1]
 MEANS = ["Xdif", "Ydif", "JvX", "JvY"]
 RANGES = [("chatter_x", "chatter_y"), ("flips_x", "flips_y")]
+HEADER = ("| controller (variant) | seeds | Xdif (m) | Ydif (m) | JvX (m/s) | JvY (m/s) | "
+          "chatter x; y (m/s per step) | sign flips x; y | seen when visible | bar |")
+
+
+def kept_seeds(folder: Path) -> list[int]:
+    """The seeds kept whole in `folder` (seed.json is written last)."""
+    return sorted(int(p.parent.name.removeprefix("seed")) for p in folder.glob("seed*/seed.json"))
+
+
+def records(folder: Path, seeds: list[int]) -> list[dict]:
+    missing = [s for s in seeds if not (folder / f"seed{s}" / "seed.json").exists()]
+    if missing:
+        raise SystemExit(f"{folder}: seeds {missing} are not kept; run td3_variant.py")
+    return [json.loads((folder / f"seed{s}" / "seed.json").read_text()) for s in seeds]
 
 
 def means(folder: Path, seeds: list[int]) -> pd.DataFrame:
-    missing = [s for s in seeds if not (folder / f"seed{s}" / "metrics.csv").exists()]
-    if missing:
-        raise SystemExit(f"{folder}: no metrics.csv for seeds {missing}; run td3_variant.py")
+    records(folder, seeds)
     runs = pd.concat(pd.read_csv(folder / f"seed{s}" / "metrics.csv") for s in seeds)
     return runs.groupby("trajectory", sort=False).mean(numeric_only=True)
 
@@ -60,41 +73,46 @@ def bar_met(td3: pd.DataFrame, pd_: pd.DataFrame) -> str:
     return f"{met} of {ratio.size}"
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("names", nargs="+")
-    parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
-    parser.add_argument("--seeds", type=int, nargs="+", help="these seeds of every variant")
-    parser.add_argument("--perception", default="yolo",
-                        help="with --seeds: a variant without variant.json was flown with it")
-    args = parser.parse_args()
-    specs = {}
-    for name in args.names:
-        spec = args.out / name / "variant.json"
-        if spec.exists():
-            specs[name] = json.loads(spec.read_text())
-        elif not args.seeds:
-            raise SystemExit(f"{spec} does not exist (its run has not finished): give --seeds")
-        else:
-            specs[name] = {"perception": args.perception}
-        if args.seeds:
-            specs[name]["seeds"] = args.seeds
-    perceptions = {s["perception"] for s in specs.values()}
+def table(names: list[str], kept: Path, variants: dict[str, dict],
+          seeds: list[int] | None = None) -> list[str]:
+    """The markdown lines of the table of `names` (header first); `variants` maps a variant's
+    name to its set now, against which every kept seed of that name is checked."""
+    chosen = {}
+    perceptions = set()
+    for name in names:
+        chosen[name] = seeds or kept_seeds(kept / name)
+        if not chosen[name]:
+            raise SystemExit(f"{kept / name}: no seed kept; run td3_variant.py")
+        for record in records(kept / name, chosen[name]):
+            if name in variants and record["set"] != variants[name]:
+                raise SystemExit(f"{kept / name}/seed{record['seed']} was run with another set "
+                                 f"than {name} has now; run it again")
+            perceptions.add(record["perception"])
     if len(perceptions) != 1:
         raise SystemExit(f"the variants were flown with different perceptions {perceptions}")
     perception = perceptions.pop()
-    seeds = sorted({tuple(s["seeds"]) for s in specs.values()})
-    header = ("| controller (variant) | seeds | Xdif (m) | Ydif (m) | JvX (m/s) | JvY (m/s) | "
-              "chatter x; y (m/s per step) | sign flips x; y | seen when visible | bar |")
-    print(header)
-    print("|" + "---|" * header.count(" | ") + "---|")
-    for s in seeds:
-        pd_ = means(args.out / f"pd_{perception}", list(s))
-        print(row("PD (kp 20, kd 2)", list(s), pd_, "-"))
-        for name, spec in specs.items():
-            if tuple(spec["seeds"]) == s:
-                td3 = means(args.out / name, list(s))
-                print(row(f"TD3, `{name}`", list(s), td3, bar_met(td3, pd_)))
+    lines = [HEADER, "|" + "---|" * HEADER.count(" | ") + "---|"]
+    for group in sorted({tuple(s) for s in chosen.values()}):
+        pd_ = means(kept / f"pd_{perception}", list(group))
+        lines.append(row("PD (kp 20, kd 2)", list(group), pd_, "-"))
+        for name in names:
+            if tuple(chosen[name]) == group:
+                td3 = means(kept / name, list(group))
+                lines.append(row(f"TD3, `{name}`", list(group), td3, bar_met(td3, pd_)))
+    return lines
+
+
+def main() -> None:
+    from td3_variant import read_variants
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="+")
+    parser.add_argument("--kept", type=Path, default=ROOT / "benchmarks/variants")
+    parser.add_argument("--variants", type=Path, default=ROOT / "benchmarks/td3_variants.yaml")
+    parser.add_argument("--seeds", type=int, nargs="+", help="these seeds of every variant")
+    args = parser.parse_args()
+    sets = {v["name"]: v["set"] for v in read_variants(args.variants)}
+    print("\n".join(table(args.names, args.kept, sets, args.seeds)))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,102 @@
+"""The variant tables of the README: built from the seeds benchmarks/td3_variant.py keeps in the
+repository, never typed in, and refused when a kept seed ran another recipe."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from td3_variant import learning_curve, read_variants  # noqa: E402
+from variant_table import HEADER, table  # noqa: E402
+
+TRAJECTORIES = ["triangular", "square", "sawtooth", "square_wave"]
+KEPT = ROOT / "benchmarks/variants"
+
+
+def write_seed(folder: Path, seed: int, xdif: float, record: dict) -> None:
+    rows = [{"trajectory": t, "seed": seed, "Xdif": xdif * (i + 1), "Ydif": 2.0, "JvX": 0.1,
+             "JvY": 0.2, "chatter_x": 0.5, "chatter_y": 1.0, "flips_x": 0.4, "flips_y": 0.5,
+             "seen_visible": 1.0} for i, t in enumerate(TRAJECTORIES)]
+    (folder / f"seed{seed}").mkdir(parents=True)
+    pd.DataFrame(rows).to_csv(folder / f"seed{seed}" / "metrics.csv", index=False)
+    (folder / f"seed{seed}" / "seed.json").write_text(json.dumps({"seed": seed, **record}))
+
+
+def test_learning_curve_means_each_block_and_counts_losses():
+    steps = np.arange(2500)
+    detected = steps % 10 != 0  # one loss in ten steps
+    log = pd.DataFrame({"step": steps, "stage": np.where(steps < 1000, 1, 2), "episode": 0,
+                        "reward": steps.astype(float), "Rs": 0.0, "Rspeed": 0.0,
+                        "Rstability": 0.0, "Rerror": -1.0, "Rchange": 0.0,
+                        "s1": np.where(detected, -0.5, np.nan), "s2": 0.25, "detected": detected})
+    curve = learning_curve(log, block=1000)
+    assert curve["step_end"].tolist() == [1000, 2000, 2500]
+    assert curve["stage"].tolist() == [1, 2, 2]
+    assert curve["reward"].tolist() == [499.5, 1499.5, 2249.5]
+    assert curve["abs_s1"].tolist() == [0.5, 0.5, 0.5]  # the lost steps' NaN left out
+    assert curve["lost"].tolist() == [100, 100, 50]
+
+
+def test_table_means_the_seeds_and_counts_the_bar(tmp_path):
+    for seed, xdif in ((0, 1.0), (1, 3.0)):
+        write_seed(tmp_path / "pd_yolo", seed, 4.0, {"perception": "yolo"})
+        write_seed(tmp_path / "V", seed, xdif, {"perception": "yolo", "set": {"a": 1}})
+    lines = table(["V"], tmp_path, {"V": {"a": 1}})
+    assert lines[0] == HEADER
+    pd_row, v_row = lines[2:]
+    assert pd_row.startswith("| PD (kp 20, kd 2) | 0-1 | 4.00 / 8.00 / 12.00 / 16.00 |")
+    # TD3's mean Xdif 2, 4, 6, 8 is under PD's everywhere; the rest equals PD's, within the bar.
+    assert v_row.startswith("| TD3, `V` | 0-1 | 2.00 / 4.00 / 6.00 / 8.00 | 2.00 / 2.00")
+    assert v_row.endswith("| 16 of 16 |")
+    assert table(["V"], tmp_path, {}, seeds=[1])[3].startswith("| TD3, `V` | 1 | 3.00 / 6.00")
+
+
+def test_table_refuses_a_seed_of_another_recipe_or_perception(tmp_path):
+    write_seed(tmp_path / "pd_yolo", 0, 4.0, {"perception": "yolo"})
+    write_seed(tmp_path / "V", 0, 1.0, {"perception": "yolo", "set": {"a": 1}})
+    with pytest.raises(SystemExit, match=r"V/seed0 was run with another set"):
+        table(["V"], tmp_path, {"V": {"a": 2}})
+    write_seed(tmp_path / "W", 0, 1.0, {"perception": "oracle", "set": {}})
+    with pytest.raises(SystemExit, match="different perceptions"):
+        table(["V", "W"], tmp_path, {})
+    with pytest.raises(SystemExit, match=r"seeds \[3\] are not kept"):
+        table(["V"], tmp_path, {}, seeds=[0, 3])
+
+
+def readme_rows() -> list[tuple[str, list[int], str]]:
+    """(variant, seeds, line) of every TD3 row in the README's tables with the variant header."""
+    rows, in_table = [], False
+    for line in (ROOT / "README.md").read_text().splitlines():
+        in_table = line == HEADER or (in_table and line.startswith("|"))
+        match = re.match(r"\| TD3, `([^`]+)` \| ([0-9, -]+) \|", line) if in_table else None
+        if match:
+            label = match.group(2)
+            if "-" in label:
+                first, last = map(int, label.split("-"))
+                seeds = list(range(first, last + 1))
+            else:
+                seeds = [int(s) for s in label.split(",")]
+            rows.append((match.group(1), seeds, line))
+    return rows
+
+
+def test_readme_variant_rows_are_the_kept_seeds_means():
+    """Each TD3 row of the README, and the PD row above it, is what variant_table.py prints
+    from benchmarks/variants for that variant's seeds now, to every digit."""
+    rows = readme_rows()
+    assert rows, "the README has no variant table"
+    sets = {v["name"]: v["set"] for v in read_variants(ROOT / "benchmarks/td3_variants.yaml")}
+    readme = (ROOT / "README.md").read_text()
+    for name, seeds, line in rows:
+        pd_row, td3_row = table([name], KEPT, sets, seeds)[2:]
+        assert line == td3_row, name
+        assert pd_row in readme, f"PD's row on seeds {seeds}"
