@@ -11,7 +11,7 @@ base:
   env: {box: projected, box_noise: detector, moving_fraction: 0.0}
   td3: {random_steps: 2000, noise_steps: 4000, policy_steps: 4000, gradient_steps: 200,
         observe_command: true, frame_stack: 1, caps_temporal: 0.0, caps_spatial: 0.0,
-        action: absolute, noise_decay: 0.998, warmup: random}
+        action: absolute, noise_decay: 0.998, warmup: random, pd_share: 0.0}
   reward: {form: paper, near_s1: 0.05, near_s2: 0.1, still_speed: 0.5, stability_axes: each,
            weights: [100.0, 0.1, 1.0], lost_target: -150.0, dense_weights: [1.0, 1.0]}
 variants:
@@ -64,3 +64,10 @@ variants:
   - name: J_moving_dense_caps_stack2_pdwarmup
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, warmup: pd}}
+  # J's critics still rank PD's action below their own on the lagging states their policies
+  # reach: its demonstrations were PD's own flights. K keeps G's stage 1 and lets PD's command
+  # fly on a quarter of the later steps, drawn per step, so PD's action is tried, and learnt,
+  # on the policy's own states.
+  - name: K_moving_dense_caps_stack2_pdshare
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, pd_share: 0.25}}

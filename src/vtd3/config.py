@@ -292,6 +292,7 @@ class TD3Params:
     gradient_steps: int
     random_steps: int
     warmup: str
+    pd_share: float
     noise_steps: int
     policy_steps: int
     noise_sigma: float

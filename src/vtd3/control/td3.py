@@ -5,9 +5,10 @@ terms in the actor loss, where td3.caps_* ask for them), with the paper's three 
 onto SB3's own mechanisms:
 
     stage 1  random actions     steps [0, random_steps)          SB3 learning_starts
-             (or, td3.warmup pd, the PD baseline with noise: `vtd3.control.warmup`)
+             (or, td3.warmup pd, the PD baseline with noise: `vtd3.control.pd_guided`)
     stage 2  policy + noise     next noise_steps                 `StagedGaussianNoise`
     stage 3  pure policy        next policy_steps                the same noise, now zero
+             (td3.pd_share: on that share of the steps of stages 2 and 3, PD's command flies)
 
 Updates: every `train_freq` (UPDATE_INTERVAL = 50) steps, `gradient_steps` minibatches (SB3
 train_freq / gradient_steps); SB3 starts them after learning_starts. Actor and both critics are
@@ -42,8 +43,8 @@ from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
+from vtd3.control.pd_guided import PDDemonstrator, PDGuidedCapsTD3, PDGuidedTD3
 from vtd3.control.reward import TERMS
-from vtd3.control.warmup import PDDemonstrator, PDWarmupCapsTD3, PDWarmupTD3
 from vtd3.env import VisualTrackingEnv, command_from_action
 from vtd3.jobs import atomic_path
 from vtd3.rollout import PerceptionFactory
@@ -144,7 +145,7 @@ def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
 
     def make() -> gym.Env:
         env = VisualTrackingEnv(cfg, perception)
-        if cfg.td3.warmup == "pd":
+        if cfg.td3.warmup == "pd" or cfg.td3.pd_share > 0:
             env = PDDemonstrator(env, cfg)
         return PreviousCommand(env) if cfg.td3.observe_command else env
 
@@ -203,18 +204,19 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
                 caps_sigma: tuple[float, float] | None = None) -> TD3:
     """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing);
     `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise on (s1, s2);
-    either with the PD baseline flying stage 1 where td3.warmup is pd."""
+    either with the PD baseline in the behaviour policy where td3.warmup is pd or td3.pd_share
+    is set."""
     p = cfg.td3
-    noise_rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    noise_seed, share_seed = np.random.SeedSequence(seed).spawn(2)
+    noise_rng = np.random.default_rng(noise_seed)
     caps = {}
     if p.caps_temporal > 0 or p.caps_spatial > 0:
         caps = {"caps_temporal": p.caps_temporal, "caps_spatial": p.caps_spatial,
                 "caps_sigma": caps_sigma or (0.0, 0.0), "state_dims": observed_state_dims(p)}
-    if p.warmup == "pd":
-        algorithm = PDWarmupCapsTD3 if caps else PDWarmupTD3
-    else:
-        algorithm = CapsTD3 if caps else TD3
-    return algorithm(
+    guided = p.warmup == "pd" or p.pd_share > 0
+    algorithm = {(False, False): TD3, (True, False): CapsTD3, (False, True): PDGuidedTD3,
+                 (True, True): PDGuidedCapsTD3}[(bool(caps), guided)]
+    model = algorithm(
         "MlpPolicy",
         env,
         learning_rate=p.learning_rate,
@@ -234,6 +236,9 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
         device="cpu",
         **caps,
     )
+    if guided:
+        model.guide(p.warmup == "pd", p.pd_share, np.random.default_rng(share_seed))
+    return model
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Stage 1 flown by the PD baseline (td3.warmup: pd): what lands in the replay buffer."""
+"""The PD baseline in TD3's behaviour policy (td3.warmup: pd in stage 1, td3.pd_share after it):
+what lands in the replay buffer."""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ import pytest
 from conftest import config_with
 
 from vtd3.config import Config, ConfigError
+from vtd3.control.pd_guided import PDGuidedTD3
 from vtd3.control.td3 import StagedGaussianNoise, train_td3
-from vtd3.control.warmup import PDWarmupTD3
 from vtd3.env import action_for_command, command_from_action
 from vtd3.evaluation import make_training_perception
 
@@ -32,14 +33,21 @@ def pd_actions(cfg: Config, observations: np.ndarray, starts: np.ndarray) -> np.
     return np.clip(command, -cfg.sim.max_speed, cfg.sim.max_speed) / cfg.sim.max_speed
 
 
-def stage_one(cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stage 1's buffered states, actions, and which of them start an episode."""
+def buffered(cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every buffered state and action, and which of them start an episode."""
     training = train_td3(cfg, make_training_perception(cfg, {}, 0), seed=5, progress=False)
-    assert isinstance(training.model, PDWarmupTD3)
-    buffer, n = training.model.replay_buffer, cfg.td3.random_steps
+    guided = cfg.td3.warmup == "pd" or cfg.td3.pd_share > 0
+    assert isinstance(training.model, PDGuidedTD3) == guided
+    buffer, n = training.model.replay_buffer, cfg.td3.total_steps
     dones = buffer.dones[:n, 0].astype(bool)
     starts = np.concatenate([[True], dones[:-1]])
     return buffer.observations[:n, 0], buffer.actions[:n, 0], starts
+
+
+def stage_one(cfg: Config) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stage 1's buffered states, actions, and which of them start an episode."""
+    n = cfg.td3.random_steps
+    return tuple(a[:n] for a in buffered(cfg))
 
 
 def test_without_noise_stage_one_flies_the_pd_baseline():
@@ -77,6 +85,30 @@ def test_action_for_command_inverts_command_from_action(mode):
         if mode == "increment":
             expected = np.clip(expected, previous - 0.25 * max_speed, previous + 0.25 * max_speed)
         np.testing.assert_allclose(flown, expected, atol=1e-9)
+
+
+def pd_flown(cfg: Config) -> np.ndarray:
+    """Which steps after stage 1 flew PD's command."""
+    observations, actions, starts = buffered(cfg)
+    pd = pd_actions(cfg, observations, starts)
+    return np.all(np.abs(actions - pd) < 1e-5, axis=1)[cfg.td3.random_steps:]
+
+
+def test_pd_share_flies_pd_on_that_share_of_the_later_steps():
+    cfg = fast_cfg(warmup="random", pd_share=0.5, random_steps=50, noise_steps=0,
+                   policy_steps=200, noise_sigma=0.0)
+    flown = pd_flown(cfg)
+    assert flown.mean() == pytest.approx(0.5, abs=0.1)  # 200 draws: +-0.035 is one std
+    # Runs of PD steps are as long as coin flips make them: the share is drawn per step.
+    switches = np.count_nonzero(np.diff(flown.astype(int)))
+    assert switches > 60
+    assert not pd_flown(fast_cfg(warmup="random", pd_share=0.0, random_steps=50,
+                                 noise_steps=0, policy_steps=200, noise_sigma=0.0)).any()
+
+
+def test_pd_share_must_be_below_one():
+    with pytest.raises(ConfigError, match="td3/pd_share"):
+        fast_cfg(pd_share=1.0)
 
 
 def test_warmup_must_be_random_or_pd():

@@ -1,4 +1,5 @@
-"""Stage 1 flown by the PD baseline (td3.warmup: pd): demonstrations in TD3's replay buffer.
+"""The PD baseline in TD3's behaviour policy: stage 1 (td3.warmup: pd) and a share of the later
+steps (td3.pd_share), so that PD's actions land in the replay buffer.
 
 The paper fills stage 1 with uniformly random actions. A critic trained from those, and then
 from its own policy with a noise that decays within a thousand steps, has seen few of the
@@ -11,9 +12,17 @@ With `warmup: pd` the PD baseline flies stage 1, with the stage-2 noise's initia
 actions around PD's there, as DDPGfD seeds its buffer with demonstrations (Vecerik et al.,
 2017). Stages 2 and 3 are the paper's.
 
+That warmup did not help (variant J in the README): its critics still rank PD's action below
+their policy's on the states the policy reaches, which lag more than PD's. With `pd_share` p,
+each step of stages 2 and 3 flies PD's command (plus that step's noise) with probability p and
+the policy's otherwise, so the buffer keeps PD's action on the policy's own states, one step
+before the policy flies on: the branch `training_env_return.py --branches` measures, learnt
+by the critic instead of guessed.
+
 Two parts: `PDDemonstrator`, a wrapper of the training env that flies a shadow PD on the same
-states and offers its command as an action (`demonstration`), and `PDWarmup`, a mixin for SB3's
-TD3 (and `CapsTD3`) whose stage-1 action is that demonstration instead of a uniform sample.
+states and offers its command as an action (`demonstration`), and `PDGuided`, a mixin for SB3's
+TD3 (and `CapsTD3`) whose action is that demonstration in stage 1 (instead of a uniform sample)
+and on a `pd_share` of the later steps.
 """
 
 from __future__ import annotations
@@ -67,14 +76,29 @@ class PDDemonstrator(gym.Wrapper):
                                   self.params).astype(np.float32)
 
 
-class PDWarmup:
-    """Mixin for an SB3 off-policy algorithm on a `PDDemonstrator` env with actions in [-1, 1]:
-    before learning_starts the action is the env's demonstration plus the action noise, not a
-    uniform sample; afterwards SB3's own choice."""
+class PDGuided:
+    """Mixin for an SB3 off-policy algorithm on a `PDDemonstrator` env with actions in [-1, 1].
+
+    Before learning_starts the action is the env's demonstration plus the action noise where
+    `warmup` is true, else SB3's uniform sample; afterwards the demonstration plus the noise on
+    a `pd_share` of the steps, drawn from `share_rng`, else SB3's own choice (the policy's).
+    `guide` sets the three after construction.
+    """
+
+    warmup: bool = False
+    pd_share: float = 0.0
+    share_rng: np.random.Generator | None = None
+
+    def guide(self, warmup: bool, pd_share: float, share_rng: np.random.Generator) -> None:
+        self.warmup, self.pd_share, self.share_rng = warmup, pd_share, share_rng
 
     def _sample_action(self, learning_starts: int, action_noise: ActionNoise | None = None,
                        n_envs: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        if self.num_timesteps >= learning_starts:
+        if self.num_timesteps < learning_starts:
+            pd_flies = self.warmup
+        else:  # one draw a step, whoever flies, so the share's draws do not depend on the noise
+            pd_flies = self.pd_share > 0 and self.share_rng.random() < self.pd_share
+        if not pd_flies:
             return super()._sample_action(learning_starts, action_noise, n_envs)
         action = np.array(self.env.env_method("demonstration"))
         if action_noise is not None:
@@ -82,9 +106,9 @@ class PDWarmup:
         return action, action  # the action space is [-1, 1]^2: scaled and flown agree
 
 
-class PDWarmupTD3(PDWarmup, TD3):
-    """SB3's TD3 with the PD baseline flying stage 1."""
+class PDGuidedTD3(PDGuided, TD3):
+    """SB3's TD3 with the PD baseline in its behaviour policy."""
 
 
-class PDWarmupCapsTD3(PDWarmup, CapsTD3):
-    """`CapsTD3` with the PD baseline flying stage 1."""
+class PDGuidedCapsTD3(PDGuided, CapsTD3):
+    """`CapsTD3` with the PD baseline in its behaviour policy."""
