@@ -105,11 +105,13 @@ def assert_same_boxes(torch_boxes: list[np.ndarray], exported: list[np.ndarray])
             free.pop(best)
 
 
-def gap_floor(scores: np.ndarray, fewest: int) -> float:
-    """A confidence floor in the widest (by ratio) gap between the sorted scores that keeps at
-    least `fewest` boxes."""
+def gap_floor(scores: np.ndarray, fewest: int, most: int) -> float:
+    """A confidence floor in the widest (by ratio) gap between the sorted scores that keeps
+    `fewest` to `most` boxes. The one-epoch model's boxes overlap at the frame's edges; with
+    many a frame (14, on an AMD host) NMS met a pair near its IoU threshold, where the runtimes'
+    rounding decided it, so the floor keeps about one or two a frame."""
     s = np.sort(scores)[::-1]
-    ratios = s[fewest - 1:-1] / s[fewest:]
+    ratios = s[fewest - 1:most] / s[fewest:most + 1]
     i = fewest - 1 + int(np.argmax(ratios))
     return float(np.sqrt(s[i] * s[i + 1]))
 
@@ -155,7 +157,7 @@ def test_one_epoch_detector_exported_finds_the_torch_boxes(offline_exports, tiny
     frames = closed_loop_frames(tiny_cfg, FRAMES)
     scores = np.concatenate([YoloDetector(load_detector(weights), 160, 1e-4, threads=1)(f).conf
                              for f in frames])
-    floor = gap_floor(scores, FRAMES)
+    floor = gap_floor(scores, FRAMES, 2 * FRAMES)
     torch_boxes = run(YoloDetector(load_detector(weights), 160, floor, threads=1), frames)
     path = model_path(root, runtime, "fp32")
     exported = run(ExportedDetector(path, 160, floor, threads=1), frames)
