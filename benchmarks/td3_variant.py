@@ -10,20 +10,20 @@ A variant is config/config.yaml with the YAML mapping of its `set` merged on top
 reads {base, variants: [{name, set}]}, each set merged onto the base. Every seed trains with
 that seed (on the fast path where the variant's env.box is projected) and flies the evaluation
 trajectories with the same seed and the rollout perception; PD flies the same trajectories with
-the same seeds once per perception (cached under OUT/pd_<perception>). All (variant, seed)
+the same seeds once per perception (kept under KEEP/pd_<perception>). All (variant, seed)
 jobs share one pool of --jobs worker processes, one thread each.
 
 Written to OUT/NAME: seed{N}/model.zip, training.csv, metrics.csv and seed.json (the training's
-summary; a seed that has it is not run again) per seed; summary.csv,
-the mean over seeds beside PD's; variant.json. Printed per variant: the training time per 1000
-steps, the mean of each metric and diagnostic per trajectory for TD3 and PD, and the issue's
-bar on each trajectory (TD3 Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 %
-above).
+summary) per seed; summary.csv, the mean over seeds beside PD's; variant.json. Printed per
+variant: the training time per 1000 steps, the mean of each metric and diagnostic per
+trajectory for TD3 and PD, and the issue's bar on each trajectory (TD3 Xdif below PD's, Ydif
+at most 10 % above, JvX and JvY at most 25 % above).
 
 Kept in the repository as each seed finishes, under KEEP/NAME/seed{N} (and KEEP/pd_PERCEPTION):
 metrics.csv, seed.json with the variant's set, the perception and the commit that ran it, and
 curve.csv, the training log's means per 1000 steps. results/ goes with the machine; these few
-kB a seed are what benchmarks/variant_table.py builds the README's table from.
+kB a seed are what benchmarks/variant_table.py builds the README's table from, and a seed kept
+with the variant's set and perception is not run again, on any machine.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
+from variant_table import means
 
 from vtd3.config import load_config, merge, read_yaml
 from vtd3.metrics import command_diagnostics, tracking_metrics
@@ -132,13 +133,16 @@ def keep(out: Path, kept: Path, record: dict, curve: bool) -> None:
 def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
              kept: Path) -> dict:
     """Train and fly one seed (in a worker process, on one thread), then keep its metrics; a
-    seed whose seed.json exists is done and is read back, so an interrupted run resumes where
-    it stopped."""
+    seed kept with this set and perception, or whose seed.json exists in OUT, is done and is
+    read back, so an interrupted run resumes where it stopped, on a new machine too."""
+    if (kept / "seed.json").exists():
+        record = json.loads((kept / "seed.json").read_text())
+        if record.get("set") == overlay and record.get("perception") == perception:
+            return record
     if (out / "seed.json").exists():
         done = {"set": overlay, "perception": perception,
                 **json.loads((out / "seed.json").read_text())}
-        if not (kept / "seed.json").exists():
-            keep(out, kept, done, curve=True)
+        keep(out, kept, done, curve=True)
         return done
     import torch
 
@@ -174,16 +178,11 @@ def run_pd(perception: str, inputs: dict, seed: int, out: Path, kept: Path) -> N
     keep(out, kept, {"seed": seed, "perception": perception, "commit": commit()}, curve=False)
 
 
-def mean_by_trajectory(folder: Path, seeds: list[int]) -> pd.DataFrame:
-    tables = [pd.read_csv(folder / f"seed{s}" / "metrics.csv") for s in seeds]
-    return pd.concat(tables).groupby("trajectory", sort=False).mean(numeric_only=True)
-
-
 def report(name: str, overlay: dict, trainings: list[dict], seeds: list[int], out: Path,
-           pd_out: Path, perception: str, jobs: int) -> None:
-    """Write the variant's summary and print its table and bar."""
-    td3 = mean_by_trajectory(out, seeds)
-    pd_ = mean_by_trajectory(pd_out, seeds)
+           kept: Path, pd_kept: Path, perception: str, jobs: int) -> None:
+    """Write the variant's summary to OUT and print its table and bar, from the kept seeds."""
+    td3, pd_ = means(kept, seeds), means(pd_kept, seeds)
+    out.mkdir(parents=True, exist_ok=True)
     pd.concat({"td3": td3, "pd": pd_}, axis=1).to_csv(out / "summary.csv")
     (out / "variant.json").write_text(json.dumps(
         {"name": name, "set": overlay, "seeds": seeds, "perception": perception,
@@ -248,13 +247,13 @@ def main() -> None:
                 pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}",
                                        args.keep / pd_name / f"seed{s}")
                            for s in args.seeds
-                           if not (pd_out / f"seed{s}" / "metrics.csv").exists()]
+                           if not (args.keep / pd_name / f"seed{s}" / "seed.json").exists()]
         for job in pd_jobs:
             job.result()
         for v in variants:
             trainings = [job.result() for job in jobs[v["name"]]]
             report(v["name"], v["set"] or {}, trainings, args.seeds, args.out / v["name"],
-                   pd_out, args.perception, args.jobs)
+                   args.keep / v["name"], args.keep / pd_name, args.perception, args.jobs)
 
 
 if __name__ == "__main__":

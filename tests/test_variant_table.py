@@ -15,7 +15,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from td3_variant import learning_curve, read_variants  # noqa: E402
+from td3_variant import learning_curve, read_variants, run_seed  # noqa: E402
 from variant_table import HEADER, table  # noqa: E402
 
 TRAJECTORIES = ["triangular", "square", "sawtooth", "square_wave"]
@@ -44,6 +44,13 @@ def test_learning_curve_means_each_block_and_counts_losses():
     assert curve["reward"].tolist() == [499.5, 1499.5, 2249.5]
     assert curve["abs_s1"].tolist() == [0.5, 0.5, 0.5]  # the lost steps' NaN left out
     assert curve["lost"].tolist() == [100, 100, 50]
+
+
+def test_a_seed_kept_with_the_same_set_is_not_run_again(tmp_path):
+    """On a new machine (no results/) a kept seed of the same set and perception is done."""
+    write_seed(tmp_path / "kept", 0, 1.0, {"perception": "yolo", "set": {"a": 1}})
+    record = run_seed({"a": 1}, "yolo", {}, 0, tmp_path / "out", tmp_path / "kept" / "seed0")
+    assert record["set"] == {"a": 1} and not (tmp_path / "out").exists()
 
 
 def test_table_means_the_seeds_and_counts_the_bar(tmp_path):
