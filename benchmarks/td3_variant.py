@@ -3,7 +3,8 @@
     nice -n 10 python benchmarks/td3_variant.py --name NAME [--set '{td3: {...}}']
     nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
         [--only NAME ...] [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
-        [--weights DETECTOR] [--box-noise results/detector/box_noise.json]
+        [--detector benchmarks/variants/detector/best.pt]
+        [--box-noise benchmarks/variants/detector/box_noise.json]
         [--out results/variants] [--keep benchmarks/variants]
 
 A variant is config/config.yaml with the YAML mapping of its `set` merged on top; --variants
@@ -12,6 +13,12 @@ that seed (on the fast path where the variant's env.box is projected) and flies 
 trajectories with the same seed and the rollout perception; PD flies the same trajectories with
 the same seeds once per perception (kept under KEEP/pd_<perception>). All (variant, seed)
 jobs share one pool of --jobs worker processes, one thread each.
+
+The detector is a trained best.pt, by default the one kept in the repository beside the seeds
+(benchmarks/variants/detector: the weights, the box-noise fit of its validation images and
+its val metrics), exported once to OUT/detector for config.yaml's detector.runtime. A detector
+trained again in a new checkout is another detector (PD's means move by up to 0.6 m), so every
+kept seed records the SHA-256 of the weights it flew with and a table never mixes two.
 
 Written to OUT/NAME: seed{N}/model.zip, training.csv, metrics.csv and seed.json (the training's
 summary) per seed; summary.csv, the mean over seeds beside PD's; variant.json. Printed per
@@ -29,6 +36,7 @@ with the variant's set and perception is not run again, on any machine.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import shutil
 import subprocess
@@ -45,6 +53,7 @@ from vtd3.metrics import command_diagnostics, tracking_metrics
 from vtd3.tables import QUALITY_BAR as BAR
 
 ROOT = Path(__file__).resolve().parents[1]
+KEPT_DETECTOR = ROOT / "benchmarks/variants/detector"
 SHOWN = ["Xdif", "Ydif", "JvX", "JvY", "JrmsX", "JrmsY", "chatter_x", "chatter_y", "flips_x",
          "flips_y", "seen_visible"]
 
@@ -61,14 +70,25 @@ def variant_config(overlay: dict, perception: str):
                              {**overlay, "perception": perception}))
 
 
-def default_detector() -> str:
-    """The study's detector as config/config.yaml's detector.runtime runs it."""
-    from vtd3.perception.export import model_path
+def detector_model(weights: Path, out: Path) -> str:
+    """`weights` as config/config.yaml's detector.runtime runs it: the .pt itself for torch,
+    else its export under `out` (made once, offline, in about a second)."""
+    from vtd3.perception.export import export_detector, model_path
 
     detector = variant_config({}, "oracle").detector
+    if not weights.is_file():
+        raise SystemExit(f"detector weights {weights} not found: give --detector (the study "
+                         "trains one at results/detector/weights/best.pt)")
     if detector.runtime == "torch":
-        return str(ROOT / "results/detector/weights/best.pt")
-    return str(model_path(ROOT / "results/detector/export", detector.runtime, detector.precision))
+        return str(weights)
+    path = model_path(out, detector.runtime, detector.precision)
+    if not path.is_file():
+        export_detector(weights, path, detector.runtime, detector.precision, detector.imgsz)
+    return str(path)
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def fly(cfg, controller: str, inputs: dict, seed: int) -> pd.DataFrame:
@@ -131,17 +151,18 @@ def keep(out: Path, kept: Path, record: dict, curve: bool) -> None:
 
 
 def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
-             kept: Path) -> dict:
+             kept: Path, detector: str) -> dict:
     """Train and fly one seed (in a worker process, on one thread), then keep its metrics; a
-    seed kept with this set and perception, or whose seed.json exists in OUT, is done and is
-    read back, so an interrupted run resumes where it stopped, on a new machine too."""
+    seed kept with this set, perception and detector (its weights' SHA-256), or whose
+    seed.json exists in OUT, is done and is read back, so an interrupted run resumes where it
+    stopped, on a new machine too."""
+    flown = {"set": overlay, "perception": perception, "detector": detector}
     if (kept / "seed.json").exists():
         record = json.loads((kept / "seed.json").read_text())
-        if record.get("set") == overlay and record.get("perception") == perception:
+        if all(record.get(key) == value for key, value in flown.items()):
             return record
     if (out / "seed.json").exists():
-        done = {"set": overlay, "perception": perception,
-                **json.loads((out / "seed.json").read_text())}
+        done = {**flown, **json.loads((out / "seed.json").read_text())}
         keep(out, kept, done, curve=True)
         return done
     import torch
@@ -161,21 +182,29 @@ def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
     training.save(out / "model.zip", out / "training.csv")
     metrics = fly(cfg, "td3", {**inputs, "model": str(out / "model.zip")}, seed)
     metrics.to_csv(out / "metrics.csv", index=False)
-    done = {"seed": seed, "set": overlay, "perception": perception, "commit": commit(),
-            "train_s": seconds, "steps": cfg.td3.total_steps, **training.summary()}
+    done = {"seed": seed, **flown, "commit": commit(), "train_s": seconds,
+            "steps": cfg.td3.total_steps, **training.summary()}
     (out / "seed.json").write_text(json.dumps(done, indent=2, default=float))
     keep(out, kept, done, curve=True)
     return done
 
 
-def run_pd(perception: str, inputs: dict, seed: int, out: Path, kept: Path) -> None:
+def kept_with(kept: Path, detector: str) -> bool:
+    """Whether PD's seed is kept, flown with `detector`."""
+    return (kept / "seed.json").exists() and json.loads(
+        (kept / "seed.json").read_text()).get("detector") == detector
+
+
+def run_pd(perception: str, inputs: dict, seed: int, out: Path, kept: Path,
+           detector: str) -> None:
     import torch
 
     torch.set_num_threads(1)
     cfg = variant_config({}, perception)
     out.mkdir(parents=True, exist_ok=True)
     fly(cfg, "pd", inputs, seed).to_csv(out / "metrics.csv", index=False)
-    keep(out, kept, {"seed": seed, "perception": perception, "commit": commit()}, curve=False)
+    keep(out, kept, {"seed": seed, "perception": perception, "detector": detector,
+                     "commit": commit()}, curve=False)
 
 
 def report(name: str, overlay: dict, trainings: list[dict], seeds: list[int], out: Path,
@@ -213,9 +242,10 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--perception", choices=["oracle", "yolo"], default="oracle")
-    parser.add_argument("--weights", help="the detector the config's detector.runtime loads "
-                        "(default: results/detector/weights/best.pt for torch, else its export)")
-    parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
+    parser.add_argument("--detector", type=Path, default=KEPT_DETECTOR / "best.pt",
+                        help="the trained detector's weights (best.pt)")
+    parser.add_argument("--box-noise", default=str(KEPT_DETECTOR / "box_noise.json"),
+                        help="the box-noise fit of that detector (rule fit_box_noise)")
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
     parser.add_argument("--keep", type=Path, default=ROOT / "benchmarks/variants",
                         help="where each finished seed's metrics are kept (in the repository)")
@@ -230,7 +260,9 @@ def main() -> None:
     else:
         parser.error("give --name (and --set) or --variants")
 
-    inputs = {"weights": args.weights or default_detector(), "box_noise": args.box_noise}
+    inputs = {"weights": detector_model(args.detector, args.out / "detector"),
+              "box_noise": args.box_noise}
+    detector = sha256(args.detector)
     pd_name = f"pd_{args.perception}"
     pd_out = args.out / pd_name
     with ProcessPoolExecutor(args.jobs) as pool:
@@ -241,13 +273,13 @@ def main() -> None:
         for i, v in enumerate(variants):
             jobs[v["name"]] = [pool.submit(run_seed, v["set"] or {}, args.perception, inputs, s,
                                            args.out / v["name"] / f"seed{s}",
-                                           args.keep / v["name"] / f"seed{s}")
+                                           args.keep / v["name"] / f"seed{s}", detector)
                                for s in args.seeds]
             if i == 0:
                 pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}",
-                                       args.keep / pd_name / f"seed{s}")
+                                       args.keep / pd_name / f"seed{s}", detector)
                            for s in args.seeds
-                           if not (args.keep / pd_name / f"seed{s}" / "seed.json").exists()]
+                           if not kept_with(args.keep / pd_name / f"seed{s}", detector)]
         for job in pd_jobs:
             job.result()
         for v in variants:

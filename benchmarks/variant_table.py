@@ -10,8 +10,9 @@ where at least half of it is visible, and then the issue's bar (checks met of 16
 mean over the same seeds. Reads KEPT/NAME/seedN/{metrics.csv, seed.json} and PD's
 KEPT/pd_PERCEPTION/seedN/metrics.csv. Without --seeds a variant's row is every seed kept for it;
 variants with the same seeds share one PD row. A kept seed whose variant is in --variants must
-have been run with the set that file gives it now, and all with one perception: the table never
-mixes a changed recipe or another perception into a row.
+have been run with the set that file gives it now, and all seeds, PD's too, with one perception
+and one detector (the SHA-256 of its weights): the table never mixes a changed recipe, another
+perception or a detector trained again into a row.
 """
 
 from __future__ import annotations
@@ -78,7 +79,7 @@ def table(names: list[str], kept: Path, variants: dict[str, dict],
     """The markdown lines of the table of `names` (header first); `variants` maps a variant's
     name to its set now, against which every kept seed of that name is checked."""
     chosen = {}
-    perceptions = set()
+    perceptions, detectors = set(), set()
     for name in names:
         chosen[name] = seeds or kept_seeds(kept / name)
         if not chosen[name]:
@@ -88,11 +89,17 @@ def table(names: list[str], kept: Path, variants: dict[str, dict],
                 raise SystemExit(f"{kept / name}/seed{record['seed']} was run with another set "
                                  f"than {name} has now; run it again")
             perceptions.add(record["perception"])
+            detectors.add(record.get("detector"))
     if len(perceptions) != 1:
         raise SystemExit(f"the variants were flown with different perceptions {perceptions}")
     perception = perceptions.pop()
+    groups = sorted({tuple(s) for s in chosen.values()})
+    for group in groups:
+        detectors |= {r.get("detector") for r in records(kept / f"pd_{perception}", list(group))}
+    if len(detectors) != 1:
+        raise SystemExit(f"the seeds were flown with different detectors {detectors}")
     lines = [HEADER, "|" + "---|" * HEADER.count(" | ") + "---|"]
-    for group in sorted({tuple(s) for s in chosen.values()}):
+    for group in groups:
         pd_ = means(kept / f"pd_{perception}", list(group))
         lines.append(row("PD (kp 20, kd 2)", list(group), pd_, "-"))
         for name in names:

@@ -48,8 +48,10 @@ def test_learning_curve_means_each_block_and_counts_losses():
 
 def test_a_seed_kept_with_the_same_set_is_not_run_again(tmp_path):
     """On a new machine (no results/) a kept seed of the same set and perception is done."""
-    write_seed(tmp_path / "kept", 0, 1.0, {"perception": "yolo", "set": {"a": 1}})
-    record = run_seed({"a": 1}, "yolo", {}, 0, tmp_path / "out", tmp_path / "kept" / "seed0")
+    write_seed(tmp_path / "kept", 0, 1.0, {"perception": "yolo", "set": {"a": 1},
+                                           "detector": "d1"})
+    record = run_seed({"a": 1}, "yolo", {}, 0, tmp_path / "out", tmp_path / "kept" / "seed0",
+                      "d1")
     assert record["set"] == {"a": 1} and not (tmp_path / "out").exists()
 
 
@@ -75,6 +77,9 @@ def test_table_refuses_a_seed_of_another_recipe_or_perception(tmp_path):
     write_seed(tmp_path / "W", 0, 1.0, {"perception": "oracle", "set": {}})
     with pytest.raises(SystemExit, match="different perceptions"):
         table(["V", "W"], tmp_path, {})
+    write_seed(tmp_path / "X", 0, 1.0, {"perception": "yolo", "set": {}, "detector": "other"})
+    with pytest.raises(SystemExit, match="different detectors"):
+        table(["V", "X"], tmp_path, {})
     with pytest.raises(SystemExit, match=r"seeds \[3\] are not kept"):
         table(["V"], tmp_path, {}, seeds=[0, 3])
 
