@@ -30,7 +30,7 @@ Kept in the repository as each seed finishes, under KEEP/NAME/seed{N} (and KEEP/
 metrics.csv, seed.json with the variant's set, the perception and the commit that ran it, and
 curve.csv, the training log's means per 1000 steps. results/ goes with the machine; these few
 kB a seed are what benchmarks/variant_table.py builds the README's table from, and a seed kept
-with the variant's set and perception is not run again, on any machine.
+with the variant's set, perception and detector is not run again, on any machine.
 """
 
 from __future__ import annotations
@@ -157,10 +157,8 @@ def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
     seed.json exists in OUT, is done and is read back, so an interrupted run resumes where it
     stopped, on a new machine too."""
     flown = {"set": overlay, "perception": perception, "detector": detector}
-    if (kept / "seed.json").exists():
-        record = json.loads((kept / "seed.json").read_text())
-        if all(record.get(key) == value for key, value in flown.items()):
-            return record
+    if record := kept_record(kept, flown):
+        return record
     if (out / "seed.json").exists():
         done = {**flown, **json.loads((out / "seed.json").read_text())}
         keep(out, kept, done, curve=True)
@@ -189,10 +187,12 @@ def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
     return done
 
 
-def kept_with(kept: Path, detector: str) -> bool:
-    """Whether PD's seed is kept, flown with `detector`."""
-    return (kept / "seed.json").exists() and json.loads(
-        (kept / "seed.json").read_text()).get("detector") == detector
+def kept_record(kept: Path, flown: dict) -> dict | None:
+    """The seed's kept record where it was flown as `flown` says (every key equal), else None."""
+    if not (kept / "seed.json").exists():
+        return None
+    record = json.loads((kept / "seed.json").read_text())
+    return record if all(record.get(k) == v for k, v in flown.items()) else None
 
 
 def run_pd(perception: str, inputs: dict, seed: int, out: Path, kept: Path,
@@ -279,7 +279,9 @@ def main() -> None:
                 pd_jobs = [pool.submit(run_pd, args.perception, inputs, s, pd_out / f"seed{s}",
                                        args.keep / pd_name / f"seed{s}", detector)
                            for s in args.seeds
-                           if not kept_with(args.keep / pd_name / f"seed{s}", detector)]
+                           if not kept_record(args.keep / pd_name / f"seed{s}",
+                                              {"perception": args.perception,
+                                               "detector": detector})]
         for job in pd_jobs:
             job.result()
         for v in variants:
