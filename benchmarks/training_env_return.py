@@ -228,6 +228,10 @@ def main() -> None:
     if cfg.env.box != "projected":
         raise SystemExit(f"variant {args.variant} trains on rendered frames (env.box "
                          f"{cfg.env.box!r}); this check flies the fast path only")
+    if cfg.td3.action == "residual":
+        raise SystemExit(f"variant {args.variant} corrects PD (td3.action residual), whose own "
+                         "action is zero there; this check compares PD's action with the "
+                         "policy's in the absolute and increment modes only")
     model = args.model or ROOT / f"results/variants/{args.variant}/seed{args.seed}/model.zip"
     inputs = {"box_noise": args.box_noise}
     controllers = {

@@ -22,7 +22,8 @@ report:
   publish: false
   videos: [triangular]
 # TD3 on the training fast path, as the full config, with exact boxes: a one-epoch detector
-# finds no car to fit its box noise on, so CAPS' spatial noise is given here.
+# finds no car to fit its box noise on, so CAPS' spatial noise, for the variants and tests that
+# turn CAPS on, is given here.
 env:
   box_noise: none
 # TD3: 200 steps (100 random, 50 noisy, 50 pure policy), 4 updates of 50 gradient steps: the

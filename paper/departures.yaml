@@ -219,10 +219,12 @@
   paper: Not described.
   ours: >-
     The episode terminates on that step with reward reward.lost_target, which the config check
-    keeps below -(W2 + W3) v / (1 - gamma), the worst return of going on, so that losing the car
-    never pays: -50 against -30 with the paper's reward and weights (config/paper.yaml), -250
-    against -(We + Wc) / (1 - gamma) = -200 with the study's dense reward (config/config.yaml). The observation is the last state seen. In rollouts
-    the TD3 controller then hovers (td3.lost_target), like the PD.
+    keeps below the worst return of going on, so that losing the car never pays: below -(W2 +
+    W3) v / (1 - gamma) with the paper's reward form (-150 against -110 with the study's
+    weights in config/config.yaml, -50 against -30 with config/paper.yaml's), below -(We + Wc)
+    / (1 - gamma) with the dense one (-250 against -200 in the README's variants). The
+    observation is the last state seen. In rollouts the TD3 controller then hovers
+    (td3.lost_target), like the PD.
   reason: Without a box there is no state; ending the episode keeps the replay buffer free of made-up states.
   when: {controllers: td3}
 - topic: TD3 training episodes and car placements
@@ -349,6 +351,20 @@
     ground-truth box, halves PD's Xdif at PD's jitter; with absolute commands the trained
     policies chattered with period two and hung back.
   when: {controllers: td3, td3.action: increment}
+- topic: TD3 action, a correction to PD's command
+  paper: The actor's output is the velocity command (vx, vy) itself.
+  ours: >-
+    With td3.action residual the output corrects the PD baseline's command for the same state,
+    a_t = clip(PD(s_t) + u Max td3.max_residual, -Max, Max), in training and in the rollouts
+    alike (residual policy learning, Silver et al. 2018; Johannink et al. 2019): a zero output
+    flies the hand PD, the pd section's gains.
+  reason: >-
+    Every TD3 trained from scratch lost to PD; its critics ranked PD's action below their own
+    where flying it gains. Starting from PD's law, the policy has only to learn what PD lacks
+    (a lag a driving car opens, which a velocity-form PI closes by hand), and a reader sees
+    whether TD3 improves on PD at all. It is no longer the paper's end-to-end policy, so the
+    TD3 it beats is a PD with a learnt correction.
+  when: {controllers: td3, td3.action: residual}
 - topic: A PD with searched gains
   paper: One PD baseline, its gains not given.
   ours: >-

@@ -89,6 +89,34 @@ def test_increment_action_ramps_the_command_by_at_most_max_increment():
     np.testing.assert_allclose([c[1] for c in commands], [-0.75 * k for k in range(1, 7)])
 
 
+def test_residual_action_corrects_the_pd_command_for_the_state_the_actor_saw():
+    e = make(td3={"action": "residual", "max_residual": 0.5})
+    shadow = PDController(e.cfg.pd, e.cfg.sim.control_period_s, e.cfg.sim.max_speed)
+    try:
+        # An output of zero flies PD itself, derivative included; the PD restarts at a reset.
+        for seed in (0, 1):
+            obs, _ = e.reset(seed=seed)
+            shadow.reset()
+            for _ in range(8):
+                pd_command = shadow.act(tuple(map(float, obs)))
+                obs, _, terminated, _, info = e.step(np.zeros(2, np.float32))
+                assert not terminated
+                np.testing.assert_allclose(info["command"], pd_command, atol=1e-4)
+        # An output u adds u * max_residual * Max (here +-3 m/s at most), kept within +-Max.
+        obs, _ = e.reset(seed=2)
+        shadow.reset()
+        commands, expected = [], []
+        for _ in range(6):
+            pd_command = shadow.act(tuple(map(float, obs)))
+            obs, _, _, _, info = e.step(np.array([1.0, -0.5], np.float32))
+            commands.append(info["command"])
+            expected.append(np.clip(pd_command + [3.0, -1.5], -6.0, 6.0))
+    finally:
+        e.close()
+    np.testing.assert_allclose(commands, expected, atol=1e-3)
+    assert np.ptp(np.array(commands)[:, 0]) > 0.5  # PD's part moves: not a constant offset
+
+
 def test_episode_is_truncated_after_relocate_steps():
     env = make(env={"relocate_steps": 4})
     try:

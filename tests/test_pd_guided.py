@@ -72,19 +72,29 @@ def test_stage_one_noise_is_the_stage_two_start_around_pd():
     assert paper.std(0) == 0.0 and paper.std(200) == 0.15
 
 
-@pytest.mark.parametrize("mode", ["absolute", "increment"])
+@pytest.mark.parametrize("mode", ["absolute", "increment", "residual"])
 def test_action_for_command_inverts_command_from_action(mode):
-    params = fast_cfg(action=mode, max_increment=0.25, observe_command=True).td3
-    previous, max_speed = np.array([1.0, -2.0]), 6.0
+    params = fast_cfg(action=mode, max_increment=0.25, max_residual=0.5,
+                      observe_command=True).td3
+    previous, base, max_speed = np.array([1.0, -2.0]), np.array([-1.0, 4.0]), 6.0
     for command in ([0.5, -1.5], [2.0, -0.5], [-6.0, 6.0]):
-        action = action_for_command(np.array(command), previous, max_speed, params)
+        action = action_for_command(np.array(command), previous, max_speed, params, base)
         assert np.all(np.abs(action) <= 1.0)
-        flown = command_from_action(action, previous, max_speed, params)
-        # Reachable commands are flown exactly; farther ones as far as one increment goes.
+        flown = command_from_action(action, previous, max_speed, params, base)
+        # Reachable commands are flown exactly; farther ones as far as one increment, or one
+        # correction of PD's command, goes.
         expected = np.array(command)
         if mode == "increment":
             expected = np.clip(expected, previous - 0.25 * max_speed, previous + 0.25 * max_speed)
+        if mode == "residual":
+            expected = np.clip(expected, base - 0.5 * max_speed, base + 0.5 * max_speed)
         np.testing.assert_allclose(flown, expected, atol=1e-9)
+    # PD's own command is the residual's zero; without PD's command there is nothing to correct.
+    if mode == "residual":
+        np.testing.assert_array_equal(action_for_command(base, previous, max_speed, params, base),
+                                      [0.0, 0.0])
+        with pytest.raises(ValueError, match="residual"):
+            command_from_action(np.zeros(2), previous, max_speed, params)
 
 
 def pd_flown(cfg: Config) -> np.ndarray:

@@ -9,6 +9,7 @@ import pytest
 from conftest import rendered_config_with
 
 from vtd3.config import Config, ConfigError
+from vtd3.control.pd import PDController
 from vtd3.control.td3 import (
     LOG_COLUMNS,
     ModelFileError,
@@ -225,6 +226,27 @@ def test_increment_action_is_integrated_in_training_and_in_rollouts(tmp_path):
 def test_increment_action_needs_the_previous_command_observed():
     with pytest.raises(ConfigError, match="td3/action"):
         short_cfg(observe_command=False, action="increment")
+
+
+def test_residual_action_corrects_pd_in_training_and_in_rollouts(tmp_path):
+    cfg = short_cfg(action="residual", max_residual=0.5)
+    training = train_td3(cfg, oracle, seed=3, progress=False)
+    training.model.save(tmp_path / "model.zip")
+    with pytest.raises(ValueError, match="residual"):
+        TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, cfg.td3)
+    controller = make_controller(cfg, "td3", {"model": str(tmp_path / "model.zip")})
+    shadow = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
+    max_speed = cfg.sim.max_speed
+    states = [(0.3, -0.2), (0.1, 0.4), None, (-0.2, 0.1), (-0.1, 0.0)]
+    for state in states:
+        pd_command = shadow.act(state)  # its derivative restarts after the loss, as PD's does
+        command = controller(state)
+        if state is None:
+            np.testing.assert_array_equal(command, [0.0, 0.0])  # hover, as PD
+            continue
+        action = training.model.predict(np.array(state, np.float32), deterministic=True)[0]
+        expected = np.clip(pd_command + 0.5 * max_speed * action, -max_speed, max_speed)
+        np.testing.assert_allclose(command, expected, atol=1e-5)
 
 
 def test_missing_or_corrupt_model_file_is_named(tmp_path):

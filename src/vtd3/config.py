@@ -305,6 +305,7 @@ class TD3Params:
     observe_command: bool
     action: str
     max_increment: float
+    max_residual: float
     lost_target: str
     caps_temporal: float
     caps_spatial: float
@@ -477,12 +478,12 @@ def _check_cross_references(cfg: Mapping[str, Any]) -> None:
     if rew["form"] == "dense":
         # Rchange's floor: -1 when the command may jump across its range, -c^2 / 4 when it
         # moves at most c = max_increment Max a step on each axis (td3.action: increment).
-        change = (1.0 if td3["action"] == "absolute"
-                  else min(td3["max_increment"], 2.0) ** 2 / 4)
+        increment = td3["action"] == "increment"
+        change = min(td3["max_increment"], 2.0) ** 2 / 4 if increment else 1.0
         we, wc = rew["dense_weights"]
         worst = -(we + wc * change) / (1 - td3["gamma"])
-        bound = ("-(We + Wc) / (1 - gamma)" if td3["action"] == "absolute"
-                 else "-(We + Wc max_increment^2 / 4) / (1 - gamma)")
+        bound = ("-(We + Wc max_increment^2 / 4) / (1 - gamma)" if increment
+                 else "-(We + Wc) / (1 - gamma)")
     else:
         worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
         bound = "-(W2 + W3) v / (1 - gamma)"

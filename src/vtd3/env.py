@@ -1,7 +1,8 @@
 """The vision-in-the-loop training environment of paper Section 4.2.1, as a gymnasium Env.
 
 One step is one control period (0.3 s): the action in [-1, 1]^2 is scaled to the max speed as
-the setpoint (vx, vy) (or, with td3.action increment, as its change: `command_from_action`),
+the setpoint (vx, vy) (or, with td3.action increment, as its change, and with residual, as a
+correction to the PD baseline's command for the same state: `command_from_action`),
 `Flight.fly` holds it for the period, the camera frame goes through the configured perception
 (oracle, yolo or yolo_raw, the same objects the rollouts use) and the box becomes the observation
 (s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) or the dense form (`control/reward.py`).
@@ -41,6 +42,7 @@ import gymnasium as gym
 import numpy as np
 
 from vtd3.config import Config, TD3Params, Trajectory
+from vtd3.control.pd import PDController
 from vtd3.control.reward import TERMS, TrackingReward
 from vtd3.control.state import StateReference
 from vtd3.perception.base import Detection
@@ -73,6 +75,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.flight = Flight(cfg)
         self.sensor = perception(self.flight)
         self.reference = StateReference(x_des=cfg.camera.width / 2, S_des=1.0)
+        self.base = residual_base(cfg)
         self._state = np.zeros(2)
         self._command = np.zeros(2)
         self._steps = 0
@@ -134,13 +137,16 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self._state = np.array(self.reference.state(detection.box))
         self._command = np.zeros(2)  # the drone hovers at the start
+        if self.base is not None:
+            self.base.reset()
         self._steps = 0
         return self._state.astype(np.float32), {"car": car}
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        command = command_from_action(action, self._command, self.max_speed, self.cfg.td3)
+        base = None if self.base is None else self.base.act(tuple(self._state))
+        command = command_from_action(action, self._command, self.max_speed, self.cfg.td3, base)
         self.flight.fly(float(command[0]), float(command[1]))
         detection = self._observe()
         self._steps += 1
@@ -160,25 +166,50 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.flight.close()
 
 
+def residual_base(cfg: Config) -> PDController | None:
+    """The PD baseline whose command a td3.action residual corrects (the pd section's gains,
+    its derivative over the control period), or None for the other action modes. Training env
+    and rollout controller each own one and feed it the states their actor sees, so the base
+    is PD's rollout command for those states."""
+    if cfg.td3.action != "residual":
+        return None
+    return PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
+
+
+def _base_command(base: np.ndarray | None) -> np.ndarray:
+    if base is None:
+        raise ValueError("td3.action residual corrects the PD baseline's command: pass it as "
+                         "`base` (residual_base)")
+    return np.asarray(base, dtype=float)
+
+
 def command_from_action(action: np.ndarray, previous: np.ndarray, max_speed: float,
-                        params: TD3Params) -> np.ndarray:
+                        params: TD3Params, base: np.ndarray | None = None) -> np.ndarray:
     """The velocity setpoint (vx, vy) in m/s that the actor's output in [-1, 1]^2 asks for:
-    the output times Max (td3.action absolute, the paper's), or the previous command changed by
-    the output times max_increment Max and kept within +-Max (increment, the velocity form)."""
+    the output times Max (td3.action absolute, the paper's), the previous command changed by
+    the output times max_increment Max (increment, the velocity form), or PD's command for this
+    state, `base`, corrected by the output times max_residual Max (residual); the last two kept
+    within +-Max."""
     u = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
     if params.action == "increment":
         step = u * params.max_increment * max_speed
         return np.clip(np.asarray(previous, dtype=float) + step, -max_speed, max_speed)
+    if params.action == "residual":
+        correction = u * params.max_residual * max_speed
+        return np.clip(_base_command(base) + correction, -max_speed, max_speed)
     return u * max_speed
 
 
 def action_for_command(command: np.ndarray, previous: np.ndarray, max_speed: float,
-                       params: TD3Params) -> np.ndarray:
-    """The actor's output in [-1, 1]^2 that flies `command` (m/s) after `previous`: the inverse
-    of `command_from_action`, clipped to what one action can ask for."""
+                       params: TD3Params, base: np.ndarray | None = None) -> np.ndarray:
+    """The actor's output in [-1, 1]^2 that flies `command` (m/s) after `previous` (and, for
+    residual, over PD's `base`): the inverse of `command_from_action`, clipped to what one
+    action can ask for."""
     command = np.asarray(command, dtype=float)
     if params.action == "increment":
         u = (command - np.asarray(previous, dtype=float)) / (params.max_increment * max_speed)
+    elif params.action == "residual":
+        u = (command - _base_command(base)) / (params.max_residual * max_speed)
     else:
         u = command / max_speed
     return np.clip(u, -1.0, 1.0)

@@ -34,11 +34,12 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
     if name == "td3":
         # Imported here so that pd runs never import torch and stable-baselines3.
         from vtd3.control.td3 import TD3Controller
+        from vtd3.env import residual_base
 
         model = inputs.get("model")  # .get: works on dicts and on Snakemake's input list
         if model is None:
             raise ValueError("controller 'td3' needs inputs['model'], the trained model.zip")
-        return TD3Controller(model, cfg.sim.max_speed, cfg.td3).act
+        return TD3Controller(model, cfg.sim.max_speed, cfg.td3, residual_base(cfg)).act
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, td3")
 
 

@@ -2,10 +2,12 @@
 
 from vtd3.config import load_config
 from vtd3.control.policy_map import fig17_policy_map
+from vtd3.env import residual_base
 from vtd3.jobs import job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
     cfg = load_config(sm.config)
     models = dict(zip((int(s) for s in sm.params.seeds), sm.input.models, strict=True))
-    fig17_policy_map(models, cfg.td3, cfg.sim.max_speed, sm.output.png, sm.output.pdf)
+    fig17_policy_map(models, cfg.td3, cfg.sim.max_speed, sm.output.png, sm.output.pdf,
+                     residual_base(cfg))

@@ -72,8 +72,9 @@ class PDDemonstrator(gym.Wrapper):
         return state, reward, terminated, truncated, info
 
     def demonstration(self) -> np.ndarray:
+        # With td3.action residual the env's base is this PD on the same states: its action is 0.
         return action_for_command(self._pd_command, self._flown, self.max_speed,
-                                  self.params).astype(np.float32)
+                                  self.params, base=self._pd_command).astype(np.float32)
 
 
 class PDGuided:

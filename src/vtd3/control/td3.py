@@ -13,7 +13,8 @@ onto SB3's own mechanisms:
 Updates: every `train_freq` (UPDATE_INTERVAL = 50) steps, `gradient_steps` minibatches (SB3
 train_freq / gradient_steps); SB3 starts them after learning_starts. Actor and both critics are
 2 x 64 ReLU MLPs; the actor's tanh output in [-1, 1] is scaled by the env to +-Max_action (or,
-with td3.action increment, to the change of the last command: `command_from_action`).
+with td3.action increment, to the change of the last command, and with residual, to a
+correction of the PD baseline's command: `command_from_action`).
 `VecCheckNan` stops training on a NaN or inf in an observation, reward or action.
 
 What the actor and the critics see is the paper's state (s1, s2), optionally with the previous
@@ -43,6 +44,7 @@ from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
+from vtd3.control.pd import PDController
 from vtd3.control.pd_guided import PDDemonstrator, PDGuidedCapsTD3, PDGuidedTD3
 from vtd3.control.reward import TERMS
 from vtd3.env import VisualTrackingEnv, command_from_action
@@ -324,11 +326,16 @@ class TD3Controller:
     and zeros before the first (VecFrameStack's layout). After a loss the stack restarts as at
     an episode start, since training ends an episode there. When perception reports no target,
     `lost_target` decides as for the PD baseline: `hover` commands zero velocity, `hold` keeps
-    the last command.
+    the last command. With td3.action residual the actor corrects `base`, the PD baseline
+    (`env.residual_base`), which sees every state the actor sees, as in training.
     """
 
     def __init__(self, model_path: str | os.PathLike[str], max_speed: float,
-                 params: TD3Params) -> None:
+                 params: TD3Params, base: PDController | None = None) -> None:
+        if params.action == "residual" and base is None:
+            raise ValueError("td3.action residual corrects the PD baseline's command: pass "
+                             "base=env.residual_base(cfg)")
+        self.base = base
         self.model = load_model(model_path)
         self.max_speed = max_speed
         self.params = params
@@ -351,6 +358,8 @@ class TD3Controller:
         steady point, where a zero history would read as a jump of the state)."""
         self._last = np.zeros(2)
         self._stack = np.zeros(self.model.observation_space.shape, dtype=np.float32)
+        if self.base is not None:
+            self.base.reset()
         if at is not None:
             frame = [*at, 0.0, 0.0] if self.observe_command else list(at)
             self._stack[:] = np.tile(np.asarray(frame, dtype=np.float32), self.params.frame_stack)
@@ -368,6 +377,8 @@ class TD3Controller:
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:
             self._stack[:] = 0.0
+            if self.base is not None:
+                self.base.act(None)  # its derivative restarts after the loss
             if self.lost_target == "hover":
                 self._last = np.zeros(2)
             return self._last.copy()
@@ -375,5 +386,6 @@ class TD3Controller:
         self._stack = np.roll(self._stack, -self.frame)
         self._stack[-self.frame:] = frame
         action, _ = self.model.predict(self._stack, deterministic=True)
-        self._last = command_from_action(action, self._last, self.max_speed, self.params)
+        base = None if self.base is None else self.base.act(state)
+        self._last = command_from_action(action, self._last, self.max_speed, self.params, base)
         return self._last.copy()
