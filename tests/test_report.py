@@ -119,13 +119,19 @@ def first_paragraph(text: str) -> str:
     return " ".join(text.split("\n\n")[1].split())
 
 
-def test_the_first_paragraph_says_which_claims_hold_against_which_pd(tmp_path):
+def report_of_both_pds(tmp_path, means: dict[str, float]):
+    """(report text, inputs) of a five-seed report of pd, pd_tuned and td3 with these means."""
     cfg = config_with(controllers=["pd", "pd_tuned", "td3"], seeds=[0, 1, 2, 3, 4])
-    # TD3 60 % below the hand PD, 20 % below the tuned one (Zdif on the square: worse than both).
-    inputs = build_inputs(tmp_path, {"pd": 5.0, "pd_tuned": 2.5, "td3": 2.0}, seeds=5)
+    inputs = build_inputs(tmp_path, means, seeds=5)
     out = tmp_path / "reproduction.md"
     write_report(cfg, inputs, out)
-    first = first_paragraph(out.read_text())
+    return out.read_text(), inputs
+
+
+def test_the_first_paragraph_says_which_claims_hold_against_which_pd(tmp_path):
+    # TD3 60 % below the hand PD, 20 % below the tuned one (Zdif on the square: worse than both).
+    text, inputs = report_of_both_pds(tmp_path, {"pd": 5.0, "pd_tuned": 2.5, "td3": 2.0})
+    first = first_paragraph(text)
     claims = pd.read_csv(inputs.claims_csv)
     for baseline, label in (("pd", "PD"), ("pd_tuned", "PD (tuned)")):
         verdicts = claims[claims["baseline"] == baseline].drop_duplicates("claim")
@@ -147,6 +153,18 @@ def test_the_first_paragraph_says_which_claims_hold_against_which_pd(tmp_path):
     assert "square-wave-occlusion (+60.0 % [+60.0, +60.0]; +60.0 % [+60.0, +60.0])" in first
     assert "square-wave-occlusion (+20.0 % [+20.0, +20.0]; +20.0 % [+20.0, +20.0])" in first
     assert "95 % confidence interval" in first and "BCa bootstrap of the 5 seeds" in first
+
+
+def test_the_first_paragraph_counts_the_worse_pairs_and_says_a_same_pd_once(tmp_path):
+    # The search kept the hand gains: both PDs fly alike, TD3 is 50 % worse than each.
+    text, _ = report_of_both_pds(tmp_path, {"pd": 2.0, "pd_tuned": 2.0, "td3": 3.0})
+    first = first_paragraph(text)
+    assert "abstract-outperforms (better on 0 of 28, worse on 28, undecided on 0)" in first
+    assert "worse: Xdif" not in first  # the pairs are listed in the Claims check
+    assert "Against PD (tuned) every verdict and interval is the one against PD." in first
+    assert first.count("of the paper's 18 claims") == 1
+    claims = text.split("## Claims check", 1)[1]
+    assert "worse: Xdif triangular -50.0 % [-50.0, -50.0]" in claims
 
 
 def test_with_one_seed_the_first_paragraph_says_nothing_is_decided(tmp_path, report_cfg):

@@ -59,6 +59,8 @@ UNDECIDED, NOT_EVALUATED = "undecided", "not evaluated"
 VERDICTS = (HOLDS, PARTLY, FAILS, UNDECIDED, NOT_EVALUATED)
 KINDS = ("better_everywhere", "improvement", "largest_metric", "largest_trajectory")
 AGGREGATES = {"max": largest, "min": smallest, "mean": mean}
+# Where a "better everywhere" check's text starts listing the pairs TD3 is worse on.
+WORSE_PAIRS = "; worse: "
 
 # The paired runs one check reads, in the order of its metrics then trajectories.
 Table = Mapping[tuple[str, str], Paired]
@@ -397,7 +399,7 @@ def _better_everywhere(paper: PaperClaims, check: Check, table: Table, tol: floa
                else FAILS if 2 * (better + undecided) < n else UNDECIDED)
     text = f"better on {better} of {n}, worse on {len(worse)}, undecided on {undecided}"
     if worse:
-        text += "; worse: " + ", ".join(f"{m} {t} {format_interval(iv)}"
+        text += WORSE_PAIRS + ", ".join(f"{m} {t} {format_interval(iv)}"
                                         for (m, t), iv in worse.items())
     return CheckResult(check, verdict, desc, expected, text)
 

@@ -20,7 +20,15 @@ import jinja2
 import pandas as pd
 import yaml
 
-from vtd3.claims import FAILS, HOLDS, NOT_EVALUATED, PARTLY, UNDECIDED, VERDICTS
+from vtd3.claims import (
+    FAILS,
+    HOLDS,
+    NOT_EVALUATED,
+    PARTLY,
+    UNDECIDED,
+    VERDICTS,
+    WORSE_PAIRS,
+)
 from vtd3.config import Config
 from vtd3.intervals import CANDIDATE, LABELS
 from vtd3.jobs import atomic_path
@@ -231,11 +239,14 @@ HEADLINE_VERDICTS = {HOLDS: "hold", PARTLY: "hold partly", FAILS: "do not hold",
 
 def headline(claims: pd.DataFrame, cfg: Config, seeds: int) -> str:
     """The report's first paragraph: against each PD, which claims hold, hold partly, do not
-    hold or are undecided, each with the intervals its checks read (claims.csv's `ours`)."""
+    hold or are undecided, each with the intervals its checks read (claims.csv's `ours`; a
+    count over the 28 pairs without its list of the pairs TD3 is worse on, which the Claims
+    check gives). A PD whose verdicts and intervals are all those of the PD before it (the
+    search kept the hand gains) gets one sentence saying so instead of a copy."""
     if CANDIDATE not in cfg.controllers:
         return ("TD3 was not evaluated in this run, so none of the paper's claims is checked "
                 "against a PD.")
-    sentences = []
+    sentences, said = [], {}
     for baseline, rows in claims.groupby("baseline", sort=False):
         per_claim = rows.groupby("claim", sort=False)
         n = per_claim.ngroups
@@ -247,10 +258,20 @@ def headline(claims: pd.DataFrame, cfg: Config, seeds: int) -> str:
             if verdict == NOT_EVALUATED:
                 parts.append(f"{len(ids)} {words} ({', '.join(ids)})")
                 continue
-            evidence = [f"{c} ({'; '.join(per_claim.get_group(c)['ours'])})" for c in ids]
+            evidence = []
+            for c in ids:
+                checks = (ours.split(WORSE_PAIRS)[0] for ours in per_claim.get_group(c)["ours"])
+                evidence.append(f"{c} ({'; '.join(checks)})")
             parts.append(f"{len(ids)} {words}: " + ", ".join(evidence))
         label = LABELS.get(str(baseline), str(baseline))
-        sentences.append(f"Against {label}, of the paper's {n} claims " + "; ".join(parts) + ".")
+        body = "; ".join(parts)
+        same = next((other for other, text in said.items() if text == body), None)
+        if same is None:
+            sentences.append(f"Against {label}, of the paper's {n} claims {body}.")
+        else:
+            sentences.append(f"Against {label} every verdict and interval is the one against "
+                             f"{same}.")
+        said[label] = body
     b = cfg.report
     how = (f"Each interval is the {100 * b.confidence:g} % confidence interval of TD3's "
            f"improvement over that PD, a {b.bootstrap_method} bootstrap of the {seeds} seeds "
