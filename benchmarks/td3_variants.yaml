@@ -52,6 +52,10 @@ variants:
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, random_steps: 10000,
                 noise_steps: 20000, policy_steps: 20000, gradient_steps: 50}}
+  # A, the study's recipe, with G50k's budget: whether five times the steps, at TD3's own one
+  # gradient step per step collected, bring the closest-tracking recipe nearer PD.
+  - name: A50k_fast_path_50k
+    set: {td3: {random_steps: 10000, noise_steps: 20000, policy_steps: 20000, gradient_steps: 50}}
   # G's policies change their command less than PD does (Rchange -0.003 to -0.03 a step against
   # PD's -0.054 in the training env) and lag: CAPS prices exactly that change. I is G without
   # CAPS (C with the stacked frames).
@@ -71,3 +75,14 @@ variants:
   - name: K_moving_dense_caps_stack2_pdshare
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {caps_temporal: 0.5, caps_spatial: 0.5, frame_stack: 2, pd_share: 0.25}}
+  # Every policy above learnt from scratch and lost to PD, its critic ranking PD's action below
+  # its own (training_env_return.py). L starts from PD's law: the actor's output corrects PD's
+  # command for the same state by at most half of Max (residual policy learning), so a zero
+  # output flies PD and TD3 has only to learn what PD lacks. L is A with it.
+  - name: L_fast_path_residual
+    set: {td3: {action: residual, max_residual: 0.5}}
+  # PD's lag is a driving car's (Xdif 1.4-2.8 m behind a car at 4-5.6 m/s); parked placements
+  # never show it. M is C (moving cars, the dense reward) with the residual.
+  - name: M_moving_dense_residual
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {action: residual, max_residual: 0.5}}

@@ -18,7 +18,7 @@ def config_with(**overlay: object) -> Config:
 
 # The training recipe the env and TD3 unit tests are about: boxes from the perception each test
 # passes (rendered frames), parked cars, the paper's reward form, one observation, no CAPS. The
-# study's config/config.yaml trains otherwise (variant G of benchmarks/td3_variants.yaml); the
+# study's config/config.yaml trains otherwise (variant A of benchmarks/td3_variants.yaml); the
 # fast path, moving cars, the dense reward, stacking and CAPS each have tests of their own.
 RENDERED_TRAINING = {
     "env": {"box": "perception", "box_noise": "none", "moving_fraction": 0.0},
