@@ -198,6 +198,10 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
     assert limit["circle"] == max(limit.values()) > limit["polyline"]
     tuned = [j for j in rollouts if j.wildcards["controller"] == "pd_tuned"]
     assert all("results/controller/pd_tuned/gains.json" in j.inputs for j in tuned)
+    # pd's log of the same run, which a pd_tuned rollout copies where the search kept the
+    # hand gains.
+    assert all(f"results/rollouts/{j.wildcards['trajectory']}/pd/seed{j.wildcards['seed']}.csv"
+               in j.inputs for j in tuned)
 
     front = slurm_dry_run_target(repo, "results/figures/fig18_pd_front.png")
     points = by_rule(front, "pd_front_point")

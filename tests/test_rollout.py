@@ -1,5 +1,5 @@
 """Closed loop: PD with oracle boxes on the four trajectories (the issue's regression bounds),
-occlusion by the square-wave walls, and determinism of a rollout."""
+occlusion by the square-wave walls, determinism of a rollout, and pd_tuned reusing pd's log."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from conftest import config_with
 
-from vtd3.evaluation import make_controller, make_perception
+from vtd3.evaluation import hand_pd_log, make_controller, make_perception
 from vtd3.metrics import tracking_metrics
 from vtd3.rollout import COLUMNS, run_rollout
 
@@ -89,3 +89,31 @@ def test_same_seed_same_rollout_and_seed_matters():
     a, b, c = rollout(cfg, "short", 3), rollout(cfg, "short", 3), rollout(cfg, "short", 4)
     assert a.to_csv(index=False) == b.to_csv(index=False)
     assert a.loc[0, "drone_x"] != c.loc[0, "drone_x"]
+
+
+def test_pd_tuned_with_the_hand_gains_is_pds_flight_and_reuses_its_log(tmp_path):
+    """The pd_tuned job copies pd's log where the search kept the hand gains
+    (evaluation.hand_pd_log): that is only right if flying them gives pd's log, which this
+    checks, and only for the hand gains."""
+    cfg = config_with(camera={"width": 320, "height": 180},
+                      trajectories={"short": {"waypoints": [[30, 100], [45, 110]]}},
+                      evaluate=["short"])
+    hand, moved = tmp_path / "hand.json", tmp_path / "moved.json"
+    hand.write_text('{"kp": [20, 20], "kd": [2, 2]}')
+    moved.write_text('{"kp": [20, 20], "kd": [2, 2.5]}')
+    pd_log = tmp_path / "pd.csv"
+    flown = {}
+    for name, gains in (("pd", None), ("hand", hand), ("moved", moved)):
+        controller = (make_controller(cfg, "pd", {}) if gains is None
+                      else make_controller(cfg, "pd_tuned", {"gains": str(gains)}))
+        flown[name] = run_rollout(cfg, "short", controller, make_perception(cfg, "oracle", {}),
+                                  5, progress=False).to_csv(index=False)
+    assert flown["hand"] == flown["pd"] != flown["moved"]
+    pd_log.write_text(flown["pd"])
+    assert hand_pd_log(cfg, "pd_tuned", {"gains": str(hand), "pd_log": str(pd_log)}) == str(pd_log)
+    assert hand_pd_log(cfg, "pd_tuned", {"gains": str(moved), "pd_log": str(pd_log)}) is None
+    # Without pd in the run there is no log to reuse; pd and td3 never copy.
+    assert hand_pd_log(cfg, "pd_tuned", {"gains": str(hand)}) is None
+    assert hand_pd_log(cfg, "pd", {"pd_log": str(pd_log)}) is None
+    with pytest.raises(ValueError, match="needs inputs\\['gains'\\]"):
+        hand_pd_log(cfg, "pd_tuned", {"pd_log": str(pd_log)})

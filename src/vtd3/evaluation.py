@@ -43,6 +43,22 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, td3")
 
 
+def hand_pd_log(cfg: Config, name: str, inputs: Mapping[str, Any]) -> str | None:
+    """The pd rollout log that is this rollout's, or None where it must be flown: for
+    `pd_tuned` whose searched gains are the hand ones (the search kept them), given pd's log of
+    the same trajectory and seed as inputs['pd_log']. A rollout is a function of its
+    controller, perception and seed alone (tests/test_rollout.py flies both and compares), so
+    flying the same PD again would only repeat pd's log at a rollout's cost."""
+    if name != "pd_tuned" or inputs.get("pd_log") is None:
+        return None
+    gains = inputs.get("gains")
+    if gains is None:
+        raise ValueError("controller 'pd_tuned' needs inputs['gains'], the searched gains.json "
+                         "(rule tune_pd)")
+    same = read_gains(gains).params(cfg.pd.lost_target) == cfg.pd
+    return str(inputs.get("pd_log")) if same else None
+
+
 def _detector(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Any:
     """The trained YOLOv8 as the configured detector.runtime runs it (best.pt in torch, else its
     export), at the tracker's confidence floor: one model per job, shared by its flights."""

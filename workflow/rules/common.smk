@@ -94,11 +94,18 @@ def training_box_inputs(wildcards):
 
 def controller_inputs(wildcards):
     """Files a rollout needs for its controller: the TD3 policy trained with the same seed, or
-    the searched PD gains."""
+    the searched PD gains and, beside pd, pd's log of the same run, which it copies where the
+    search kept the hand gains."""
     if wildcards.controller == "td3":
         return {"model": f"{RESULTS}/controller/td3/seed{wildcards.seed}/model.zip"}
     if wildcards.controller == "pd_tuned":
-        return {"gains": f"{RESULTS}/controller/pd_tuned/gains.json"}
+        inputs = {"gains": f"{RESULTS}/controller/pd_tuned/gains.json"}
+        if "pd" in CONTROLLERS:
+            # Where the search kept the hand gains this rollout is pd's, and copies its log
+            # (scripts/rollout.py) instead of flying the same PD again.
+            inputs["pd_log"] = (f"{RESULTS}/rollouts/{wildcards.trajectory}/pd/"
+                                f"seed{wildcards.seed}.csv")
+        return inputs
     return {}
 
 
