@@ -2,13 +2,15 @@
 oracle: tracking errors, how often the car was seen, and how often the target id changed.
 
     nice -n 10 python benchmarks/closed_loop_yolo.py [--weights results/detector/weights/best.pt]
-        [--trajectories triangular square sawtooth square_wave] [--seed 0] [--out DIR]
-        [--yolo torch:2 openvino:2 openvino:4]
+        [--trajectories triangular square sawtooth square_wave] [--seeds 0 1] [--out DIR]
+        [--yolo torch:2 openvino:2 openvino:4] [--camera 640x360 416x234]
 
 Each --yolo entry is one YOLO perception, RUNTIME:GMC_DOWNSCALE (detector.runtime at the
 configured precision, exported from --weights into the --out folder by the export job's function;
 tracker.gmc_downscale); the default compares the loop before issue 13 (torch:2) with the
-configured one.
+configured one. Each --camera entry, WIDTHxHEIGHT, flies every perception again with frames of
+that size (camera.width, camera.height; default: the configured one), the field of view kept:
+what the frame size does to the boxes the detector and the oracle read.
 
 An id change counts as "at an occlusion" when a row between the two detections had the car
 less than half visible (visible_fraction < 0.5, ground truth), else "in view". Writes the logs
@@ -51,13 +53,36 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--weights", type=Path, default=ROOT / "results/detector/weights/best.pt")
     parser.add_argument("--trajectories", nargs="+")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--out", type=Path)
     parser.add_argument("--yolo", nargs="+")
+    parser.add_argument("--camera", nargs="+", type=camera_size)
     args = parser.parse_args()
-    cfg = load_config(ROOT / "config/config.yaml")
+    base = load_config(ROOT / "config/config.yaml")
     out = args.out or Path(tempfile.mkdtemp(prefix="vtd3_closed_loop_"))
     out.mkdir(parents=True, exist_ok=True)
+    print(f"{'trajectory':<12} {'seed':>4} {'camera':<8} {'perception':<15} {'Xdif':>6} "
+          f"{'Ydif':>6} {'JvX':>6} {'JvY':>6} {'JrmsX':>6} {'JrmsY':>6} {'seen':>6} "
+          f"{'visible':>7} {'ids':>4} {'chg view':>8} {'chg occl':>8}")
+    for width, height in args.camera or [(base.camera.width, base.camera.height)]:
+        cfg = load_config(merge(base.raw, {"camera": {"width": width, "height": height}}))
+        fly(cfg, args, out, f"{width}x{height}")
+    print(f"logs in {out}")
+
+
+def camera_size(text: str) -> tuple[int, int]:
+    """WIDTHxHEIGHT, e.g. 416x234."""
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"camera size {text!r}; expected WIDTHxHEIGHT, "
+                                         "e.g. 416x234") from None
+    return width, height
+
+
+def fly(cfg, args: argparse.Namespace, out: Path, camera: str) -> None:
+    """PD with the oracle and each --yolo perception on the trajectories, frames as `cfg`
+    renders them; one printed line and one log in `out` per run."""
     perceptions = {"oracle": make_perception(cfg, "oracle", {})}
     for spec in args.yolo or ["torch:2", f"{cfg.detector.runtime}:{cfg.tracker.gmc_downscale}"]:
         runtime, downscale = spec.split(":")
@@ -72,23 +97,21 @@ def main() -> None:
                                 ROOT / "results/dataset/data.yaml")
         perceptions[f"{runtime}/gmc{downscale}"] = make_perception(variant, "yolo",
                                                                    {"weights": weights})
-    print(f"{'trajectory':<12} {'perception':<15} {'Xdif':>6} {'Ydif':>6} {'JvX':>6} {'JvY':>6} "
-          f"{'seen':>6} "
-          f"{'visible':>7} {'ids':>4} {'chg view':>8} {'chg occl':>8}")
-    for trajectory in args.trajectories or cfg.evaluate:
-        for name, perception in perceptions.items():
-            log = run_rollout(cfg, trajectory, make_controller(cfg, "pd", {}), perception,
-                              args.seed, progress=False)
-            log.to_csv(out / f"{trajectory}_pd_{name.replace('/', '_')}_seed{args.seed}.csv",
-                       index=False)
-            m = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
-            view, occl = id_changes(log)
-            ids = log.loc[log["detected"], "track_id"].nunique()
-            print(f"{trajectory:<12} {name:<15} {m['Xdif']:6.2f} {m['Ydif']:6.2f} "
-                  f"{m['JvX']:6.2f} {m['JvY']:6.2f} "
-                  f"{log['detected'].mean():6.1%} {(log['visible_fraction'] > 0).mean():7.1%} "
-                  f"{ids:4d} {view:8d} {occl:8d}", flush=True)
-    print(f"logs in {out}")
+    runs = [(t, seed, name, perception) for t in args.trajectories or cfg.evaluate
+            for seed in args.seeds for name, perception in perceptions.items()]
+    for trajectory, seed, name, perception in runs:
+        log = run_rollout(cfg, trajectory, make_controller(cfg, "pd", {}), perception, seed,
+                          progress=False)
+        log.to_csv(out / f"{trajectory}_{camera}_pd_{name.replace('/', '_')}_seed"
+                         f"{seed}.csv", index=False)
+        m = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
+        view, occl = id_changes(log)
+        ids = log.loc[log["detected"], "track_id"].nunique()
+        print(f"{trajectory:<12} {seed:>4} {camera:<8} {name:<15} {m['Xdif']:6.2f} "
+              f"{m['Ydif']:6.2f} {m['JvX']:6.2f} {m['JvY']:6.2f} {m['JrmsX']:6.2f} "
+              f"{m['JrmsY']:6.2f} "
+              f"{log['detected'].mean():6.1%} {(log['visible_fraction'] > 0).mean():7.1%} "
+              f"{ids:4d} {view:8d} {occl:8d}", flush=True)
 
 
 if __name__ == "__main__":

@@ -86,3 +86,14 @@ variants:
   - name: M_moving_dense_residual
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {action: residual, max_residual: 0.5}}
+  # M tracks closer than PD in x but its command changes by 0.83-1.25 m/s a step there against
+  # PD's 0.25-0.70: JvX 1.8-4.0 times PD's. Under Wc = 1 a change of 1 m/s costs 0.0035, a
+  # tenth of a typical Rerror; N prices it eight times as high (lost_target below the new
+  # bound -(We + Wc) / (1 - gamma) = -900), O smooths the correction itself with CAPS.
+  - name: N_moving_dense_residual_wc8
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -1000.0,
+                                                dense_weights: [1.0, 8.0]},
+          td3: {action: residual, max_residual: 0.5}}
+  - name: O_moving_dense_residual_caps
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {action: residual, max_residual: 0.5, caps_temporal: 0.5, caps_spatial: 0.5}}
