@@ -1,11 +1,13 @@
 """Median cost of one closed-loop control step: one render, perception, control, 72 physics steps.
 
     python benchmarks/bench_control_step.py [--steps 200] [--config config/config.yaml]
+    python benchmarks/bench_control_step.py --camera 640x360 512x288 416x234
     taskset -c 0 python benchmarks/bench_control_step.py --perception yolo --threads 1
         [--weights results/detector/weights/best.pt] [--clock wall|cpu]
 
 Runs PD on the square trajectory (no walls, so one render a step) and prints the median of each
-part and of the whole step, in milliseconds. `--perception oracle` (default): the oracle's boxes.
+part and of the whole step, in milliseconds. `--perception oracle` (default): the oracle's boxes,
+once per `--camera` frame size (WIDTHxHEIGHT, the field of view kept; default the config's).
 `--perception yolo` runs three loops in one process, the first being the baseline:
 
     torch          best.pt in PyTorch, GMC at ultralytics' downscale 2, the mask rendered (the
@@ -31,8 +33,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from closed_loop_yolo import camera_size
 
-from vtd3.config import load_config
+from vtd3.config import load_config, merge
 from vtd3.control.pd import PDController
 from vtd3.control.state import StateReference
 from vtd3.perception.oracle import OraclePerception
@@ -98,18 +101,25 @@ def main() -> None:
     parser.add_argument("--weights", type=Path, default=ROOT / "results/detector/weights/best.pt")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--clock", choices=["wall", "cpu"], default="wall")
+    parser.add_argument("--camera", nargs="+", type=camera_size,
+                        help="oracle: fly once per frame size WIDTHxHEIGHT (default: config's)")
     args = parser.parse_args()
     clock = time.perf_counter if args.clock == "wall" else time.process_time
     torch.set_num_threads(args.threads)
     cfg = load_config(args.config)
+    sizes = args.camera or [(cfg.camera.width, cfg.camera.height)]
     with tempfile.TemporaryDirectory(prefix="vtd3_bench_") as tmp:
-        loops = ({"oracle": (lambda f: OraclePerception(f.uid), True)}
-                 if args.perception == "oracle" else
-                 yolo_loops(cfg, args.weights, args.threads, Path(tmp)))
-        results = {name: control_loop(cfg, factory, args.steps, seg, clock)
-                   for name, (factory, seg) in loops.items()}
-    print(f"\ncontrol step at {cfg.camera.width}x{cfg.camera.height}, "
-          f"{cfg.physics_steps_per_control} physics steps, {args.threads} thread(s), "
+        if args.perception == "oracle":
+            loops = {f"oracle {w}x{h}": (load_config(merge(cfg.raw, {"camera": {
+                "width": w, "height": h}})), lambda f: OraclePerception(f.uid), True)
+                for w, h in sizes}
+        else:
+            loops = {name: (cfg, factory, seg) for name, (factory, seg)
+                     in yolo_loops(cfg, args.weights, args.threads, Path(tmp)).items()}
+        results = {name: control_loop(loop_cfg, factory, args.steps, seg, clock)
+                   for name, (loop_cfg, factory, seg) in loops.items()}
+    print(f"\ncontrol step, {cfg.physics_steps_per_control} physics steps, "
+          f"{args.threads} thread(s), "
           f"median of {args.steps} ({args.clock} clock; machine shared: compare within a run):")
     names = list(results)
     print(f"  {'part':13s} " + " ".join(f"{n[:28]:>28s}" for n in names))

@@ -97,3 +97,8 @@ variants:
   - name: O_moving_dense_residual_caps
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {action: residual, max_residual: 0.5, caps_temporal: 0.5, caps_spatial: 0.5}}
+  # O's CAPS at 0.5 smooths the correction to PD's jitter and takes most of M's lead in x
+  # with it; P is O with a fifth of the weight.
+  - name: P_moving_dense_residual_caps01
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {action: residual, max_residual: 0.5, caps_temporal: 0.1, caps_spatial: 0.1}}

@@ -373,6 +373,8 @@
     seeded random multi-leg tuning paths that no evaluated or held-out trajectory is, minimising
     Xdif + Ydif with JvX and JvY at most those of the hand gains there, the boxes projected from
     the car's shape instead of rendered (benchmarks/pd_rank_yolo.py checks the ranking with YOLO).
+    Where the search keeps the hand gains, pd_tuned is pd: its rollouts copy pd's logs of the
+    same trajectories and seeds instead of flying the same PD again.
   reason: >-
     With gains chosen by hand a reader cannot tell whether TD3 beats PD or only these gains; a
     PD searched under the hand gains' jitter is a baseline no less smooth and at least as

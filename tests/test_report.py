@@ -167,6 +167,22 @@ def test_the_first_paragraph_counts_the_worse_pairs_and_says_a_same_pd_once(tmp_
     assert "worse: Xdif triangular -50.0 % [-50.0, -50.0]" in claims
 
 
+def test_the_first_paragraph_says_when_td3_corrects_pd(tmp_path):
+    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5}, seeds=5)
+    paragraphs = {}
+    for action in ("absolute", "residual"):
+        cfg = config_with(controllers=["pd", "td3"], seeds=[0, 1, 2, 3, 4],
+                          td3={"action": action, "max_residual": 0.25})
+        out = tmp_path / f"{action}.md"
+        write_report(cfg, inputs, out)
+        paragraphs[action] = first_paragraph(out.read_text())
+    assert paragraphs["residual"].startswith(
+        "TD3 here outputs a correction to the hand PD's command for the same state (at most "
+        "0.25 Max on each axis")
+    assert "correction" not in paragraphs["absolute"]
+    assert paragraphs["residual"].endswith(paragraphs["absolute"])
+
+
 def test_with_one_seed_the_first_paragraph_says_nothing_is_decided(tmp_path, report_cfg):
     inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5})
     out = tmp_path / "reproduction.md"

@@ -242,11 +242,19 @@ def headline(claims: pd.DataFrame, cfg: Config, seeds: int) -> str:
     hold or are undecided, each with the intervals its checks read (claims.csv's `ours`; a
     count over the 28 pairs without its list of the pairs TD3 is worse on, which the Claims
     check gives). A PD whose verdicts and intervals are all those of the PD before it (the
-    search kept the hand gains) gets one sentence saying so instead of a copy."""
+    search kept the hand gains) gets one sentence saying so instead of a copy. Where TD3's
+    action corrects PD's command (td3.action residual), it says so first: that TD3 is not the
+    paper's end-to-end policy."""
     if CANDIDATE not in cfg.controllers:
         return ("TD3 was not evaluated in this run, so none of the paper's claims is checked "
                 "against a PD.")
     sentences, said = [], {}
+    if cfg.td3.action == "residual":
+        sentences.append(
+            "TD3 here outputs a correction to the hand PD's command for the same state (at most "
+            f"{cfg.td3.max_residual:g} Max on each axis, td3.action residual), not the command "
+            "itself: the TD3 compared is PD with a learnt correction, not the paper's "
+            "end-to-end policy (Departures).")
     for baseline, rows in claims.groupby("baseline", sort=False):
         per_claim = rows.groupby("claim", sort=False)
         n = per_claim.ngroups
