@@ -13,30 +13,38 @@ perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
-# TD3 as variant A of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
-# without rendering (projected boxes with the detector's fitted box error) on the paper's parked
-# placements and reward (Eqs. 9-12, Rstability reachable on each axis), one observation with the
-# previous command; 10000 steps with four gradient steps per step collected. Of the policies
-# trained from scratch and kept on seeds 0-4 with one detector it meets as many checks of the
-# bar as any (4 of 16) and tracks closest but for A50k, which trains five times as long and
-# meets 2 (README, the kept table). Every change from the paper is listed in the report
-# (paper/departures.yaml); config/paper.yaml puts the paper's recipe back.
+# TD3 as variant O of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
+# without rendering (projected boxes with the detector's fitted box error), cars driving in
+# half the episodes, the dense reward, the actor's output a correction to the hand PD's command
+# for the same state (td3.action residual, at most half of Max), smoothed by CAPS; one
+# observation with the previous command; 10000 steps with four gradient steps per step
+# collected. Of the variants kept on seeds 0-4 with one detector it meets the most checks of
+# the bar (11 of 16; README, the kept table). The residual makes the TD3 compared PD with a
+# learnt correction, not the paper's end-to-end policy, and the report says so first. Every
+# change from the paper is listed in the report (paper/departures.yaml); config/paper.yaml
+# puts the paper's recipe back.
 env:
   box: projected
   box_noise: detector
+  moving_fraction: 0.5
 td3:
   random_steps: 2000
   noise_steps: 4000
   policy_steps: 4000
   gradient_steps: 200
   observe_command: true
+  action: residual
+  max_residual: 0.5
+  caps_temporal: 0.5
+  caps_spatial: 0.5
 reward:
+  form: dense
   near_s1: 0.05
   near_s2: 0.1
   still_speed: 0.5
   stability_axes: each
   weights: [100.0, 0.1, 1.0]
-  lost_target: -150.0
+  lost_target: -250.0
 
 # Fig. 11. Each pair of waypoints is one 16.5 s segment (accelerate, cruise, decelerate), then a
 # 2 s stop while the car turns. Legs are 40-60 m so that the car's top speed (4.6-5.6 m/s) stays

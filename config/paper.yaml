@@ -35,6 +35,7 @@ td3:
   gradient_steps: 500
   observe_command: false
   frame_stack: 1
+  action: absolute
   caps_temporal: 0.0
   caps_spatial: 0.0
 # Eqs. (9)-(12) with their thresholds, and the weights that suit them (config/schema.yaml).

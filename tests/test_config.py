@@ -99,3 +99,13 @@ def test_smoke_and_paper_overlays_are_valid():
         if path.exists():
             load_config(read_yaml(ROOT / "config" / "config.yaml", path))
     assert load_config(base).seeds == (0, 1, 2, 3, 4)  # issue 12: five seeds by default
+
+
+def test_the_paper_overlay_puts_the_papers_td3_back():
+    """config/paper.yaml undoes every TD3 departure config/config.yaml makes: rendered boxes of
+    a parked car, the state alone, the command itself as the action, no CAPS, Eqs. 9-12."""
+    cfg = load_config(read_yaml(ROOT / "config" / "config.yaml", ROOT / "config" / "paper.yaml"))
+    assert (cfg.env.box, cfg.env.moving_fraction) == ("perception", 0.0)
+    assert (cfg.td3.observe_command, cfg.td3.frame_stack, cfg.td3.action) == (False, 1, "absolute")
+    assert cfg.td3.caps_temporal == cfg.td3.caps_spatial == 0.0
+    assert cfg.reward.form == "paper"

@@ -15,12 +15,14 @@ from vtd3.evaluation import make_training_perception
 
 
 def fast_cfg(**td3) -> Config:
-    """The fast path with exact boxes, the paper's state, no CAPS: 200 PD steps, then 20."""
+    """The fast path with exact boxes, the paper's state and action, no CAPS: 200 PD steps,
+    then 20."""
     return config_with(
         env={"box": "projected", "box_noise": "none", "relocate_steps": 40},
         td3={"random_steps": 200, "noise_steps": 10, "policy_steps": 10, "train_freq": 10,
              "gradient_steps": 2, "batch_size": 16, "observe_command": False,
              "frame_stack": 1, "caps_temporal": 0.0, "caps_spatial": 0.0, "warmup": "pd",
+             "action": "absolute",
              **td3})
 
 
