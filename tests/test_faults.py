@@ -32,6 +32,7 @@ from conftest import EXACT_BOXES_CAPS_SIGMA, config_with
 from vtd3.config import Config
 from vtd3.control.plots import TrainingLogError, read_training_log
 from vtd3.control.td3 import ModelFileError, TD3Controller, load_model, train_td3
+from vtd3.env import residual_base
 from vtd3.evaluation import make_controller, make_perception
 from vtd3.jobs import write_json
 from vtd3.metrics import (
@@ -225,14 +226,14 @@ def test_whole_metrics_json_is_read(outputs):
                          ids=["cut in half", "empty"])
 def test_damaged_model_zip_is_named_by_load_model(outputs, tmp_path, damage, what):
     whole = load_model(outputs["dir"] / "model.zip")
-    # The configured stack of (s1, s2) and the previous command (two frames in the study).
+    # The configured stack of (s1, s2) and the previous command (one frame in the study).
     assert whole.observation_space.shape == (4 * outputs["cfg"].td3.frame_stack,)
     path = damaged(outputs, "model.zip", tmp_path, damage)
     assert path.stat().st_size < (outputs["dir"] / "model.zip").stat().st_size
     expect(ModelFileError, path, what, lambda: load_model(path))
     cfg = outputs["cfg"]
     expect(ModelFileError, path, what,
-           lambda: TD3Controller(path, cfg.sim.max_speed, cfg.td3))
+           lambda: TD3Controller(path, cfg.sim.max_speed, cfg.td3, residual_base(cfg)))
 
 
 # --- training.csv -> Fig. 10 and the report -----------------------------------------------------
