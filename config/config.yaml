@@ -13,16 +13,16 @@ perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
-# TD3 as variant O of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
+# TD3 as variant P of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
 # without rendering (projected boxes with the detector's fitted box error), cars driving in
 # half the episodes, the dense reward, the actor's output a correction to the hand PD's command
-# for the same state (td3.action residual, at most half of Max), smoothed by CAPS; one
+# for the same state (td3.action residual, at most half of Max), smoothed by CAPS at 0.1; one
 # observation with the previous command; 10000 steps with four gradient steps per step
 # collected. Of the variants kept on seeds 0-4 with one detector it meets the most checks of
-# the bar (11 of 16; README, the kept table). The residual makes the TD3 compared PD with a
-# learnt correction, not the paper's end-to-end policy, and the report says so first. Every
-# change from the paper is listed in the report (paper/departures.yaml); config/paper.yaml
-# puts the paper's recipe back.
+# the bar (12 of 16: all but JvX; README, the kept table). The residual makes the TD3 compared
+# PD with a learnt correction, not the paper's end-to-end policy, and the report says so
+# first. Every change from the paper is listed in the report (paper/departures.yaml);
+# config/paper.yaml puts the paper's recipe back.
 env:
   box: projected
   box_noise: detector
@@ -35,8 +35,8 @@ td3:
   observe_command: true
   action: residual
   max_residual: 0.5
-  caps_temporal: 0.5
-  caps_spatial: 0.5
+  caps_temporal: 0.1
+  caps_spatial: 0.1
 reward:
   form: dense
   near_s1: 0.05
