@@ -4,13 +4,16 @@ oracle: tracking errors, how often the car was seen, and how often the target id
     nice -n 10 python benchmarks/closed_loop_yolo.py [--weights results/detector/weights/best.pt]
         [--trajectories triangular square sawtooth square_wave] [--seeds 0 1] [--out DIR]
         [--yolo torch:2 openvino:2 openvino:4] [--camera 640x360 416x234]
+        [--set '{pd: {kp: [23.5, 20.0]}}'] [--no-oracle]
 
 Each --yolo entry is one YOLO perception, RUNTIME:GMC_DOWNSCALE (detector.runtime at the
 configured precision, exported from --weights into the --out folder by the export job's function;
 tracker.gmc_downscale); the default compares the loop before issue 13 (torch:2) with the
 configured one. Each --camera entry, WIDTHxHEIGHT, flies every perception again with frames of
 that size (camera.width, camera.height; default: the configured one), the field of view kept:
-what the frame size does to the boxes the detector and the oracle read.
+what the frame size does to the boxes the detector and the oracle read. --set merges a YAML
+mapping onto config/config.yaml first (other PD gains, for example); --no-oracle flies the
+YOLO perceptions alone.
 
 An id change counts as "at an occlusion" when a row between the two detections had the car
 less than half visible (visible_fraction < 0.5, ground truth), else "in view". Writes the logs
@@ -24,8 +27,9 @@ import tempfile
 from pathlib import Path
 
 import pandas as pd
+import yaml
 
-from vtd3.config import load_config, merge
+from vtd3.config import load_config, merge, read_yaml
 from vtd3.evaluation import make_controller, make_perception
 from vtd3.metrics import tracking_metrics
 from vtd3.perception.export import export_detector, model_path
@@ -57,8 +61,10 @@ def main() -> None:
     parser.add_argument("--out", type=Path)
     parser.add_argument("--yolo", nargs="+")
     parser.add_argument("--camera", nargs="+", type=camera_size)
+    parser.add_argument("--set", default="{}", help="YAML mapping merged onto config.yaml")
+    parser.add_argument("--oracle", action=argparse.BooleanOptionalAction, default=True)
     args = parser.parse_args()
-    base = load_config(ROOT / "config/config.yaml")
+    base = load_config(merge(read_yaml(ROOT / "config/config.yaml"), yaml.safe_load(args.set)))
     out = args.out or Path(tempfile.mkdtemp(prefix="vtd3_closed_loop_"))
     out.mkdir(parents=True, exist_ok=True)
     print(f"{'trajectory':<12} {'seed':>4} {'camera':<8} {'perception':<15} {'Xdif':>6} "
@@ -83,7 +89,7 @@ def camera_size(text: str) -> tuple[int, int]:
 def fly(cfg, args: argparse.Namespace, out: Path, camera: str) -> None:
     """PD with the oracle and each --yolo perception on the trajectories, frames as `cfg`
     renders them; one printed line and one log in `out` per run."""
-    perceptions = {"oracle": make_perception(cfg, "oracle", {})}
+    perceptions = {"oracle": make_perception(cfg, "oracle", {})} if args.oracle else {}
     for spec in args.yolo or ["torch:2", f"{cfg.detector.runtime}:{cfg.tracker.gmc_downscale}"]:
         runtime, downscale = spec.split(":")
         variant = load_config(merge(cfg.raw, {"detector": {"runtime": runtime},
