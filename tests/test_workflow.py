@@ -407,13 +407,19 @@ def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke):
     assert not re.search(r"\d+/\d+ \[[\d:]+<", terminal), "a progress bar reached the terminal"
     assert "it/s]" not in terminal
     logs = sorted((smoke.repo / "results" / "logs" / "rollout").glob("*.log"))
-    assert logs
+    flown = 0
     for log in logs:
-        # The bar's refreshes, in order, up to the last it drew (the bar is cleared at its end).
         text = log.read_text()
+        if "this is pd's flight; copying" in text:
+            # A pd_tuned rollout whose search kept the hand gains copies pd's log, unflown.
+            assert "_pd_tuned_" in log.name and "/pd/seed" in text, log
+            continue
+        # The bar's refreshes, in order, up to the last it drew (the bar is cleared at its end).
         steps = [int(n) for n in re.findall(r"rollout \w+:\s+\d+%\|[^|]*\| (\d+)/\d+", text)]
         assert len(steps) > 5 and steps == sorted(steps), log
         assert "rows, detected in" in text
+        flown += 1
+    assert flown >= len(logs) * 2 // 3  # pd and td3 always fly
 
 
 def guard_log(repo: Path) -> list[tuple[str, str]]:
