@@ -102,3 +102,10 @@ variants:
   - name: P_moving_dense_residual_caps01
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {action: residual, max_residual: 0.5, caps_temporal: 0.1, caps_spatial: 0.1}}
+  # P misses only JvX (1.4-2.3 times PD's): its correction answers the box noise that PD's law
+  # answers at kp 20 alone. CAPS' spatial term prices exactly that (|pi(s) - pi(s + noise)|,
+  # the fitted box noise), its temporal term also the correction's lead on a moving car; Q is
+  # P with the spatial weight ten times as high and the temporal one kept.
+  - name: Q_moving_dense_residual_caps01_spatial1
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {action: residual, max_residual: 0.5, caps_temporal: 0.1, caps_spatial: 1.0}}

@@ -56,8 +56,9 @@ def tiny(tiny_cfg, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def offline_exports(tiny, tmp_path_factory):
-    """The export job's function (OpenVINO fp32 + validation) and an int8 ONNX export (the one
-    that calibrates on images), with every socket refused."""
+    """The export job's function (OpenVINO fp32 + validation) and the two int8 exports (ONNX
+    Runtime's and OpenVINO's through nncf, both calibrating on images), with every socket
+    refused."""
     weights, data, index, metrics = tiny
     root = tmp_path_factory.mktemp("export")
     with pytest.MonkeyPatch.context() as mp:
@@ -66,8 +67,10 @@ def offline_exports(tiny, tmp_path_factory):
                                      "fp32", 160, 2, metrics, index, data)
         int8 = export_detector(weights, model_path(root, "onnx", "int8"), "onnx", "int8", 160,
                                data / "data.yaml")
+        openvino_int8 = export_detector(weights, model_path(root, "openvino", "int8"), "openvino",
+                                        "int8", 160, data / "data.yaml")
     onnx = export_detector(weights, model_path(root, "onnx", "fp32"), "onnx", "fp32", 160)
-    return root, result, int8, onnx, attempts
+    return root, result, (int8, openvino_int8), onnx, attempts
 
 
 def closed_loop_frames(cfg, count: int) -> list[Frame]:
@@ -122,8 +125,12 @@ def test_export_runs_offline(offline_exports):
     xml = model_path(root, "openvino", "fp32")
     assert xml.is_file() and xml.with_suffix(".bin").stat().st_size > 1_000_000
     assert (xml.parent / "metadata.yaml").is_file()
-    assert int8.is_file() and onnx.is_file()
-    assert int8.stat().st_size < 0.5 * onnx.stat().st_size  # int8 weights: a quarter, about
+    onnx_int8, openvino_int8 = int8
+    assert onnx_int8.is_file() and onnx.is_file()
+    assert onnx_int8.stat().st_size < 0.5 * onnx.stat().st_size  # int8 weights: a quarter, about
+    assert openvino_int8.is_file()
+    assert (openvino_int8.with_suffix(".bin").stat().st_size
+            < 0.5 * xml.with_suffix(".bin").stat().st_size)
 
 
 def test_export_metrics_beside_torch(offline_exports, tiny):
