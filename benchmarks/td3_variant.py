@@ -65,9 +65,16 @@ def read_variants(path: Path) -> list[dict]:
             for v in spec["variants"]]
 
 
+# The frames every kept seed trained and flew with, and the kept detector
+# (benchmarks/variants/detector) was trained and validated on: config.yaml's camera may differ
+# (the study renders at the detector's input size), the variants keep theirs.
+CAMERA = {"width": 640, "height": 360}
+
+
 def variant_config(overlay: dict, perception: str):
+    """config.yaml with the variants' camera, then `overlay`, then `perception`."""
     return load_config(merge(read_yaml(ROOT / "config/config.yaml"),
-                             {**overlay, "perception": perception}))
+                             {"camera": CAMERA, **overlay, "perception": perception}))
 
 
 def detector_model(weights: Path, out: Path) -> str:

@@ -109,3 +109,9 @@ variants:
   - name: Q_moving_dense_residual_caps01_spatial1
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {action: residual, max_residual: 0.5, caps_temporal: 0.1, caps_spatial: 1.0}}
+  # Q: 13 of 16, JvX 1.2-1.9 times PD's (P: 1.4-2.3) with Xdif 16-30 % under PD's; seeds 0 and
+  # 1 meet JvX on three trajectories, seeds 2-4 on none. R is P with the spatial weight 30 times
+  # as high, the dose after Q's.
+  - name: R_moving_dense_residual_caps01_spatial3
+    set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
+          td3: {action: residual, max_residual: 0.5, caps_temporal: 0.1, caps_spatial: 3.0}}
