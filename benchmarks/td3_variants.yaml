@@ -115,3 +115,5 @@ variants:
   - name: R_moving_dense_residual_caps01_spatial3
     set: {env: {moving_fraction: 0.5}, reward: {form: dense, lost_target: -250.0},
           td3: {action: residual, max_residual: 0.5, caps_temporal: 0.1, caps_spatial: 3.0}}
+  # R: 13 of 16 as Q, the same three JvX misses (1.5-2.0 times PD's); JvX is no lower than Q's
+  # beyond the seeds' spread, so the spatial term has done what it can between 1 and 3.

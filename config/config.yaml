@@ -7,19 +7,27 @@ controllers: [pd, pd_tuned, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
 # Rolled out for generalisation only: neither the TD3 training nor the PD search sees them.
 heldout: [circle, polyline]
+# Frames at the detector's input size (detector.imgsz 416): YOLO letterboxes a 640 x 360 frame
+# (the schema's default; the paper's 1280 x 720) to 416 x 234 before it reads it, so the larger
+# frame costs TinyRenderer about twice the time for pixels nobody reads. PD with YOLO flies the
+# same at both sizes (README, "Choices for a 2-core CPU"); the dataset renders at this size too.
+camera:
+  width: 416
+  height: 234
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
 # (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
-# TD3 as variant P of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
+# TD3 as variant Q of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
 # without rendering (projected boxes with the detector's fitted box error), cars driving in
 # half the episodes, the dense reward, the actor's output a correction to the hand PD's command
-# for the same state (td3.action residual, at most half of Max), smoothed by CAPS at 0.1; one
-# observation with the previous command; 10000 steps with four gradient steps per step
-# collected. Of the variants kept on seeds 0-4 with one detector it meets the most checks of
-# the bar (12 of 16: all but JvX; README, the kept table). The residual makes the TD3 compared
+# for the same state (td3.action residual, at most half of Max), smoothed by CAPS (temporal
+# 0.1, spatial 1.0); one observation with the previous command; 10000 steps with four gradient
+# steps per step collected. Of the variants kept on seeds 0-4 with one detector it meets the
+# most checks of the bar (13 of 16, with R: all but JvX on three trajectories; README, the
+# kept table). The residual makes the TD3 compared
 # PD with a learnt correction, not the paper's end-to-end policy, and the report says so
 # first. Every change from the paper is listed in the report (paper/departures.yaml);
 # config/paper.yaml puts the paper's recipe back.
@@ -36,7 +44,7 @@ td3:
   action: residual
   max_residual: 0.5
   caps_temporal: 0.1
-  caps_spatial: 0.1
+  caps_spatial: 1.0
 reward:
   form: dense
   near_s1: 0.05

@@ -2,7 +2,7 @@
 # (src/vtd3/report.py). Every engineer appends here when a choice differs from the paper or fills
 # a gap the paper leaves. Keys: topic, paper, ours, reason, and optionally `when`: a mapping of
 # dotted config keys to values, so that the entry is listed only for configs that have them
-# (a list value matches when it contains the given one).
+# (a list value matches when it contains the given one; {not: V} matches any value but V).
 - topic: Simulator
   paper: SIGMA Free (UE4 rendering, the flight controller in the loop) on a Windows GPU machine.
   ours: >-
@@ -31,11 +31,22 @@
 - topic: Camera
   paper: 1280 x 720 images (Section 4.1.1); field of view and mounting not given.
   ours: >-
-    640 x 360 px, 60 deg horizontal field of view, on a roll- and pitch-stabilised gimbal
-    pitched 5 deg down, heading fixed along +y (config camera.*).
+    60 deg horizontal field of view, on a roll- and pitch-stabilised gimbal pitched 5 deg down,
+    heading fixed along +y (config camera.*); 640 x 360 px by default.
   reason: >-
     CPU rendering time; the field of view and mount are unspecified, and these put a car 40 m
     ahead near the image centre from 4 m of altitude.
+- topic: Frame size
+  paper: 1280 x 720 images (Section 4.1.1), read by YOLOv8 at 640 px.
+  ours: >-
+    416 x 234 px frames, the detector's input size (detector.imgsz 416), for the dataset, the
+    TD3 training and every rollout.
+  reason: >-
+    YOLO letterboxes a larger frame to 416 x 234 before it reads it, so rendering more pixels
+    only costs TinyRenderer time (about twice as much at 640 x 360). PD with YOLO + BoT-SORT
+    flew the four trajectories on seeds 0-4 with the same Xdif, Ydif, JvX and JvY at 416 x 234
+    as at 640 x 360 (README, "Choices for a 2-core CPU").
+  when: {camera.width: 416}
 - topic: Trajectory geometry
   paper: >-
     Four shapes (Fig. 11), 16.5 s per segment in three phases (uniform acceleration, constant
@@ -337,7 +348,7 @@
   reason: >-
     A policy whose command swings between two values for nearly the same state chatters with
     period two, as the published run's did; CAPS asks for similar commands for similar states.
-  when: {controllers: td3, td3.caps_temporal: 0.5}
+  when: {controllers: td3, td3.caps_spatial: {not: 0.0}}
 - topic: TD3 action, the change of command
   paper: The actor's output in [-1, 1] times Max_action is the velocity command.
   ours: >-

@@ -328,6 +328,10 @@ def test_departures_file_and_conditions(tmp_path):
                    {"controllers": ["pd", "td3"]})
     assert applies(Departure("t", "p", "o", "r", {"report.publish": True}),
                    {"report": {"publish": True}})
+    caps = Departure("t", "p", "o", "r", {"td3.caps_spatial": {"not": 0.0}})
+    assert applies(caps, {"td3": {"caps_spatial": 0.1}})
+    assert applies(caps, {"td3": {"caps_spatial": 1.0}})
+    assert not applies(caps, {"td3": {"caps_spatial": 0.0}})
     with pytest.raises(KeyError, match="camera.zoom"):
         applies(Departure("t", "p", "o", "r", {"camera.zoom": 2}), {"camera": {}})
     bad = tmp_path / "departures.yaml"

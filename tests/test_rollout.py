@@ -12,8 +12,11 @@ from vtd3.evaluation import hand_pd_log, make_controller, make_perception
 from vtd3.metrics import tracking_metrics
 from vtd3.rollout import COLUMNS, run_rollout
 
-# PD + oracle, seed 0, default config (measured when the foundation landed). A change of the
-# physics, the cascade, the camera or the PD that moves a metric by more than 25 % fails here.
+# PD + oracle, seed 0, default config (measured when the foundation landed) with the schema's
+# 640 x 360 frames. A change of the physics, the cascade, the camera or the PD that moves a
+# metric by more than 25 % fails here. The study renders 416 x 234 (config.yaml, for YOLO's
+# input size), where the mask box is coarser and the oracle's JrmsY 16-32 % higher (README).
+CAMERA = {"width": 640, "height": 360}
 REFERENCE = {
     "triangular": dict(Xdif=2.567, Ydif=2.409, Zdif=0.010, JvX=0.054, JvY=0.176, JrmsX=0.542,
                        JrmsY=5.978),
@@ -32,7 +35,8 @@ def rollout(cfg, trajectory: str, seed: int = 0) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def pd_oracle(cfg) -> dict[str, pd.DataFrame]:
+def pd_oracle() -> dict[str, pd.DataFrame]:
+    cfg = config_with(camera=CAMERA)
     return {name: rollout(cfg, name) for name in REFERENCE}
 
 

@@ -96,12 +96,20 @@ def _lookup(config: Mapping[str, Any], dotted: str) -> Any:
 
 
 def applies(departure: Departure, config: Mapping[str, Any]) -> bool:
-    """A condition matches a value equal to it, or a list that contains it."""
+    """A condition matches a value equal to it, or a list that contains it; {not: V} matches
+    every other value (a weight that is on at any size: `td3.caps_spatial: {not: 0.0}`)."""
     for key, wanted in departure.when.items():
         value = _lookup(config, key)
-        if not (value == wanted or (isinstance(value, list) and wanted in value)):
+        if isinstance(wanted, Mapping) and set(wanted) == {"not"}:
+            if _matches(value, wanted["not"]):
+                return False
+        elif not _matches(value, wanted):
             return False
     return True
+
+
+def _matches(value: Any, wanted: Any) -> bool:
+    return value == wanted or (isinstance(value, list) and wanted in value)
 
 
 @dataclass(frozen=True)
