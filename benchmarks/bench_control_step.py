@@ -3,12 +3,13 @@
     python benchmarks/bench_control_step.py [--steps 200] [--config config/config.yaml]
     python benchmarks/bench_control_step.py --camera 640x360 512x288 416x234
     taskset -c 0 python benchmarks/bench_control_step.py --perception yolo --threads 1
-        [--weights results/detector/weights/best.pt] [--clock wall|cpu]
+        [--weights results/detector/weights/best.pt] [--clock wall|cpu] [--camera 640x360 416x234]
 
 Runs PD on the square trajectory (no walls, so one render a step) and prints the median of each
-part and of the whole step, in milliseconds. `--perception oracle` (default): the oracle's boxes,
-once per `--camera` frame size (WIDTHxHEIGHT, the field of view kept; default the config's).
-`--perception yolo` runs three loops in one process, the first being the baseline:
+part and of the whole step, in milliseconds, one line per loop, every loop in one process.
+Each loop runs once per `--camera` frame size (WIDTHxHEIGHT, the field of view kept; default
+the config's). `--perception oracle` (default): the oracle's boxes. `--perception yolo`: three
+loops, the first (at the first size) being the baseline:
 
     torch          best.pt in PyTorch, GMC at ultralytics' downscale 2, the mask rendered (the
                    loop before issue 13)
@@ -102,30 +103,33 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--clock", choices=["wall", "cpu"], default="wall")
     parser.add_argument("--camera", nargs="+", type=camera_size,
-                        help="oracle: fly once per frame size WIDTHxHEIGHT (default: config's)")
+                        help="fly every loop once per frame size WIDTHxHEIGHT (default: config's)")
     args = parser.parse_args()
     clock = time.perf_counter if args.clock == "wall" else time.process_time
     torch.set_num_threads(args.threads)
     cfg = load_config(args.config)
     sizes = args.camera or [(cfg.camera.width, cfg.camera.height)]
     with tempfile.TemporaryDirectory(prefix="vtd3_bench_") as tmp:
-        if args.perception == "oracle":
-            loops = {f"oracle {w}x{h}": (load_config(merge(cfg.raw, {"camera": {
-                "width": w, "height": h}})), lambda f: OraclePerception(f.uid), True)
-                for w, h in sizes}
-        else:
-            loops = {name: (cfg, factory, seg) for name, (factory, seg)
-                     in yolo_loops(cfg, args.weights, args.threads, Path(tmp)).items()}
+        loops = {}
+        for w, h in sizes:
+            sized = load_config(merge(cfg.raw, {"camera": {"width": w, "height": h}}))
+            if args.perception == "oracle":
+                kinds = {"oracle": (lambda f: OraclePerception(f.uid), True)}
+            else:
+                kinds = yolo_loops(sized, args.weights, args.threads, Path(tmp) / f"{w}x{h}")
+            loops.update({f"{name} {w}x{h}": (sized, factory, seg)
+                          for name, (factory, seg) in kinds.items()})
         results = {name: control_loop(loop_cfg, factory, args.steps, seg, clock)
                    for name, (loop_cfg, factory, seg) in loops.items()}
     print(f"\ncontrol step, {cfg.physics_steps_per_control} physics steps, "
           f"{args.threads} thread(s), "
-          f"median of {args.steps} ({args.clock} clock; machine shared: compare within a run):")
-    names = list(results)
-    print(f"  {'part':13s} " + " ".join(f"{n[:28]:>28s}" for n in names))
-    for key in results[names[0]]:
-        print(f"  {key:13s} " + " ".join(f"{statistics.median(results[n][key]):25.2f} ms"
-                                         for n in names))
+          f"median of {args.steps} ({args.clock} clock; machine shared: compare within a run), ms:")
+    width = max(len(name) for name in results)
+    parts = list(next(iter(results.values())))
+    print(f"  {'loop':{width}s} " + " ".join(f"{part:>12s}" for part in parts))
+    for name, times in results.items():
+        print(f"  {name:{width}s} " + " ".join(f"{statistics.median(times[part]):12.2f}"
+                                               for part in parts))
 
 
 if __name__ == "__main__":
