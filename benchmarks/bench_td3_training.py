@@ -46,6 +46,11 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     half = args.steps // 2
+    # The study's spatial CAPS noise, the fitted box noise's std at the following distance: the
+    # fast path derives it itself; a rendered path is given it (the config check asks for it).
+    study = load_config(ROOT / "config/config.yaml")
+    noise = training_box_noise(study, {"box_noise": args.box_noise})
+    study_sigma = None if noise is None else state_noise_std(study, noise)
     for path in args.paths:
         env = ({"box": "projected"} if path == "projected"
                else {"box": "perception"})
@@ -54,6 +59,8 @@ def main() -> None:
                            "policy_steps": 0}}
         if path == "yolo_torch":
             overlay["detector"] = {"runtime": "torch", "precision": "fp32"}
+        if path != "projected" and study_sigma is not None and study.td3.caps_sigma is None:
+            overlay["td3"]["caps_sigma"] = [float(v) for v in study_sigma]
         cfg = load_config(merge(read_yaml(ROOT / "config/config.yaml"), overlay))
         det = cfg.detector
         weights = (args.weights if det.runtime == "torch"
