@@ -110,13 +110,14 @@ def main() -> None:
     cfg = load_config(args.config)
     sizes = args.camera or [(cfg.camera.width, cfg.camera.height)]
     with tempfile.TemporaryDirectory(prefix="vtd3_bench_") as tmp:
+        # One export and one detector per kind serve every size: the model's input is dynamic
+        # and each loop's factory builds its own tracker.
+        kinds = ({"oracle": (lambda f: OraclePerception(f.uid), True)}
+                 if args.perception == "oracle"
+                 else yolo_loops(cfg, args.weights, args.threads, Path(tmp)))
         loops = {}
         for w, h in sizes:
             sized = load_config(merge(cfg.raw, {"camera": {"width": w, "height": h}}))
-            if args.perception == "oracle":
-                kinds = {"oracle": (lambda f: OraclePerception(f.uid), True)}
-            else:
-                kinds = yolo_loops(sized, args.weights, args.threads, Path(tmp) / f"{w}x{h}")
             loops.update({f"{name} {w}x{h}": (sized, factory, seg)
                           for name, (factory, seg) in kinds.items()})
         results = {name: control_loop(loop_cfg, factory, args.steps, seg, clock)

@@ -49,8 +49,8 @@ def main() -> None:
     # The study's spatial CAPS noise, the fitted box noise's std at the following distance: the
     # fast path derives it itself; a rendered path is given it (the config check asks for it).
     study = load_config(ROOT / "config/config.yaml")
-    noise = training_box_noise(study, {"box_noise": args.box_noise})
-    study_sigma = None if noise is None else state_noise_std(study, noise)
+    study_noise = training_box_noise(study, {"box_noise": args.box_noise})
+    study_sigma = None if study_noise is None else state_noise_std(study, study_noise)
     for path in args.paths:
         env = ({"box": "projected"} if path == "projected"
                else {"box": "perception"})
