@@ -19,6 +19,7 @@ detector:
   nbs: 64
   # The paper ran YOLOv8 in PyTorch (on a GPU); the study runs an OpenVINO export on the CPU.
   runtime: torch
+  precision: fp32
 # BoT-SORT's global motion compensation at its own (and ultralytics') downscale of 2.
 tracker:
   gmc_downscale: 2

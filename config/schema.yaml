@@ -314,7 +314,7 @@ properties:
       threads: {type: integer, minimum: 1, maximum: 256, default: 2, description: "CPU threads for training; ultralytics alone would cap them at cpu_count - 1."}
       seed: {type: integer, minimum: 0, default: 0, description: "Training seed."}
       runtime: {type: string, enum: [openvino, onnx, torch], default: openvino, description: "What runs the trained detector in the rollouts and the TD3 training: openvino or onnx run the model the export_detector job makes of best.pt (ultralytics export; OpenVINO measured fastest on this CPU, README), torch runs best.pt itself. Paper: PyTorch (on a GPU)."}
-      precision: {type: string, enum: [fp32, fp16, int8], default: fp32, description: "Weights of the exported model: fp32, fp16 (half the file, computed at the runtime's default precision) or int8 (static quantisation calibrated on the train split). torch runs fp32 only. int8 lost mAP50-95 here, over the 0.01 the export job allows: ONNX Runtime's 0.04-0.06, OpenVINO's (nncf) 0.013 at two thirds of fp32's detection time (README)."}
+      precision: {type: string, enum: [fp32, fp16, int8], default: fp32, description: "Weights of the exported model: fp32, fp16 (half the file, computed at the runtime's default precision) or int8 (static quantisation calibrated on the train split). torch runs fp32 only. ONNX Runtime's int8 lost 0.04-0.06 mAP50-95 here, over the 0.01 the export job allows; OpenVINO's (nncf, calibrated at the loop's letterbox with full bias correction) stayed within 0.003 at 60 % of fp32's detection time (README)."}
 
   tracker:
     type: object

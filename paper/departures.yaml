@@ -405,14 +405,23 @@
 - topic: Detector inference runtime
   paper: YOLOv8 run by PyTorch (ultralytics) on a desktop GPU; detection to action about 0.05 s.
   ours: >-
-    The trained best.pt exported by ultralytics to OpenVINO (fp32 weights, computed at OpenVINO's
-    default precision for the CPU) and run on one CPU thread by our own session wrapper
-    (src/vtd3/perception/export.py); detector.runtime torch keeps the .pt path.
+    The trained best.pt exported by ultralytics to OpenVINO and run on one CPU thread by our own
+    session wrapper (src/vtd3/perception/export.py); detector.runtime torch keeps the .pt path.
   reason: >-
     On the 2-core CPU the PyTorch detector alone cost about 32 ms a frame; OpenVINO ran the same
-    network about twice as fast, with val mAP50 and mAP50-95 equal to the torch model's (the
-    export job refuses an export that moves either by more than 0.01; README, Performance).
+    network about twice as fast in fp32, with val mAP50 and mAP50-95 equal to the torch model's
+    (the export job refuses an export that moves either by more than 0.01; README, Performance).
   when: {detector.runtime: openvino}
+- topic: Detector precision
+  paper: fp32 (PyTorch on a GPU).
+  ours: >-
+    int8 weights and activations: nncf's post-training quantisation of the OpenVINO model,
+    calibrated on the train split at the loop's letterbox, the detection head's box decoding
+    and sigmoids left in fp32.
+  reason: >-
+    It runs a detection in about 60 % of fp32's time on one core, with val mAP50 and mAP50-95
+    within the export job's 0.01 of best.pt's (results/detector/export_metrics.json).
+  when: {detector.precision: int8}
 - topic: Global motion compensation downscale
   paper: >-
     BoT-SORT with camera-motion compensation; the downscale is not given (BoT-SORT's and

@@ -205,7 +205,10 @@ def test_make_perception_runs_the_configured_runtime(offline_exports, tiny_cfg):
 def test_torch_runtime_takes_fp32_only():
     with pytest.raises(ConfigError, match="detector/precision"):
         config_with(detector={"runtime": "torch", "precision": "int8"})
-    assert config_with(detector={"runtime": "torch"}).detector.precision == "fp32"
+    # The study's int8 with torch is refused too: a user who runs best.pt says fp32.
+    with pytest.raises(ConfigError, match="detector/precision"):
+        config_with(detector={"runtime": "torch"})
+    assert config_with(detector={"runtime": "torch", "precision": "fp32"}).detector.runtime == "torch"
     with pytest.raises(ConfigError, match="detector/runtime"):
         config_with(detector={"runtime": "tensorrt"})
 

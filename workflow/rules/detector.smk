@@ -60,6 +60,9 @@ if CFG.detector.runtime != "torch":
         resources:
             mem_mb=job_mem_mb,
             runtime=detection_runtime,
+        # Above the TD3 trainings' 10: every PD rollout waits for it, and with it done they
+        # fill the core the trainings' last round leaves (five trainings on two cores).
+        priority: 20
         conda:
             "../envs/vtd3.yaml"
         params:
@@ -85,6 +88,8 @@ rule fit_box_noise:
     resources:
         mem_mb=job_mem_mb,
         runtime=detection_runtime,
+    # Every TD3 training on the fast path waits for it.
+    priority: 20
     conda:
         "../envs/vtd3.yaml"
     params:

@@ -3,8 +3,11 @@
 `export_detector` turns `best.pt` into the configured runtime's model through ultralytics' own
 export, offline: the runtime is a pinned dependency (pyproject.toml), ultralytics is imported
 with auto-install off (vtd3.perception.detector.import_ultralytics), and int8 calibration reads
-the project's own rendered train split, never coco8. Files, by `detector.runtime` and
-`detector.precision`:
+the project's own rendered train split, never coco8. OpenVINO's int8 is quantised here, with
+nncf, from ultralytics' fp32 model (`quantize_openvino`): ultralytics calibrates on square
+416 x 416 letterboxes with nncf's fast bias correction, where the loop feeds 416 x 256 ones, and
+that cost 0.013 val mAP50-95, over the export job's 0.01 (README, Performance). Files, by
+`detector.runtime` and `detector.precision`:
 
     openvino  results/detector/export/openvino_{precision}/best_openvino_model/best.xml (+ .bin,
               metadata.yaml); fp16 stores the weights in half precision
@@ -80,15 +83,19 @@ def export_detector(weights: str | os.PathLike[str], out: str | os.PathLike[str]
     import_ultralytics()
     from ultralytics import YOLO
 
+    # OpenVINO int8 starts from the fp32 model, quantised below.
+    ours = runtime == "openvino" and precision == "int8"
     with tempfile.TemporaryDirectory(prefix="vtd3_export_") as tmp:
         source = Path(tmp) / "best.pt"
         shutil.copyfile(weights, source)
         extra: dict[str, Any] = {"simplify": False} if runtime == "onnx" else {}
-        if precision == "int8":
+        if precision == "int8" and not ours:
             extra.update(data=str(calibration), split="train")
         made = Path(YOLO(str(source), task="detect").export(
-            format=runtime, imgsz=imgsz, dynamic=True, quantize=_QUANTIZE[precision],
-            device="cpu", **extra))
+            format=runtime, imgsz=imgsz, dynamic=True,
+            quantize=None if ours else _QUANTIZE[precision], device="cpu", **extra))
+        if ours:
+            quantize_openvino(made / source.with_suffix(".xml").name, calibration, imgsz)
         target = ultralytics_path(out)
         if target.exists():
             shutil.rmtree(target) if target.is_dir() else target.unlink()
@@ -97,6 +104,74 @@ def export_detector(weights: str | os.PathLike[str], out: str | os.PathLike[str]
     if not out.is_file():
         raise RuntimeError(f"the {runtime} export of {weights} wrote no {out}")
     return out
+
+
+def letterbox(imgsz: int) -> Any:
+    """Ultralytics' letterbox to the smallest multiple of the stride that holds a frame scaled to
+    `imgsz` on its longest side: what its predictor feeds a dynamic-shape model (416 x 256 for
+    the 16:9 frames here)."""
+    from ultralytics.data.augment import LetterBox
+
+    return LetterBox((imgsz, imgsz), auto=True, stride=32)
+
+
+def model_input(letterboxed: np.ndarray) -> np.ndarray:
+    """An RGB uint8 image (H, W, 3) as the network's input: (1, 3, H, W) float32 in [0, 1]."""
+    return np.ascontiguousarray(letterboxed.transpose(2, 0, 1)[None], dtype=np.float32) / 255.0
+
+
+def head_scope(model: Any) -> list[str]:
+    """The operations of an OpenVINO YOLOv8 model that int8 would harm most: the detection head's
+    box decoding (its distribution focal loss, the anchor arithmetic) and every sigmoid. They
+    stay in fp32, as ultralytics' own int8 export keeps them; the head is the module of the
+    model's last sigmoid (the class scores)."""
+    ops = model.get_ordered_ops()
+    sigmoids = [op.get_friendly_name() for op in ops if op.get_type_name() == "Sigmoid"]
+    if not sigmoids:
+        raise ValueError("no Sigmoid in the model: not a YOLOv8 detection model")
+    head = sigmoids[-1].split("/", 1)[0]
+    return [op.get_friendly_name() for op in ops if op.get_type_name() == "Sigmoid"
+            or op.get_friendly_name().startswith((f"{head}/", f"{head}.dfl"))]
+
+
+def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLike[str],
+                      imgsz: int) -> None:
+    """Quantise the fp32 OpenVINO model `xml` to int8 in place (nncf post-training
+    quantisation), calibrated on every train image of the dataset yaml `calibration`.
+
+    The calibration images are letterboxed exactly as `ExportedDetector` letterboxes a frame,
+    so the activation ranges are those of the loop's inputs. nncf's full bias correction
+    (`fast_bias_correction=False`) re-fits every quantised layer's bias on them; on the study's
+    detector it kept val mAP50-95 within 0.003 of best.pt's, against 0.0074 with the fast
+    correction and 0.013 for ultralytics' export (README, Performance). The MIXED preset
+    quantises weights symmetrically and activations asymmetrically (YOLO's SiLU outputs are not
+    centred on zero).
+    """
+    import cv2
+    import nncf
+    import openvino as ov
+    import yaml
+
+    data = yaml.safe_load(Path(calibration).read_text())
+    folder = Path(data.get("path", Path(calibration).parent)) / data["train"]
+    images = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
+    if not images:
+        raise ValueError(f"no calibration images in {folder} (the train split of {calibration})")
+    box = letterbox(imgsz)
+    samples = [model_input(box(image=cv2.cvtColor(cv2.imread(str(p)), cv2.COLOR_BGR2RGB)))
+               for p in images]
+    model = ov.Core().read_model(str(xml))
+    quantized = nncf.quantize(
+        model, nncf.Dataset(samples), preset=nncf.QuantizationPreset.MIXED,
+        subset_size=len(samples), fast_bias_correction=False,
+        ignored_scope=nncf.IgnoredScope(names=head_scope(model)))
+    xml = Path(xml)
+    with tempfile.TemporaryDirectory(prefix="vtd3_int8_", dir=xml.parent) as tmp:
+        made = Path(tmp) / xml.name
+        # Uncompressed: the layers left out of int8 keep their fp32 weights.
+        ov.save_model(quantized, str(made), compress_to_fp16=False)
+        for suffix in (".xml", ".bin"):
+            shutil.move(str(made.with_suffix(suffix)), str(xml.with_suffix(suffix)))
 
 
 class ExportedDetector:
@@ -110,8 +185,6 @@ class ExportedDetector:
         from vtd3.perception.detector import WeightsError, import_ultralytics
 
         import_ultralytics()
-        from ultralytics.data.augment import LetterBox
-
         self.path, self.conf = Path(path), conf
         if not self.path.is_file():
             raise WeightsError(f"exported detector {self.path} not found (build it with "
@@ -121,7 +194,7 @@ class ExportedDetector:
 
             threads = torch.get_num_threads()
         self.threads, self.inference_precision = threads, inference_precision
-        self.letterbox = LetterBox((imgsz, imgsz), auto=True, stride=32)
+        self.letterbox = letterbox(imgsz)
         self._shape: tuple[int, ...] | None = None
         self._run: Any = None
 
@@ -155,8 +228,7 @@ class ExportedDetector:
         from ultralytics.utils.nms import non_max_suppression
         from ultralytics.utils.ops import scale_boxes
 
-        image = self.letterbox(image=frame.rgb)
-        x = np.ascontiguousarray(image.transpose(2, 0, 1)[None], dtype=np.float32) / 255.0
+        x = model_input(self.letterbox(image=frame.rgb))
         if x.shape != self._shape:
             self._run, self._shape = self._compile(x.shape), x.shape
         raw = torch.from_numpy(np.asarray(self._run(x), dtype=np.float32))
