@@ -92,7 +92,9 @@ def fly(cfg, args: argparse.Namespace, out: Path, camera: str) -> None:
     perceptions = {"oracle": make_perception(cfg, "oracle", {})} if args.oracle else {}
     for spec in args.yolo or ["torch:2", f"{cfg.detector.runtime}:{cfg.tracker.gmc_downscale}"]:
         runtime, downscale = spec.split(":")
-        variant = load_config(merge(cfg.raw, {"detector": {"runtime": runtime},
+        # best.pt runs in fp32 only; an export keeps the configured precision.
+        detector = {"runtime": runtime, **({"precision": "fp32"} if runtime == "torch" else {})}
+        variant = load_config(merge(cfg.raw, {"detector": detector,
                                               "tracker": {"gmc_downscale": int(downscale)}}))
         weights = args.weights
         if runtime != "torch":

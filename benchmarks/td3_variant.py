@@ -66,15 +66,19 @@ def read_variants(path: Path) -> list[dict]:
 
 
 # The frames every kept seed trained and flew with, and the kept detector
-# (benchmarks/variants/detector) was trained and validated on: config.yaml's camera may differ
-# (the study renders at the detector's input size), the variants keep theirs.
+# (benchmarks/variants/detector) was trained and validated on, and the precision it flew in:
+# config.yaml's camera and precision may differ (the study renders at the detector's input size
+# and runs it in int8), the variants keep theirs.
 CAMERA = {"width": 640, "height": 360}
+DETECTOR = {"precision": "fp32"}
 
 
 def variant_config(overlay: dict, perception: str):
-    """config.yaml with the variants' camera, then `overlay`, then `perception`."""
+    """config.yaml with the variants' camera and detector precision, then `overlay`, then
+    `perception`."""
     return load_config(merge(read_yaml(ROOT / "config/config.yaml"),
-                             {"camera": CAMERA, **overlay, "perception": perception}))
+                             {"camera": CAMERA, "detector": DETECTOR, **overlay,
+                              "perception": perception}))
 
 
 def detector_model(weights: Path, out: Path) -> str:

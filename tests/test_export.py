@@ -11,6 +11,8 @@ results/detector/weights/best.pt exists (it finds the car in each frame at the c
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import ROOT, config_with
@@ -187,6 +189,26 @@ def test_study_detector_exported_finds_the_same_cars(cfg, tmp_path):
     assert_same_boxes(torch_boxes, exported)
 
 
+def study_export(cfg) -> Path:
+    return model_path(ROOT / "results" / "detector" / "export", cfg.detector.runtime,
+                      cfg.detector.precision)
+
+
+def test_study_export_finds_the_same_cars(cfg):
+    """The export the study's rollouts run (the configured runtime and precision, int8 in
+    config/config.yaml), as the export job made it: the same cars as best.pt, IoU >= 0.95."""
+    path = study_export(cfg)
+    if not (STUDY_WEIGHTS.is_file() and path.is_file()):
+        pytest.skip(f"the study's detector export {path} is not built")
+    frames = closed_loop_frames(cfg, FRAMES)
+    conf = cfg.tracker.track_low_thresh
+    torch_boxes = run(YoloDetector(load_detector(STUDY_WEIGHTS), cfg.detector.imgsz, conf,
+                                   threads=1), frames)
+    exported = run(ExportedDetector(path, cfg.detector.imgsz, conf, threads=1), frames)
+    assert sum(len(b) > 0 for b in torch_boxes) >= FRAMES - 2
+    assert_same_boxes(torch_boxes, exported)
+
+
 def test_make_perception_runs_the_configured_runtime(offline_exports, tiny_cfg):
     root, *_ = offline_exports
     factory = make_perception(tiny_cfg, "yolo", {"weights": model_path(root, "openvino", "fp32")})
@@ -208,7 +230,8 @@ def test_torch_runtime_takes_fp32_only():
     # The study's int8 with torch is refused too: a user who runs best.pt says fp32.
     with pytest.raises(ConfigError, match="detector/precision"):
         config_with(detector={"runtime": "torch"})
-    assert config_with(detector={"runtime": "torch", "precision": "fp32"}).detector.runtime == "torch"
+    torch_fp32 = config_with(detector={"runtime": "torch", "precision": "fp32"})
+    assert torch_fp32.detector.runtime == "torch"
     with pytest.raises(ConfigError, match="detector/runtime"):
         config_with(detector={"runtime": "tensorrt"})
 

@@ -98,7 +98,8 @@ def test_make_perception_builds_yolo_raw_on_the_configured_detector(tmp_path):
     import_ultralytics()
     from ultralytics import YOLO
 
-    cfg = config_with(camera={"width": 320, "height": 180}, detector={"runtime": "torch"})
+    cfg = config_with(camera={"width": 320, "height": 180},
+                      detector={"runtime": "torch", "precision": "fp32"})
     weights = tmp_path / "untrained.pt"
     YOLO("yolov8n.yaml").save(weights)
     factory = make_perception(cfg, "yolo_raw", {"weights": weights})

@@ -124,7 +124,8 @@ def test_an_untrained_yolo_in_the_loop_gives_no_target(tmp_path):
     import_ultralytics()
     from ultralytics import YOLO
 
-    torch_cfg = config_with(camera={"width": 320, "height": 180}, detector={"runtime": "torch"})
+    torch_cfg = config_with(camera={"width": 320, "height": 180},
+                            detector={"runtime": "torch", "precision": "fp32"})
     weights = tmp_path / "untrained.pt"
     YOLO("yolov8n.yaml").save(weights)
     factory = make_perception(torch_cfg, "yolo", {"weights": weights})
