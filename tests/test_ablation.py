@@ -152,8 +152,14 @@ def test_smoke_dag_of_the_ablation_target(repo):
     for job in jobs:
         if job.rule == "ablation_rollout":
             assert any(f.endswith("best.xml") for f in job.inputs)  # the exported detector
-            assert job.outputs[0].startswith(
-                f"results/ablations/perception/{job.wildcards['perception']}/rollouts/")
+            folder = f"results/ablations/perception/{job.wildcards['perception']}/rollouts/"
+            assert job.outputs[0].startswith(folder)
+            if job.wildcards["controller"] == "pd_tuned":
+                # The pd log it copies where the search kept the hand gains: the same
+                # perception's, not the study's (whose perception is another).
+                trajectory, seed = job.wildcards["trajectory"], job.wildcards["seed"]
+                assert f"{folder}{trajectory}/pd/seed{seed}.csv" in job.inputs
+                assert not any(f.startswith("results/rollouts/") for f in job.inputs)
     # Resources as every rule declares them (workflow/rules/resources.smk): a YOLO rollout's
     # time limit covers at least the oracle rollout's of the same trajectory.
     limit = {j.wildcards["trajectory"]: int(j.resources["runtime"])

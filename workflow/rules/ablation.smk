@@ -11,7 +11,7 @@ include: "ablation_common.smk"
 rule ablation_rollout:
     input:
         unpack(ablation_perception_inputs),
-        unpack(controller_inputs),
+        unpack(ablation_controller_inputs),
     output:
         log_csv=f"{ABLATION}/rollouts/{{trajectory}}/{{controller}}/seed{{seed}}.csv",
         provenance=(

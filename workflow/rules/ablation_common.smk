@@ -14,6 +14,13 @@ def ablation_perception_inputs(wildcards):
     return perception_files(wildcards.perception)
 
 
+def ablation_controller_inputs(wildcards):
+    """controller_inputs, pd's log (which a pd_tuned run with the hand gains copies) being the
+    ablation's own under the same perception, not the study's."""
+    rollouts = ABLATION.format(perception=wildcards.perception) + "/rollouts"
+    return controller_inputs(wildcards, rollouts)
+
+
 def ablation_runs():
     """(perception, trajectory, controller, seed) of every run of the table, the study's
     perception first, in the order of ablation_metrics_files()."""

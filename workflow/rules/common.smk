@@ -92,10 +92,11 @@ def training_box_inputs(wildcards):
     return {}
 
 
-def controller_inputs(wildcards):
+def controller_inputs(wildcards, rollouts=f"{RESULTS}/rollouts"):
     """Files a rollout needs for its controller: the TD3 policy trained with the same seed, or
-    the searched PD gains and, beside pd, pd's log of the same run, which it copies where the
-    search kept the hand gains."""
+    the searched PD gains and, beside pd, pd's log of the same run under `rollouts` (the
+    folder of the same perception's rollouts), which it copies where the search kept the hand
+    gains."""
     if wildcards.controller == "td3":
         return {"model": f"{RESULTS}/controller/td3/seed{wildcards.seed}/model.zip"}
     if wildcards.controller == "pd_tuned":
@@ -103,8 +104,7 @@ def controller_inputs(wildcards):
         if "pd" in CONTROLLERS:
             # Where the search kept the hand gains this rollout is pd's, and copies its log
             # (scripts/rollout.py) instead of flying the same PD again.
-            inputs["pd_log"] = (f"{RESULTS}/rollouts/{wildcards.trajectory}/pd/"
-                                f"seed{wildcards.seed}.csv")
+            inputs["pd_log"] = f"{rollouts}/{wildcards.trajectory}/pd/seed{wildcards.seed}.csv"
         return inputs
     return {}
 
