@@ -240,10 +240,16 @@ def pd_front_figure(grid: pd.DataFrame, marks: pd.DataFrame) -> Figure:
     front = pareto_front(grid, "accuracy", "smoothness")
     ax.step(front["accuracy"], front["smoothness"], where="post", color="gray", lw=1, ls="--",
             zorder=1, label="PD front (non-dominated grid points)")
-    styles = {"pd": ("*", 260, "PD, hand gains"), "pd_tuned": ("P", 170, "PD, tuned gains"),
+    styles = {"pd": ("*", 260, "PD, hand gains"), "pd_tuned": ("P", 340, "PD, tuned gains"),
               "td3": ("o", 70, "TD3, one point per seed")}
     for controller, rows in marks.groupby("controller", sort=False):
         marker, size, label = styles.get(controller, ("D", 60, controller))
+        if controller == "pd_tuned":
+            # Hollow and on top: where the search kept the hand gains it sits on the star.
+            ax.scatter(rows["accuracy"], rows["smoothness"], marker=marker, s=size,
+                       facecolors="none", edgecolors=COLORS.get(controller), linewidths=1.8,
+                       zorder=4, label=label)
+            continue
         ax.scatter(rows["accuracy"], rows["smoothness"], marker=marker, s=size,
                    color=COLORS.get(controller), edgecolors="black", zorder=3, label=label)
         if controller == "td3":
