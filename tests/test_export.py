@@ -174,39 +174,41 @@ def test_one_epoch_detector_exported_finds_the_torch_boxes(offline_exports, tiny
     assert_same_boxes(torch_boxes, exported)
 
 
-@pytest.mark.skipif(not STUDY_WEIGHTS.is_file(),
-                    reason=f"the study's detector {STUDY_WEIGHTS} is not built (the one-epoch "
-                           "fixture test above covers the export in a fresh clone)")
-def test_study_detector_exported_finds_the_same_cars(cfg, tmp_path):
+@pytest.fixture(scope="module")
+def study_reference(cfg):
+    """The study's detector, once for both tests below: 20 closed-loop frames and best.pt's
+    boxes on them."""
+    if not STUDY_WEIGHTS.is_file():
+        pytest.skip(f"the study's detector {STUDY_WEIGHTS} is not built (the one-epoch fixture "
+                    "test above covers the export in a fresh clone)")
     frames = closed_loop_frames(cfg, FRAMES)
-    conf = cfg.tracker.track_low_thresh
-    torch_boxes = run(YoloDetector(load_detector(STUDY_WEIGHTS), cfg.detector.imgsz, conf,
-                                   threads=1), frames)
+    torch_boxes = run(YoloDetector(load_detector(STUDY_WEIGHTS), cfg.detector.imgsz,
+                                   cfg.tracker.track_low_thresh, threads=1), frames)
+    assert sum(len(b) > 0 for b in torch_boxes) >= FRAMES - 2  # the car, nearly every frame
+    return frames, torch_boxes
+
+
+def assert_finds_the_study_cars(cfg, study_reference, path: Path) -> None:
+    frames, torch_boxes = study_reference
+    exported = run(ExportedDetector(path, cfg.detector.imgsz, cfg.tracker.track_low_thresh,
+                                    threads=1), frames)
+    assert_same_boxes(torch_boxes, exported)
+
+
+def test_study_detector_exported_finds_the_same_cars(cfg, study_reference, tmp_path):
     path = export_detector(STUDY_WEIGHTS, model_path(tmp_path, "openvino", "fp32"), "openvino",
                            "fp32", cfg.detector.imgsz)
-    exported = run(ExportedDetector(path, cfg.detector.imgsz, conf, threads=1), frames)
-    assert sum(len(b) > 0 for b in torch_boxes) >= FRAMES - 2  # the car, nearly every frame
-    assert_same_boxes(torch_boxes, exported)
+    assert_finds_the_study_cars(cfg, study_reference, path)
 
 
-def study_export(cfg) -> Path:
-    return model_path(ROOT / "results" / "detector" / "export", cfg.detector.runtime,
-                      cfg.detector.precision)
-
-
-def test_study_export_finds_the_same_cars(cfg):
+def test_study_export_finds_the_same_cars(cfg, study_reference):
     """The export the study's rollouts run (the configured runtime and precision, int8 in
     config/config.yaml), as the export job made it: the same cars as best.pt, IoU >= 0.95."""
-    path = study_export(cfg)
-    if not (STUDY_WEIGHTS.is_file() and path.is_file()):
+    path = model_path(ROOT / "results" / "detector" / "export", cfg.detector.runtime,
+                      cfg.detector.precision)
+    if not path.is_file():
         pytest.skip(f"the study's detector export {path} is not built")
-    frames = closed_loop_frames(cfg, FRAMES)
-    conf = cfg.tracker.track_low_thresh
-    torch_boxes = run(YoloDetector(load_detector(STUDY_WEIGHTS), cfg.detector.imgsz, conf,
-                                   threads=1), frames)
-    exported = run(ExportedDetector(path, cfg.detector.imgsz, conf, threads=1), frames)
-    assert sum(len(b) > 0 for b in torch_boxes) >= FRAMES - 2
-    assert_same_boxes(torch_boxes, exported)
+    assert_finds_the_study_cars(cfg, study_reference, path)
 
 
 def test_make_perception_runs_the_configured_runtime(offline_exports, tiny_cfg):
