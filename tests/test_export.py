@@ -33,6 +33,7 @@ from vtd3.perception.export import (
     export_and_validate,
     export_detector,
     model_path,
+    suppress,
 )
 from vtd3.perception.raw import RawYoloPerception
 from vtd3.perception.tracker import YoloDetector, YoloPerception
@@ -224,6 +225,28 @@ def test_make_perception_runs_the_configured_runtime(offline_exports, tiny_cfg):
     assert isinstance(raw, RawYoloPerception) and isinstance(raw.detector, ExportedDetector)
     with pytest.raises(WeightsError, match="not found"):
         make_perception(tiny_cfg, "yolo", {"weights": root / "missing.onnx"})
+
+
+@pytest.mark.parametrize("classes", [1, 3])
+def test_suppress_keeps_the_boxes_ultralytics_keeps(classes):
+    """`suppress` against ultralytics' torch non_max_suppression on raw heads full of
+    overlapping boxes: the same rows, in the same order, to float precision."""
+    import torch
+    from ultralytics.utils.nms import non_max_suppression
+
+    rng = np.random.default_rng(classes)
+    for _ in range(20):
+        anchors = 800
+        centres = rng.uniform(0, 300, (2, 6))[:, rng.integers(0, 6, anchors)]  # 6 clusters
+        xy = centres + rng.normal(0, 4, (2, anchors))
+        wh = rng.uniform(8, 40, (2, anchors))
+        raw = np.concatenate([xy, wh, rng.uniform(0, 1, (classes, anchors)) ** 3])[None]
+        raw = raw.astype(np.float32)
+        ours = suppress(raw, 0.1)
+        theirs = non_max_suppression(torch.from_numpy(raw), 0.1, 0.7, max_det=300)[0].numpy()
+        assert 1 < len(ours) < (raw[0, 4:].max(0) > 0.1).sum()  # suppressed some, kept some
+        np.testing.assert_allclose(ours, theirs, rtol=1e-6, atol=1e-4)
+    assert suppress(np.zeros((1, 5, 50), np.float32), 0.1).shape == (0, 6)
 
 
 def test_torch_runtime_takes_fp32_only():

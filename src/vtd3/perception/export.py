@@ -18,7 +18,10 @@ predictor does for a dynamic-shape export (letterbox to the smallest multiple of
 RGB in [0, 1], non-maximum suppression at IoU 0.7, boxes scaled back) but owns the runtime's
 session, so that it runs on the job's threads (ultralytics' OpenVINO backend takes every core)
 and compiles the model once for the camera's fixed letterboxed shape (a static shape runs faster
-than the dynamic one). The compute precision is the runtime's default for the file, exactly what
+than the dynamic one). The steps around the network are cheap here because the loop is issue
+13's 15 ms budget: OpenVINO reads the uint8 letterbox itself (its preprocessing converts and
+scales inside the compiled model), and the non-maximum suppression is `suppress`, in numpy, the
+same boxes as ultralytics' torch `non_max_suppression` at a tenth of its cost (1.2 ms a frame). The compute precision is the runtime's default for the file, exactly what
 ultralytics' validator measured for `metrics.json`: OpenVINO computes an fp32 or fp16 file in
 fp32 on a CPU without bf16 units (this one) and in bf16 on one with AMX.
 
@@ -46,6 +49,7 @@ _QUANTIZE = {"fp32": None, "fp16": 16, "int8": 8}
 # Ultralytics' predictor and validator defaults that the exported path must repeat.
 NMS_IOU = 0.7
 MAX_DET = 300
+_CLASS_OFFSET = 7680  # ultralytics' max_wh: the shift that keeps each class's boxes apart
 
 
 def model_path(root: str | os.PathLike[str], runtime: str, precision: str) -> Path:
@@ -118,6 +122,34 @@ def letterbox(imgsz: int) -> Any:
 def model_input(letterboxed: np.ndarray) -> np.ndarray:
     """An RGB uint8 image (H, W, 3) as the network's input: (1, 3, H, W) float32 in [0, 1]."""
     return np.ascontiguousarray(letterboxed.transpose(2, 0, 1)[None], dtype=np.float32) / 255.0
+
+
+def suppress(raw: np.ndarray, conf: float, iou: float = NMS_IOU,
+             max_det: int = MAX_DET) -> np.ndarray:
+    """Ultralytics' `non_max_suppression` for one image of a YOLOv8 head's raw output (1, 4 +
+    classes, anchors), in numpy: rows (x1, y1, x2, y2, score, class) of the best class per
+    anchor scoring above `conf`, greedy class-aware suppression of boxes overlapping a better
+    one by IoU above `iou` (torchvision's rule), best first, at most `max_det`."""
+    pred = np.asarray(raw, dtype=np.float32)[0]
+    scores = pred[4:]
+    cls = scores.argmax(0)
+    score = scores[cls, np.arange(pred.shape[1])]
+    keep = score > conf
+    xy, wh, score, cls = pred[:2, keep].T, pred[2:4, keep].T, score[keep], cls[keep]
+    rows = np.concatenate([xy - wh / 2, xy + wh / 2, score[:, None],
+                           cls[:, None].astype(np.float32)], axis=1)
+    # Classes apart, as ultralytics does it: boxes of different classes never overlap.
+    x1, y1, x2, y2 = (rows[:, :4] + rows[:, 5:6] * _CLASS_OFFSET).T
+    area = (x2 - x1) * (y2 - y1)
+    order, kept = np.argsort(-score, kind="stable"), []
+    while order.size and len(kept) < max_det:
+        best, order = order[0], order[1:]
+        kept.append(best)
+        w = (np.minimum(x2[best], x2[order]) - np.maximum(x1[best], x1[order])).clip(0)
+        h = (np.minimum(y2[best], y2[order]) - np.maximum(y1[best], y1[order])).clip(0)
+        inter = w * h
+        order = order[inter / (area[best] + area[order] - inter) <= iou]
+    return rows[kept]
 
 
 def head_scope(model: Any) -> list[str]:
@@ -199,13 +231,20 @@ class ExportedDetector:
         self._run: Any = None
 
     def _compile(self, shape: tuple[int, ...]) -> Any:
-        """The runtime's session for inputs of `shape`, returning the raw (1, 5, N) output."""
+        """The runtime's session for uint8 letterboxes of `shape` (1, H, W, 3), returning the
+        raw (1, 5, N) output."""
         if self.path.suffix == ".xml":
             import openvino as ov
+            from openvino.preprocess import PrePostProcessor
 
             core = ov.Core()
             model = core.read_model(str(self.path))
-            model.reshape(list(shape))
+            model.reshape([shape[0], shape[3], shape[1], shape[2]])
+            ppp = PrePostProcessor(model)  # the uint8 letterbox in, `model_input` inside
+            ppp.input().tensor().set_element_type(ov.Type.u8).set_layout(ov.Layout("NHWC"))
+            ppp.input().model().set_layout(ov.Layout("NCHW"))
+            ppp.input().preprocess().convert_element_type(ov.Type.f32).scale(255.0)
+            model = ppp.build()
             settings: dict[str, Any] = {"PERFORMANCE_HINT": "LATENCY",
                                         "INFERENCE_NUM_THREADS": self.threads}
             if self.inference_precision is not None:
@@ -220,21 +259,18 @@ class ExportedDetector:
         session = ort.InferenceSession(str(self.path), options,
                                        providers=["CPUExecutionProvider"])
         name = session.get_inputs()[0].name
-        return lambda x: session.run(None, {name: x})[0]
+        return lambda x: session.run(None, {name: model_input(x[0])})[0]
 
     def __call__(self, frame: Frame) -> Any:
-        import torch
         from ultralytics.engine.results import Boxes
-        from ultralytics.utils.nms import non_max_suppression
         from ultralytics.utils.ops import scale_boxes
 
-        x = model_input(self.letterbox(image=frame.rgb))
+        x = self.letterbox(image=frame.rgb)[None]  # (1, H, W, 3) uint8
         if x.shape != self._shape:
             self._run, self._shape = self._compile(x.shape), x.shape
-        raw = torch.from_numpy(np.asarray(self._run(x), dtype=np.float32))
-        det = non_max_suppression(raw, self.conf, NMS_IOU, max_det=MAX_DET)[0]
-        det[:, :4] = scale_boxes(x.shape[2:], det[:, :4], frame.rgb.shape[:2])
-        return Boxes(det.numpy(), orig_shape=frame.rgb.shape[:2])
+        det = suppress(self._run(x), self.conf)
+        det[:, :4] = scale_boxes(x.shape[1:3], det[:, :4], frame.rgb.shape[:2])
+        return Boxes(det, orig_shape=frame.rgb.shape[:2])
 
 
 class ExportAccuracyError(RuntimeError):

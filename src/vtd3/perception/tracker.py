@@ -31,6 +31,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+import cv2
 import numpy as np
 
 from vtd3.config import TrackerParams
@@ -115,7 +116,7 @@ class YoloPerception:
         self.id_changes = 0
 
     def observe(self, frame: Frame) -> Detection | None:
-        bgr = np.ascontiguousarray(frame.rgb[..., ::-1])  # GMC takes OpenCV's BGR
+        bgr = cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR)  # GMC takes OpenCV's BGR
         tracks = self.tracker.update(self.detector(frame), bgr)
         row = self._target(tracks)
         if row is None:
