@@ -39,14 +39,14 @@
 - topic: Frame size
   paper: 1280 x 720 images (Section 4.1.1), read by YOLOv8 at 640 px.
   ours: >-
-    416 x 234 px frames, the detector's input size (detector.imgsz 416), for the dataset, the
+    320 x 180 px frames, the detector's input size (detector.imgsz 320), for the dataset, the
     TD3 training and every rollout.
   reason: >-
-    YOLO letterboxes a larger frame to 416 x 234 before it reads it, so rendering more pixels
-    only costs TinyRenderer time (about twice as much at 640 x 360). PD with YOLO + BoT-SORT
-    flew the four trajectories on seeds 0-4 with the same Xdif, Ydif, JvX and JvY at 416 x 234
-    as at 640 x 360 (README, "Choices for a 2-core CPU").
-  when: {camera.width: 416}
+    YOLO letterboxes a larger frame to 320 px wide before it reads it, so rendering more pixels
+    only costs TinyRenderer time (a 640 x 360 frame about four times as much). The oracle's mask
+    box is coarser in a smaller frame, which the tests' references keep at 640 x 360 (README,
+    "Choices for a 2-core CPU").
+  when: {camera.width: 320}
 - topic: Trajectory geometry
   paper: >-
     Four shapes (Fig. 11), 16.5 s per segment in three phases (uniform acceleration, constant
@@ -134,9 +134,9 @@
     Ti Super.
   ours: >-
     YOLOv8n built from yolov8n.yaml (random initialisation, nothing downloaded), 22 epochs,
-    batch 16 with one optimizer step per batch (nbs 16), 416 px input, on 2 CPU cores; the
-    paper's sizes are the detector.* keys model,
-    epochs, batch and imgsz, for a GPU. A user may name COCO weights they own in
+    batch 16 with one optimizer step per batch (nbs 16), a smaller input (detector.imgsz, the
+    next entry), on 2 CPU cores; the paper's sizes are the detector.* keys model, epochs, batch
+    and imgsz, for a GPU. A user may name COCO weights they own in
     detector.weights.
   reason: >-
     The quality bar (val mAP50 >= 0.90 and mAP50-95 >= 0.60) must be met in under 30 minutes on
@@ -145,6 +145,14 @@
     step, leaving 6 optimizer steps an epoch on 360 images: too few to learn from scratch in
     22 epochs (mAP50-95 0.20 after 10 epochs, against 0.43 with a step per batch).
   when: {detector.model: yolov8n.yaml}
+- topic: Detector input size
+  paper: 640 x 640 input.
+  ours: 320 px (detector.imgsz), a 320 x 192 letterbox of the 320 x 180 frame; a car 40 m ahead is about 12 px wide in it.
+  reason: >-
+    On the 2-core CPU an epoch of training costs about two thirds of 416 px's and a detection
+    (OpenVINO, fp32) 16 ms against 28; val mAP50 0.994 and mAP50-95 0.659 meet the quality bar
+    (at 416 px the same recipe gave 0.994 and 0.700; README, "Choices for a 2-core CPU").
+  when: {detector.imgsz: 320}
 - topic: Detector training settings kept and added
   paper: SGD, momentum 0.937, weight decay 0.0005, cosine decay of the learning rate from 0.01 to 0.0001, random horizontal flips and scale transformations.
   ours: >-

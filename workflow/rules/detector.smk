@@ -56,7 +56,10 @@ if CFG.detector.runtime != "torch":
             f"{RESULTS}/logs/detector/export_detector.log",
         benchmark:
             f"{RESULTS}/benchmarks/detector/export_detector.tsv"
-        threads: CFG.detector.threads
+        # One thread, as fit_box_noise: the two start together when best.pt is written. On
+        # two, it waited for a core pair that the first TD3 trainings had taken, and every PD
+        # rollout waited for it (3 min of the 320 px run).
+        threads: 1
         resources:
             mem_mb=job_mem_mb,
             runtime=detection_runtime,

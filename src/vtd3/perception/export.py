@@ -18,12 +18,13 @@ predictor does for a dynamic-shape export (letterbox to the smallest multiple of
 RGB in [0, 1], non-maximum suppression at IoU 0.7, boxes scaled back) but owns the runtime's
 session, so that it runs on the job's threads (ultralytics' OpenVINO backend takes every core)
 and compiles the model once for the camera's fixed letterboxed shape (a static shape runs faster
-than the dynamic one). The steps around the network are cheap here because the loop is issue
-13's 15 ms budget: OpenVINO reads the uint8 letterbox itself (its preprocessing converts and
-scales inside the compiled model), and the non-maximum suppression is `suppress`, in numpy, the
-same boxes as ultralytics' torch `non_max_suppression` at a tenth of its cost (1.2 ms a frame). The compute precision is the runtime's default for the file, exactly what
-ultralytics' validator measured for `metrics.json`: OpenVINO computes an fp32 or fp16 file in
-fp32 on a CPU without bf16 units (this one) and in bf16 on one with AMX.
+than the dynamic one). The steps around the network are kept cheap, since they spend issue 13's
+15 ms budget too: OpenVINO reads the uint8 letterbox itself (its preprocessing converts and
+scales inside the compiled model), and the non-maximum suppression is `suppress`, in numpy: the
+same boxes as ultralytics' torch `non_max_suppression`, which cost 1.2 ms a frame. The compute
+precision is the runtime's default for the file, exactly what ultralytics' validator measured
+for `metrics.json`: OpenVINO computes an fp32 or fp16 file in fp32 on a CPU without bf16 units
+(this one) and in bf16 on one with AMX.
 
 Only `model_path` is needed to plan the workflow, so this module imports nothing heavy at the top
 (the Snakefile imports it).
@@ -34,6 +35,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -167,9 +169,13 @@ def head_scope(model: Any) -> list[str]:
 
 
 def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLike[str],
-                      imgsz: int) -> None:
+                      imgsz: int, keep_fp32: Callable[[str], bool] | None = None,
+                      **options: Any) -> None:
     """Quantise the fp32 OpenVINO model `xml` to int8 in place (nncf post-training
     quantisation), calibrated on every train image of the dataset yaml `calibration`.
+    `keep_fp32` (an operation's name -> bool) leaves more operations than `head_scope` in fp32
+    and `options` override the nncf.quantize arguments below: benchmarks/bench_int8.py measures
+    such variants; the export job uses neither.
 
     The calibration images are letterboxed exactly as `ExportedDetector` letterboxes a frame,
     so the activation ranges are those of the loop's inputs. nncf's full bias correction
@@ -193,10 +199,14 @@ def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLik
     samples = [model_input(box(image=cv2.cvtColor(cv2.imread(str(p)), cv2.COLOR_BGR2RGB)))
                for p in images]
     model = ov.Core().read_model(str(xml))
-    quantized = nncf.quantize(
-        model, nncf.Dataset(samples), preset=nncf.QuantizationPreset.MIXED,
-        subset_size=len(samples), fast_bias_correction=False,
-        ignored_scope=nncf.IgnoredScope(names=head_scope(model)))
+    fp32 = head_scope(model)
+    if keep_fp32 is not None:
+        fp32 += [op.get_friendly_name() for op in model.get_ordered_ops()
+                 if op.get_friendly_name() not in fp32 and keep_fp32(op.get_friendly_name())]
+    settings: dict[str, Any] = {
+        "preset": nncf.QuantizationPreset.MIXED, "subset_size": len(samples),
+        "fast_bias_correction": False, "ignored_scope": nncf.IgnoredScope(names=fp32)}
+    quantized = nncf.quantize(model, nncf.Dataset(samples), **{**settings, **options})
     xml = Path(xml)
     with tempfile.TemporaryDirectory(prefix="vtd3_int8_", dir=xml.parent) as tmp:
         made = Path(tmp) / xml.name

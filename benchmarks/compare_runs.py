@@ -1,0 +1,55 @@
+"""One controller's metrics in two study runs, side by side: has a change of the loop (frame size,
+detector, runtime) moved what the controller does?
+
+    python benchmarks/compare_runs.py BEFORE/tables/metrics.csv AFTER/tables/metrics.csv
+        [--controller pd] [--tolerance 25]
+
+Prints, per trajectory and metric, the seed mean of each run and the change in per cent, and
+marks a change over --tolerance (tests/test_rollout.py's 25 %: the bound within which a change
+of the loop is taken to leave PD's metrics as they were, issue 13). Only the seeds both runs
+flew are compared.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import pandas as pd
+
+METRICS = ["Xdif", "Ydif", "Zdif", "JvX", "JvY", "JrmsX", "JrmsY"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("before")
+    parser.add_argument("after")
+    parser.add_argument("--controller", default="pd")
+    parser.add_argument("--tolerance", type=float, default=25.0, help="per cent")
+    args = parser.parse_args()
+    runs = [pd.read_csv(path) for path in (args.before, args.after)]
+    runs = [run[run["controller"] == args.controller] for run in runs]
+    keys = ["trajectory", "seed"]
+    both = runs[0].merge(runs[1][keys], on=keys).pipe(lambda r: r[keys])
+    if both.empty:
+        raise SystemExit(f"no (trajectory, seed) of {args.controller!r} in both runs")
+    means = [run.merge(both, on=keys).groupby("trajectory", sort=False)[METRICS].mean()
+             for run in runs]
+    change = 100 * (means[1] - means[0]) / means[0]
+    over = 0
+    print(f"{args.controller}: seed means, before -> after (change %), "
+          f"* over {args.tolerance:g} %; seeds {sorted(both['seed'].unique().tolist())}")
+    for trajectory in means[0].index:
+        cells = []
+        for metric in METRICS:
+            pct = change.loc[trajectory, metric]
+            flag = "*" if abs(pct) > args.tolerance else ""
+            over += bool(flag)
+            cells.append(f"{metric} {means[0].loc[trajectory, metric]:.3f} -> "
+                         f"{means[1].loc[trajectory, metric]:.3f} ({pct:+.1f} %{flag})")
+        print(f"  {trajectory:12s} " + ", ".join(cells))
+    print(f"{over} of {change.size} (trajectory, metric) pairs moved more than "
+          f"{args.tolerance:g} %")
+
+
+if __name__ == "__main__":
+    main()
