@@ -7,20 +7,20 @@ controllers: [pd, pd_tuned, td3]
 evaluate: [triangular, square, sawtooth, square_wave]
 # Rolled out for generalisation only: neither the TD3 training nor the PD search sees them.
 heldout: [circle, polyline]
-# Frames at the detector's input size (detector.imgsz 320): YOLO letterboxes a larger frame to
-# 320 px wide before it reads it, so a larger frame costs TinyRenderer more for pixels nobody
-# reads; the dataset renders at this size too (README, "Choices for a 2-core CPU").
+# Frames at the detector's input size (detector.imgsz 416): YOLO letterboxes a 640 x 360 frame
+# (the schema's default; the paper's 1280 x 720) to 416 x 234 before it reads it, so the larger
+# frame costs TinyRenderer about twice the time for pixels nobody reads. PD with YOLO flies the
+# same at both sizes (README, "Choices for a 2-core CPU"); the dataset renders at this size too.
+# 320 x 180 with a 320 px detector was tried and not kept: PD held the distance worse (the
+# triangle's Ydif +51 %, over the tests' 25 %; README, "Performance").
 camera:
-  width: 320
-  height: 180
-# 320 px (the schema's 416, the paper's 640): a 40 m car stays about 12 px wide, val mAP50
-# 0.994 and mAP50-95 0.659 (416: 0.994, 0.700), and an epoch of training and a detection cost
-# two thirds of 416's. The detector runs as an OpenVINO fp32 model: nncf's int8 at 320 moved
-# val mAP50-95 by -0.0195, over the export job's 0.01, so the job refuses it (README,
-# "Performance").
+  width: 416
+  height: 234
+# The detector runs as an OpenVINO int8 model (nncf, calibrated on the train split at the loop's
+# letterbox): 16 ms a detection on one core against fp32's 27, val mAP within 0.003 of best.pt's
+# (the export job refuses more than 0.01; README, "Performance").
 detector:
-  imgsz: 320
-  precision: fp32
+  precision: int8
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
 # (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo

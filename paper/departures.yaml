@@ -39,14 +39,14 @@
 - topic: Frame size
   paper: 1280 x 720 images (Section 4.1.1), read by YOLOv8 at 640 px.
   ours: >-
-    320 x 180 px frames, the detector's input size (detector.imgsz 320), for the dataset, the
+    416 x 234 px frames, the detector's input size (detector.imgsz 416), for the dataset, the
     TD3 training and every rollout.
   reason: >-
-    YOLO letterboxes a larger frame to 320 px wide before it reads it, so rendering more pixels
-    only costs TinyRenderer time (a 640 x 360 frame about four times as much). The oracle's mask
-    box is coarser in a smaller frame, which the tests' references keep at 640 x 360 (README,
-    "Choices for a 2-core CPU").
-  when: {camera.width: 320}
+    YOLO letterboxes a larger frame to 416 x 234 before it reads it, so rendering more pixels
+    only costs TinyRenderer time (about twice as much at 640 x 360). PD with YOLO + BoT-SORT
+    flew the four trajectories on seeds 0-4 with the same Xdif, Ydif, JvX and JvY at 416 x 234
+    as at 640 x 360 (README, "Choices for a 2-core CPU").
+  when: {camera.width: 416}
 - topic: Trajectory geometry
   paper: >-
     Four shapes (Fig. 11), 16.5 s per segment in three phases (uniform acceleration, constant
@@ -147,12 +147,13 @@
   when: {detector.model: yolov8n.yaml}
 - topic: Detector input size
   paper: 640 x 640 input.
-  ours: 320 px (detector.imgsz), a 320 x 192 letterbox of the 320 x 180 frame; a car 40 m ahead is about 12 px wide in it.
+  ours: 416 px (detector.imgsz), a 416 x 256 letterbox of the 416 x 234 frame; a car 40 m ahead is about 16 px wide in it.
   reason: >-
-    On the 2-core CPU an epoch of training costs about two thirds of 416 px's and a detection
-    (OpenVINO, fp32) 16 ms against 28; val mAP50 0.994 and mAP50-95 0.659 meet the quality bar
-    (at 416 px the same recipe gave 0.994 and 0.700; README, "Choices for a 2-core CPU").
-  when: {detector.imgsz: 320}
+    On the 2-core CPU one detection costs about 30 ms at 416 px in PyTorch, 50 ms at 640. At
+    320 px the detector still met the quality bar (val mAP50 0.994, mAP50-95 0.659), but PD held
+    the distance worse with its boxes (the triangle's Ydif 4.03 m against 2.68, the square's
+    JvY +28 %) and its int8 model lost 0.0195 mAP50-95, so 416 was kept (README, Performance).
+  when: {detector.imgsz: 416}
 - topic: Detector training settings kept and added
   paper: SGD, momentum 0.937, weight decay 0.0005, cosine decay of the learning rate from 0.01 to 0.0001, random horizontal flips and scale transformations.
   ours: >-
