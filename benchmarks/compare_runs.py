@@ -20,6 +20,26 @@ import pandas as pd
 METRICS = ["Xdif", "Ydif", "Zdif", "JvX", "JvY", "JrmsX", "JrmsY"]
 
 
+def compare(before: pd.DataFrame, after: pd.DataFrame, controller: str = "pd",
+            tolerance: float = 25.0, floor: float = 0.003) -> pd.DataFrame:
+    """Rows (trajectory, metric): the seed means `before` and `after` over the seeds both flew,
+    the change in per cent and `moved`, True where the change exceeds both bounds."""
+    runs = [run[run["controller"] == controller] for run in (before, after)]
+    keys = ["trajectory", "seed"]
+    both = runs[0][keys].merge(runs[1][keys], on=keys)
+    if both.empty:
+        raise ValueError(f"no (trajectory, seed) of {controller!r} in both runs")
+    means = [run.merge(both, on=keys).groupby("trajectory", sort=False)[METRICS].mean()
+             .stack().rename(name) for run, name in zip(runs, ("before", "after"), strict=True)]
+    out = pd.concat(means, axis=1)
+    out.index.names = ["trajectory", "metric"]
+    out["change_pct"] = 100 * (out["after"] - out["before"]) / out["before"]
+    bound = (out["before"].abs() * tolerance / 100).clip(lower=floor)
+    out["moved"] = (out["after"] - out["before"]).abs() > bound
+    out.attrs["seeds"] = sorted(both["seed"].unique().tolist())
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("before")
@@ -28,31 +48,19 @@ def main() -> None:
     parser.add_argument("--tolerance", type=float, default=25.0, help="per cent")
     parser.add_argument("--floor", type=float, default=0.003, help="in the metric's unit")
     args = parser.parse_args()
-    runs = [pd.read_csv(path) for path in (args.before, args.after)]
-    runs = [run[run["controller"] == args.controller] for run in runs]
-    keys = ["trajectory", "seed"]
-    both = runs[0].merge(runs[1][keys], on=keys).pipe(lambda r: r[keys])
-    if both.empty:
-        raise SystemExit(f"no (trajectory, seed) of {args.controller!r} in both runs")
-    means = [run.merge(both, on=keys).groupby("trajectory", sort=False)[METRICS].mean()
-             for run in runs]
-    change = 100 * (means[1] - means[0]) / means[0]
-    bound = (means[0].abs() * args.tolerance / 100).clip(lower=args.floor)
-    moved = (means[1] - means[0]).abs() > bound
-    over, seeds = 0, sorted(both["seed"].unique().tolist())
+    try:
+        table = compare(pd.read_csv(args.before), pd.read_csv(args.after), args.controller,
+                        args.tolerance, args.floor)
+    except ValueError as error:
+        raise SystemExit(str(error)) from None
     print(f"{args.controller}: seed means, before -> after (change %), * over "
-          f"{args.tolerance:g} % and {args.floor:g}; seeds {seeds}")
-    for trajectory in means[0].index:
-        cells = []
-        for metric in METRICS:
-            pct = change.loc[trajectory, metric]
-            flag = "*" if moved.loc[trajectory, metric] else ""
-            over += bool(flag)
-            cells.append(f"{metric} {means[0].loc[trajectory, metric]:.3f} -> "
-                         f"{means[1].loc[trajectory, metric]:.3f} ({pct:+.1f} %{flag})")
+          f"{args.tolerance:g} % and {args.floor:g}; seeds {table.attrs['seeds']}")
+    for trajectory, rows in table.groupby(level="trajectory", sort=False):
+        cells = [f"{metric} {row.before:.3f} -> {row.after:.3f} ({row.change_pct:+.1f} %"
+                 f"{'*' if row.moved else ''})" for (_, metric), row in rows.iterrows()]
         print(f"  {trajectory:12s} " + ", ".join(cells))
-    print(f"{over} of {change.size} (trajectory, metric) pairs moved more than "
-          f"{args.tolerance:g} % and {args.floor:g}")
+    print(f"{int(table['moved'].sum())} of {len(table)} (trajectory, metric) pairs moved more "
+          f"than {args.tolerance:g} % and {args.floor:g}")
 
 
 if __name__ == "__main__":

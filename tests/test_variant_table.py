@@ -1,5 +1,6 @@
 """The variant tables of the README: built from the seeds benchmarks/td3_variant.py keeps in the
-repository, never typed in, and refused when a kept seed ran another recipe."""
+repository, never typed in, and refused when a kept seed ran another recipe; and
+benchmarks/compare_runs.py, which compares two runs' metrics as the rollout test bounds them."""
 
 from __future__ import annotations
 
@@ -112,3 +113,30 @@ def test_readme_variant_rows_are_the_kept_seeds_means():
         pd_row, td3_row = table([name], KEPT, sets, seeds)[2:]
         assert line == td3_row, name
         assert pd_row in readme, f"PD's row on seeds {seeds}"
+
+
+def test_compare_runs_flags_what_the_rollout_test_would_fail():
+    """benchmarks/compare_runs.py: seed means over the seeds both runs flew, and a change
+    flagged only past both of tests/test_rollout.py's bounds (25 % and 0.003)."""
+    from compare_runs import METRICS, compare
+
+    def run(xdif: list[float], zdif: float, seeds=(0, 1)) -> pd.DataFrame:
+        rows = [{"trajectory": "square", "controller": "pd", "seed": s,
+                 **dict.fromkeys(METRICS, 1.0), "Xdif": x, "Zdif": zdif}
+                for s, x in zip(seeds, xdif, strict=True)]
+        other = {**rows[0], "controller": "td3", "Xdif": 99.0}
+        return pd.DataFrame([*rows, other])
+
+    before, after = run([2.0, 4.0], 0.010), run([4.0, 4.0, 9.0], 0.012, seeds=(0, 1, 2))
+    table = compare(before, after)
+    assert table.attrs["seeds"] == [0, 1]  # seed 2 flew in one run only
+    xdif, zdif = table.loc[("square", "Xdif")], table.loc[("square", "Zdif")]
+    assert (xdif["before"], xdif["after"]) == (3.0, 4.0)
+    assert xdif["change_pct"] == pytest.approx(100 / 3) and xdif["moved"]
+    assert zdif["change_pct"] == pytest.approx(20.0) and not zdif["moved"]
+    assert not compare(before, run([2.0, 4.0], 0.016))["moved"].loc[("square", "Xdif")]
+    # A small metric: +60 % (0.006) is past both bounds, +25 % (0.0025) not past the floor.
+    assert compare(before, run([2.0, 4.0], 0.016))["moved"].loc[("square", "Zdif")]
+    assert not compare(before, run([2.0, 4.0], 0.0125))["moved"].loc[("square", "Zdif")]
+    with pytest.raises(ValueError, match="'oracle'"):
+        compare(before, after, controller="oracle")
