@@ -1,7 +1,7 @@
 """OpenVINO int8 variants of one trained detector: val mAP beside best.pt's and the network's time.
 
     python benchmarks/bench_int8.py [--weights results/detector/weights/best.pt]
-        [--dataset results/dataset] [--imgsz 320] [--variants ours head ...] [--threads 2]
+        [--dataset results/dataset] [--imgsz 416] [--variants ours head ...] [--threads 2]
 
 Each variant is `quantize_openvino` (the export job's int8: nncf, calibrated on every train image
 at the loop's letterbox, full bias correction, the head's box decoding and sigmoids in fp32) with
@@ -87,7 +87,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--weights", type=Path, default=ROOT / "results/detector/weights/best.pt")
     parser.add_argument("--dataset", type=Path, default=ROOT / "results/dataset")
-    parser.add_argument("--imgsz", type=int, default=320)
+    parser.add_argument("--imgsz", type=int, default=416, help="the detector's (the study's: 416)")
     parser.add_argument("--variants", nargs="+", default=list(variants()))
     parser.add_argument("--threads", type=int, default=2, help="of the export and validation")
     args = parser.parse_args()
