@@ -65,7 +65,8 @@ def network_ms(xml: Path, imgsz: int) -> float:
     """Median time of one inference of the bare network on one thread, 16:9 letterbox."""
     import openvino as ov
 
-    height = -(-round(imgsz * 9 / 16) // 32) * 32
+    frame = np.zeros((round(imgsz * 9 / 16), imgsz, 3), np.uint8)
+    height = export.letterbox(imgsz)(image=frame).shape[0]  # as the loop letterboxes it
     core = ov.Core()
     model = core.read_model(str(xml))
     model.reshape([1, 3, height, imgsz])
