@@ -48,8 +48,7 @@ def test_gimbal_ignores_attitude_and_body_mount_follows_it(cfg):
     pitch = math.radians(20)  # nose down about body y
     Ry = np.array([[math.cos(pitch), 0, math.sin(pitch)], [0, 1, 0],
                    [-math.sin(pitch), 0, math.cos(pitch)]])
-    tilted = type(tilted)(tilted.position, tilted.velocity, tilted.quaternion,
-                          tilted.rotation @ Ry, tilted.rates)
+    tilted = tilted._replace(rotation=tuple(map(tuple, np.array(tilted.rotation) @ Ry)))
     level = level_state(np.array([30.0, 60.0, 4.0]), math.pi / 2)
     for mount, moves in (("gimbal", False), ("body", True)):
         f = Flight(config_with(camera={"mount": mount}))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pybullet as p
 import pytest
 
 from vtd3.sim.flight import Flight
@@ -24,6 +25,26 @@ def fly(cfg, seconds: float, vx: float = 0.0, vy: float = 0.0):
             drone.command(flight.px4.update(s))
             flight.world.step(s)
         return states, flight.px4
+    finally:
+        flight.close()
+
+
+def test_state_reads_pybullet_in_the_body_frame(cfg):
+    """The float state the cascade reads: body rates are R^T omega, Euler angles PyBullet's."""
+    flight = Flight(cfg)
+    try:
+        flight.reset(lambda t: CarPose(30.0, 100.0, 0.0, 0.0))
+        quad = flight.world.drone
+        orn = p.getQuaternionFromEuler([0.2, -0.3, 1.1])
+        p.resetBasePositionAndOrientation(quad.uid, [1.0, 2.0, 3.0], orn, flight.world.client)
+        p.resetBaseVelocity(quad.uid, [0.5, -0.4, 0.3], [0.7, -1.2, 2.1], flight.world.client)
+        s = quad.state()
+        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        np.testing.assert_allclose(s.rotation, R, atol=1e-12)
+        np.testing.assert_allclose(s.rates, R.T @ np.array([0.7, -1.2, 2.1]), atol=1e-12)
+        np.testing.assert_allclose(s.euler, [0.2, -0.3, 1.1], atol=1e-6)
+        assert s.quaternion == pytest.approx((orn[3], *orn[:3]))
+        assert s.tilt == pytest.approx(math.acos(R[2, 2]))
     finally:
         flight.close()
 

@@ -144,7 +144,7 @@ def _row(sample: Sample, latest: _Latest) -> list[float]:
     s1, s2 = latest.state if latest.state is not None else (math.nan, math.nan)
     return [
         round(sample.t, 6), car.x, car.y, 0.0, car.yaw,
-        *drone.position.tolist(), *drone.velocity.tolist(),
+        *drone.position, *drone.velocity,
         roll, pitch, yaw, float(latest.command[0]), float(latest.command[1]), s1, s2,
         det is not None, det.track_id if det is not None else -1,
         *(

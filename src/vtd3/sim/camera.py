@@ -90,11 +90,11 @@ class Camera:
             up = np.array([0.0, -s, c])
             ahead = np.array([0.0, 1.0, 0.0])
         else:
-            R = state.rotation
+            R = np.array(state.rotation)
             forward = R @ np.array([c, 0.0, s])
             up = R @ np.array([-s, 0.0, c])
             ahead = R[:, 0]
-        eye = state.position + self.params.forward_offset * ahead
+        eye = np.array(state.position) + self.params.forward_offset * ahead
         return eye, forward, up
 
     def project(self, points: np.ndarray, state: DroneState) -> Box | None:

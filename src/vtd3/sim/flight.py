@@ -9,7 +9,7 @@ time, so the closed-loop rollout and the training environment differ only in tha
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,13 +33,14 @@ class Sample:
     drone: DroneState
 
 
-def level_state(position: np.ndarray, yaw: float) -> DroneState:
+def level_state(position: Sequence[float], yaw: float) -> DroneState:
     """A drone at rest and level at `position`: used to render reference views."""
     c, s = math.cos(yaw), math.sin(yaw)
-    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return DroneState(position=np.asarray(position, dtype=float), velocity=np.zeros(3),
-                      quaternion=np.array([math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]),
-                      rotation=R, rates=np.zeros(3))
+    x, y, z = (float(v) for v in position)
+    return DroneState(position=(x, y, z), velocity=(0.0, 0.0, 0.0),
+                      quaternion=(math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)),
+                      rotation=((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)),
+                      rates=(0.0, 0.0, 0.0))
 
 
 class Flight:

@@ -21,35 +21,42 @@ import numpy as np
 from vtd3.config import PX4Params
 from vtd3.sim.quadrotor import GRAVITY, DroneState, Quadrotor
 
-# The 240 Hz loops (attitude, rate, allocation) compute on Python floats: numpy's overhead on
-# 3- and 4-vectors was most of a training step's profile (np.cross alone a quarter of it).
-# Quaternions are (w, x, y, z) tuples there.
+# The cascade computes on Python floats, quaternions as (w, x, y, z) tuples: it runs 72 times a
+# control step, and numpy's per-call overhead on 3- and 4-vectors was most of a training step's
+# profile (np.cross alone a quarter of it). numpy builds only the allocation matrix, once.
+
+Vec3 = tuple[float, float, float]
 
 
-def _quat_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Rotation matrix to unit quaternion (w, x, y, z), Shepperd's method."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
+def _quat_from_rotation(R: tuple[tuple[float, ...], ...]) -> tuple[float, float, float, float]:
+    """Rotation matrix (rows) to unit quaternion (w, x, y, z), Shepperd's method."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
+    tr = r00 + r11 + r22
     if tr > 0:
         s = 2.0 * math.sqrt(tr + 1.0)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+        q = (0.25 * s, (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s)
+    elif r00 > r11 and r00 > r22:
+        s = 2.0 * math.sqrt(1.0 + r00 - r11 - r22)
+        q = ((r21 - r12) / s, 0.25 * s, (r01 + r10) / s, (r02 + r20) / s)
+    elif r11 > r22:
+        s = 2.0 * math.sqrt(1.0 + r11 - r00 - r22)
+        q = ((r02 - r20) / s, (r01 + r10) / s, 0.25 * s, (r12 + r21) / s)
     else:
-        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
+        s = 2.0 * math.sqrt(1.0 + r22 - r00 - r11)
+        q = ((r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, 0.25 * s)
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return (q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b of two 3-vectors: np.cross's own products, without its axis handling."""
-    a0, a1, a2 = np.asarray(a, dtype=float).tolist()
-    b0, b1, b2 = np.asarray(b, dtype=float).tolist()
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+def _cross(a: tuple[float, ...], b: tuple[float, ...]) -> Vec3:
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+
+
+def _unit(v: tuple[float, ...]) -> Vec3:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n)
 
 
 def _quat_mul(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
@@ -100,88 +107,88 @@ class PositionControl:
     def __init__(self, prm: PX4Params, dt: float) -> None:
         self.prm = prm
         self.dt = dt
-        self.vel_p = np.array([prm.MPC_XY_VEL_P_ACC, prm.MPC_XY_VEL_P_ACC, prm.MPC_Z_VEL_P_ACC])
-        self.vel_i = np.array([prm.MPC_XY_VEL_I_ACC, prm.MPC_XY_VEL_I_ACC, prm.MPC_Z_VEL_I_ACC])
-        self.vel_d = np.array([prm.MPC_XY_VEL_D_ACC, prm.MPC_XY_VEL_D_ACC, prm.MPC_Z_VEL_D_ACC])
+        self.vel_p = (prm.MPC_XY_VEL_P_ACC, prm.MPC_XY_VEL_P_ACC, prm.MPC_Z_VEL_P_ACC)
+        self.vel_i = (prm.MPC_XY_VEL_I_ACC, prm.MPC_XY_VEL_I_ACC, prm.MPC_Z_VEL_I_ACC)
+        self.vel_d = (prm.MPC_XY_VEL_D_ACC, prm.MPC_XY_VEL_D_ACC, prm.MPC_Z_VEL_D_ACC)
         self.tilt_max = math.radians(prm.MPC_TILTMAX_AIR)
         self._veld_alpha = _lowpass_alpha(prm.MPC_VELD_LP, dt)
+        # The vertical thrust's ceiling: MPC_THR_XY_MARG kept for the horizontal.
+        self._thr_z_max = math.sqrt(max(prm.MPC_THR_MAX**2 - prm.MPC_THR_XY_MARG**2, 0.0))
         self.reset()
 
     def reset(self) -> None:
-        self.vel_int = np.zeros(3)
-        self.vel_dot = np.zeros(3)
-        self._vel_prev: np.ndarray | None = None
+        self.vel_int = [0.0, 0.0, 0.0]
+        self.vel_dot = [0.0, 0.0, 0.0]
+        self._vel_prev: Vec3 | None = None
 
-    def update(self, state: DroneState, vel_sp_xy: np.ndarray) -> np.ndarray:
+    def update(self, state: DroneState, vel_sp_xy: tuple[float, float]) -> Vec3:
         """Return the thrust setpoint: a world vector in units of normalised collective thrust."""
-        prm = self.prm
+        prm, dt = self.prm, self.dt
         vel = state.velocity
         if self._vel_prev is not None:
-            raw = (vel - self._vel_prev) / self.dt
-            self.vel_dot += self._veld_alpha * (raw - self.vel_dot)
-        self._vel_prev = vel.copy()
+            a = self._veld_alpha
+            self.vel_dot = [d + a * ((v - v0) / dt - d)
+                            for d, v, v0 in zip(self.vel_dot, vel, self._vel_prev, strict=True)]
+        self._vel_prev = vel
 
-        speed = float(np.hypot(*vel_sp_xy))
+        vx_sp, vy_sp = vel_sp_xy
+        speed = math.hypot(vx_sp, vy_sp)
         if speed > prm.MPC_XY_VEL_MAX:
-            vel_sp_xy = vel_sp_xy * (prm.MPC_XY_VEL_MAX / speed)
+            vx_sp, vy_sp = (vx_sp * (prm.MPC_XY_VEL_MAX / speed),
+                            vy_sp * (prm.MPC_XY_VEL_MAX / speed))
         vz_sp = prm.MPC_Z_P * (prm.altitude_sp - state.position[2])
         vz_sp = min(max(vz_sp, -prm.MPC_Z_VEL_MAX_DN), prm.MPC_Z_VEL_MAX_UP)
-        vel_sp = np.array([vel_sp_xy[0], vel_sp_xy[1], vz_sp])
 
-        vel_err = vel_sp - vel
-        acc_sp = self.vel_p * vel_err + self.vel_int - self.vel_d * self.vel_dot
+        vel_err = [vx_sp - vel[0], vy_sp - vel[1], vz_sp - vel[2]]
+        ax, ay, az = (p * e + i - d * dd for p, e, i, d, dd in zip(
+            self.vel_p, vel_err, self.vel_int, self.vel_d, self.vel_dot, strict=True))
 
         # Acceleration -> thrust direction (tilt-limited) and collective: vertical first.
-        body_z = np.array([acc_sp[0], acc_sp[1], GRAVITY])
-        body_z /= np.linalg.norm(body_z)
-        body_z = self._limit_tilt(body_z)
-        thr_z = (acc_sp[2] + GRAVITY) * (prm.MPC_THR_HOVER / GRAVITY)
-        collective = thr_z / body_z[2]
-        collective = min(collective, prm.MPC_THR_MAX)
-        thr_sp = body_z * collective
+        body_z = self._limit_tilt(_unit((ax, ay, GRAVITY)))
+        thr_z = (az + GRAVITY) * (prm.MPC_THR_HOVER / GRAVITY)
+        collective = min(thr_z / body_z[2], prm.MPC_THR_MAX)
+        tx, ty, tz = (c * collective for c in body_z)
 
         # Saturate: vertical thrust in [THR_MIN, THR_MAX], horizontal from what is left, with at
         # least MPC_THR_XY_MARG kept for it (PX4 PositionControl::_velocityControl).
-        thr_sp[2] = min(max(thr_sp[2], prm.MPC_THR_MIN), prm.MPC_THR_MAX)
-        thr_z_max = math.sqrt(max(prm.MPC_THR_MAX**2 - prm.MPC_THR_XY_MARG**2, 0.0))
-        thr_sp[2] = min(thr_sp[2], thr_z_max)
-        thr_xy_max = math.sqrt(max(prm.MPC_THR_MAX**2 - thr_sp[2] ** 2, 0.0))
-        thr_xy = float(np.hypot(thr_sp[0], thr_sp[1]))
+        tz = min(min(max(tz, prm.MPC_THR_MIN), prm.MPC_THR_MAX), self._thr_z_max)
+        thr_xy_max = math.sqrt(max(prm.MPC_THR_MAX**2 - tz**2, 0.0))
+        thr_xy = math.hypot(tx, ty)
         if thr_xy > thr_xy_max:
-            thr_sp[:2] *= thr_xy_max / thr_xy
+            tx, ty = tx * (thr_xy_max / thr_xy), ty * (thr_xy_max / thr_xy)
 
         # Anti-windup. xy: tracking anti-reset windup on the acceleration actually produced;
         # z: stop integrating while the vertical thrust is saturated in the error's direction.
-        acc_xy_produced = thr_sp[:2] * (GRAVITY / prm.MPC_THR_HOVER)
-        if float(acc_sp[:2] @ acc_sp[:2]) > float(acc_xy_produced @ acc_xy_produced):
+        px, py = tx * (GRAVITY / prm.MPC_THR_HOVER), ty * (GRAVITY / prm.MPC_THR_HOVER)
+        if ax * ax + ay * ay > px * px + py * py:
             arw_gain = 2.0 / max(prm.MPC_XY_VEL_P_ACC, 1e-6)
-            vel_err[:2] -= arw_gain * (acc_sp[:2] - acc_xy_produced)
-        if (thr_sp[2] >= prm.MPC_THR_MAX and vel_err[2] > 0) or (
-            thr_sp[2] <= prm.MPC_THR_MIN and vel_err[2] < 0
-        ):
+            vel_err[0] -= arw_gain * (ax - px)
+            vel_err[1] -= arw_gain * (ay - py)
+        if (tz >= prm.MPC_THR_MAX and vel_err[2] > 0) or (tz <= prm.MPC_THR_MIN and vel_err[2] < 0):
             vel_err[2] = 0.0
-        self.vel_int += vel_err * self.vel_i * self.dt
+        self.vel_int = [i + e * ki * dt
+                        for i, e, ki in zip(self.vel_int, vel_err, self.vel_i, strict=True)]
         self.vel_int[2] = min(max(self.vel_int[2], -GRAVITY), GRAVITY)
-        return thr_sp
+        return (tx, ty, tz)
 
-    def _limit_tilt(self, body_z: np.ndarray) -> np.ndarray:
+    def _limit_tilt(self, body_z: Vec3) -> Vec3:
         tilt = math.acos(max(-1.0, min(1.0, body_z[2])))
         if tilt <= self.tilt_max:
             return body_z
-        horiz = body_z[:2] / max(np.hypot(*body_z[:2]), 1e-12)
+        horiz = max(math.hypot(body_z[0], body_z[1]), 1e-12)
         s = math.sin(self.tilt_max)
-        return np.array([horiz[0] * s, horiz[1] * s, math.cos(self.tilt_max)])
+        return (body_z[0] / horiz * s, body_z[1] / horiz * s, math.cos(self.tilt_max))
 
 
-def attitude_from_thrust(thr_sp: np.ndarray, yaw_sp: float) -> tuple[np.ndarray, float]:
+def attitude_from_thrust(thr_sp: Vec3, yaw_sp: float) -> tuple[tuple[float, ...], float]:
     """PX4 ControlMath::thrustToAttitude: attitude quaternion and collective thrust."""
-    collective = float(np.linalg.norm(thr_sp))
-    body_z = thr_sp / collective if collective > 1e-9 else np.array([0.0, 0.0, 1.0])
-    x_c = np.array([math.cos(yaw_sp), math.sin(yaw_sp), 0.0])
-    body_y = _cross(body_z, x_c)
-    body_y /= np.linalg.norm(body_y)
+    collective = math.sqrt(thr_sp[0] ** 2 + thr_sp[1] ** 2 + thr_sp[2] ** 2)
+    body_z = (tuple(t / collective for t in thr_sp) if collective > 1e-9
+              else (0.0, 0.0, 1.0))
+    x_c = (math.cos(yaw_sp), math.sin(yaw_sp), 0.0)
+    body_y = _unit(_cross(body_z, x_c))
     body_x = _cross(body_y, body_z)
-    R_sp = np.column_stack([body_x, body_y, body_z])
+    R_sp = tuple(zip(body_x, body_y, body_z, strict=True))  # the three as columns
     return _quat_from_rotation(R_sp), collective
 
 
@@ -194,8 +201,7 @@ class AttitudeControl:
         self.rate_max = tuple(math.radians(r) for r in (
             prm.MC_ROLLRATE_MAX, prm.MC_PITCHRATE_MAX, prm.MC_YAWRATE_MAX))
 
-    def update(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        q, qd = tuple(q.tolist()), tuple(qd.tolist())
+    def update(self, q: tuple[float, ...], qd: tuple[float, ...]) -> Vec3:
         qd_red = _quat_mul(_quat_between(_body_z(q), _body_z(qd)), q)  # reduced attitude: tilt only
         q_mix = _quat_mul(_quat_conj(qd_red), qd)
         if q_mix[0] < 0:
@@ -211,7 +217,7 @@ class AttitudeControl:
         # Restore the yaw gain that the yaw weight took away (PX4 does the same).
         if self.yaw_w > 1e-4:
             rate_sp[2] /= self.yaw_w
-        return np.array([min(max(r, -m), m) for r, m in zip(rate_sp, self.rate_max, strict=True)])
+        return tuple(min(max(r, -m), m) for r, m in zip(rate_sp, self.rate_max, strict=True))
 
 
 class RateControl:
@@ -231,8 +237,7 @@ class RateControl:
         self._rate_f: list[float] | None = None
         self._rate_prev = [0.0, 0.0, 0.0]
 
-    def update(self, rates: np.ndarray, rate_sp: np.ndarray) -> tuple[float, float, float]:
-        rates, rate_sp = rates.tolist(), rate_sp.tolist()
+    def update(self, rates: Vec3, rate_sp: Vec3) -> Vec3:
         if self._rate_f is None:
             self._rate_f = list(rates)
             self._rate_prev = list(rates)
@@ -280,7 +285,7 @@ class ControlAllocator:
         self._rp = tuple(zip(M[:, 0].tolist(), M[:, 1].tolist(), strict=True))
         self._yaw, self._thr = tuple(M[:, 2].tolist()), tuple(M[:, 3].tolist())
 
-    def allocate(self, torque: tuple[float, float, float], collective: float) -> np.ndarray:
+    def allocate(self, torque: Vec3, collective: float) -> list[float]:
         roll, pitch, yaw = torque
         u_rp = [m0 * roll + m1 * pitch for m0, m1 in self._rp]
         u_thr = [m * collective for m in self._thr]
@@ -304,7 +309,7 @@ class ControlAllocator:
             elif yi < 0 and ui + yi < 0.0:
                 k = min(k, -ui / yi)
         k = max(k, 0.0)
-        return np.array([min(max(a + k * y, 0.0), 1.0) for a, y in zip(u, u_yaw, strict=True)])
+        return [min(max(a + k * y, 0.0), 1.0) for a, y in zip(u, u_yaw, strict=True)]
 
 
 class PX4Controller:
@@ -324,22 +329,23 @@ class PX4Controller:
         self.rate = RateControl(prm, 1.0 / physics_hz)
         self.allocator = ControlAllocator(quad)
         self.yaw_sp = math.radians(prm.yaw_sp_deg)
-        self.velocity_sp = np.zeros(2)
+        self.velocity_sp = (0.0, 0.0)
         self.reset()
 
     def reset(self) -> None:
         self.position.reset()
         self.rate.reset()
         self._tick = 0
-        self._q_sp = np.array([1.0, 0.0, 0.0, 0.0])
+        self._q_sp: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
         self._collective = self.prm.MPC_THR_HOVER
-        self.velocity_sp = np.zeros(2)
+        self.velocity_sp = (0.0, 0.0)
 
     def set_velocity(self, vx: float, vy: float) -> None:
         """Offboard velocity setpoint in the world frame (what the paper sends over MAVLink)."""
-        self.velocity_sp = np.array([vx, vy], dtype=float)
+        self.velocity_sp = (float(vx), float(vy))
 
-    def update(self, state: DroneState) -> np.ndarray:
+    def update(self, state: DroneState) -> list[float]:
+        """The four motor commands in [0, 1] for this physics step."""
         if self._tick % self._decimation == 0:
             thr_sp = self.position.update(state, self.velocity_sp)
             self._q_sp, self._collective = attitude_from_thrust(thr_sp, self.yaw_sp)
@@ -350,4 +356,4 @@ class PX4Controller:
 
     @property
     def tilt_setpoint(self) -> float:
-        return math.acos(max(-1.0, min(1.0, _body_z(tuple(self._q_sp.tolist()))[2])))
+        return math.acos(max(-1.0, min(1.0, _body_z(self._q_sp)[2])))

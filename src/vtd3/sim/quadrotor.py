@@ -10,7 +10,8 @@ aerodynamic drag acts on the world velocity. PyBullet integrates the rigid body.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 import pybullet as p
@@ -23,27 +24,30 @@ _ROTOR_CCW = (1, 1, -1, -1)
 GRAVITY = 9.81
 
 
-@dataclass(frozen=True)
-class DroneState:
-    position: np.ndarray  # world, m
-    velocity: np.ndarray  # world, m/s
-    quaternion: np.ndarray  # body-to-world, (w, x, y, z)
-    rotation: np.ndarray  # body-to-world 3x3
-    rates: np.ndarray  # body angular velocity, rad/s
+class DroneState(NamedTuple):
+    """The drone's true state, in Python floats: the PX4 cascade reads it 72 times a control
+    step, where numpy's per-call overhead on 3-vectors cost more than the arithmetic
+    (np.asarray(state.position) where a vector is wanted)."""
+
+    position: tuple[float, float, float]  # world, m
+    velocity: tuple[float, float, float]  # world, m/s
+    quaternion: tuple[float, float, float, float]  # body-to-world, (w, x, y, z)
+    rotation: tuple[tuple[float, float, float], ...]  # body-to-world 3x3, by rows
+    rates: tuple[float, float, float]  # body angular velocity, rad/s
 
     @property
     def euler(self) -> tuple[float, float, float]:
         """Roll, pitch, yaw (rad), ZYX convention."""
-        R = self.rotation
-        roll = math.atan2(R[2, 1], R[2, 2])
-        pitch = -math.asin(max(-1.0, min(1.0, R[2, 0])))
-        yaw = math.atan2(R[1, 0], R[0, 0])
+        (r00, _, _), (r10, _, _), (r20, r21, r22) = self.rotation
+        roll = math.atan2(r21, r22)
+        pitch = -math.asin(max(-1.0, min(1.0, r20)))
+        yaw = math.atan2(r10, r00)
         return roll, pitch, yaw
 
     @property
     def tilt(self) -> float:
         """Angle between body z and world z (rad)."""
-        return math.acos(max(-1.0, min(1.0, self.rotation[2, 2])))
+        return math.acos(max(-1.0, min(1.0, self.rotation[2][2])))
 
 
 class Quadrotor:
@@ -95,21 +99,19 @@ class Quadrotor:
 
     def state(self) -> DroneState:
         pos, orn = p.getBasePositionAndOrientation(self.uid, self.client)
-        vel, omega = p.getBaseVelocity(self.uid, self.client)
-        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        return DroneState(
-            position=np.array(pos),
-            velocity=np.array(vel),
-            quaternion=np.array([orn[3], orn[0], orn[1], orn[2]]),
-            rotation=R,
-            rates=R.T @ np.array(omega),
-        )
+        vel, (wx, wy, wz) = p.getBaseVelocity(self.uid, self.client)
+        r = p.getMatrixFromQuaternion(orn)  # row-major
+        rates = (r[0] * wx + r[3] * wy + r[6] * wz,  # R^T omega: the world rate in the body
+                 r[1] * wx + r[4] * wy + r[7] * wz,
+                 r[2] * wx + r[5] * wy + r[8] * wz)
+        return DroneState(pos, vel, (orn[3], orn[0], orn[1], orn[2]), (r[0:3], r[3:6], r[6:9]),
+                          rates)
 
-    def command(self, u: np.ndarray) -> None:
+    def command(self, u: Sequence[float]) -> None:
         """Set the four normalised motor commands in [0, 1]; the ESC maps them linearly to
         thrust (w_cmd = w_max sqrt(u)), as PX4 assumes with THR_MDL_FAC = 0."""
         w_max = self.params.rotor_max_speed
-        self._speed_cmd = [w_max * math.sqrt(min(max(c, 0.0), 1.0)) for c in u.tolist()]
+        self._speed_cmd = [w_max * math.sqrt(min(max(c, 0.0), 1.0)) for c in u]
 
     def apply_forces(self, state: DroneState) -> None:
         """Advance the motor lag by one step and apply rotor and drag forces for the next one.
@@ -128,9 +130,9 @@ class Quadrotor:
             # A CCW rotor drags the airframe clockwise (negative z).
             sum(-ccw * (k_m * x) for ccw, x in zip(_ROTOR_CCW, w2, strict=True)),
         )
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = state.rotation.tolist()
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = state.rotation
         total = sum(thrust)
-        vx, vy, vz = state.velocity.tolist()
+        vx, vy, vz = state.velocity
         dx, dy, dz = self._drag
         force = [r02 * total - dx * vx, r12 * total - dy * vy, r22 * total - dz * vz]
         tx, ty, tz = torque_body
@@ -138,6 +140,6 @@ class Quadrotor:
                   r20 * tx + r21 * ty + r22 * tz]
         # World-frame force at the centre of mass and world-frame torque: PyBullet's LINK_FRAME
         # torque flag is unreliable, so the rotation is done here.
-        p.applyExternalForce(self.uid, -1, force, state.position.tolist(), p.WORLD_FRAME,
+        p.applyExternalForce(self.uid, -1, force, state.position, p.WORLD_FRAME,
                              self.client)
         p.applyExternalTorque(self.uid, -1, torque, p.WORLD_FRAME, self.client)
