@@ -10,11 +10,12 @@ export job validates (`evaluate_detector` on the val split of --dataset beside b
 0.01 bar on the mAP difference), then the bare network is timed on one thread at the letterbox of a
 16:9 frame at --imgsz (median of 100 inferences, process CPU time):
 
-    ours          the export job's int8
+    ours          the export job's int8 (nncf's overflow fix where the CPU lacks VNNI, else off)
     box_1x1       + the box branch's last 1x1 convolutions in fp32
     box_branch    + the whole box branch (cv2) in fp32
     head          + the whole detection head (model.22) in fp32
     first_conv    + the first convolution in fp32
+    overflow_fix  nncf's overflow fix on the first convolution (its weights on 7 bits)
     overflow_off  nncf's overflow fix off (full 8-bit weights)
     performance   nncf's PERFORMANCE preset (symmetric activations)
     fast_bias     nncf's fast bias correction (ultralytics' choice)
@@ -54,6 +55,8 @@ def variants() -> dict[str, dict]:
         "box_branch": {"keep_fp32": lambda name: ".22.cv2." in name},
         "head": {"keep_fp32": lambda name: ".22." in name},
         "first_conv": {"keep_fp32": lambda name: name.startswith("__module.model.0.")},
+        "overflow_fix": {"advanced_parameters": AdvancedQuantizationParameters(
+            overflow_fix=OverflowFix.FIRST_LAYER)},
         "overflow_off": {"advanced_parameters": AdvancedQuantizationParameters(
             overflow_fix=OverflowFix.DISABLE)},
         "performance": {"preset": nncf.QuantizationPreset.PERFORMANCE},

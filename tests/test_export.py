@@ -32,6 +32,7 @@ from vtd3.perception.export import (
     ExportedDetector,
     export_and_validate,
     export_detector,
+    has_vnni,
     model_path,
     suppress,
 )
@@ -247,6 +248,20 @@ def test_suppress_keeps_the_boxes_ultralytics_keeps(classes):
         assert 1 < len(ours) < (raw[0, 4:].max(0) > 0.1).sum()  # suppressed some, kept some
         np.testing.assert_allclose(ours, theirs, rtol=1e-6, atol=1e-4)
     assert suppress(np.zeros((1, 5, 50), np.float32), 0.1).shape == (0, 6)
+
+
+@pytest.mark.parametrize(("flags", "vnni"), [
+    ("fpu sse2 avx2 fma avx512f avx512bw", False),  # AVX-512 without VNNI saturates
+    ("fpu sse2 avx2 avx512f avx512_vnni avx512_bf16", True),
+    ("fpu sse2 avx2 avx_vnni", True),
+    ("fpu sse2 avx2 amx_bf16 amx_int8 amx_tile", True),
+])
+def test_vnni_is_read_from_the_cpu_flags(tmp_path, flags, vnni):
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text(f"processor\t: 0\nmodel name\t: X\nflags\t\t: {flags}\n\n"
+                       f"processor\t: 1\nflags\t\t: {flags}\n")
+    assert has_vnni(cpuinfo) is vnni
+    assert has_vnni(tmp_path / "missing") is False
 
 
 def test_torch_runtime_takes_fp32_only():

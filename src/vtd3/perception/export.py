@@ -23,8 +23,8 @@ than the dynamic one). The steps around the network are kept cheap, since they s
 scales inside the compiled model), and the non-maximum suppression is `suppress`, in numpy: the
 same boxes as ultralytics' torch `non_max_suppression`, which cost 1.2 ms a frame. The compute
 precision is the runtime's default for the file, exactly what ultralytics' validator measured
-for `metrics.json`: OpenVINO computes an fp32 or fp16 file in fp32 on a CPU without bf16 units
-(this one) and in bf16 on one with AMX.
+for `metrics.json`: OpenVINO computes an fp32 or fp16 file in bf16 on a CPU with bf16 units
+(AVX-512 BF16 or AMX) and in fp32 on one without.
 
 Only `model_path` is needed to plan the workflow, so this module imports nothing heavy at the top
 (the Snakefile imports it).
@@ -168,6 +168,17 @@ def head_scope(model: Any) -> list[str]:
             or op.get_friendly_name().startswith((f"{head}/", f"{head}.dfl"))]
 
 
+def has_vnni(cpuinfo: str | os.PathLike[str] = "/proc/cpuinfo") -> bool:
+    """Whether this CPU's int8 multiply-add accumulates without saturating (AVX-512 VNNI,
+    AVX-VNNI or AMX), from the flags of `cpuinfo`; False where there is no such file."""
+    try:
+        lines = Path(cpuinfo).read_text().splitlines()
+    except OSError:
+        return False
+    flags = next((ln.split(":", 1)[1].split() for ln in lines if ln.startswith("flags")), [])
+    return not {"avx512_vnni", "avx_vnni", "amx_int8"}.isdisjoint(flags)
+
+
 def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLike[str],
                       imgsz: int, keep_fp32: Callable[[str], bool] | None = None,
                       **options: Any) -> None:
@@ -183,12 +194,18 @@ def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLik
     detector it kept val mAP50-95 within 0.003 of best.pt's, against 0.0074 with the fast
     correction and 0.013 for ultralytics' export (README, Performance). The MIXED preset
     quantises weights symmetrically and activations asymmetrically (YOLO's SiLU outputs are not
-    centred on zero).
+    centred on zero). nncf's overflow fix (the first convolution's weights on half the 8-bit
+    range) is for CPUs whose int8 multiply-add saturates, those without VNNI; on a CPU with
+    VNNI the weights keep the full range: there, on a detector whose int8 the fix put at
+    -0.0149 val mAP50-95 (refused), the full range gave -0.0060 (README, Performance). The
+    model is quantised for the CPU that exports it, which is the CPU that runs it, except on a
+    cluster whose nodes differ.
     """
     import cv2
     import nncf
     import openvino as ov
     import yaml
+    from nncf.quantization.advanced_parameters import AdvancedQuantizationParameters
 
     data = yaml.safe_load(Path(calibration).read_text())
     folder = Path(data.get("path", Path(calibration).parent)) / data["train"]
@@ -203,9 +220,12 @@ def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLik
     if keep_fp32 is not None:
         fp32 += [op.get_friendly_name() for op in model.get_ordered_ops()
                  if op.get_friendly_name() not in fp32 and keep_fp32(op.get_friendly_name())]
+    # The full 8-bit weight range where the CPU has VNNI; else nncf's default overflow fix.
+    overflow = nncf.OverflowFix.DISABLE if has_vnni() else nncf.OverflowFix.FIRST_LAYER
     settings: dict[str, Any] = {
         "preset": nncf.QuantizationPreset.MIXED, "subset_size": len(samples),
-        "fast_bias_correction": False, "ignored_scope": nncf.IgnoredScope(names=fp32)}
+        "fast_bias_correction": False, "ignored_scope": nncf.IgnoredScope(names=fp32),
+        "advanced_parameters": AdvancedQuantizationParameters(overflow_fix=overflow)}
     quantized = nncf.quantize(model, nncf.Dataset(samples), **{**settings, **options})
     xml = Path(xml)
     with tempfile.TemporaryDirectory(prefix="vtd3_int8_", dir=xml.parent) as tmp:
@@ -311,7 +331,8 @@ def export_and_validate(weights: str | os.PathLike[str], out: str | os.PathLike[
                                  per_scenario)
     difference = {key: exported["overall"][key] - torch_metrics["overall"][key]
                   for key in ("mAP50", "mAP50-95")}
-    result = {"runtime": runtime, "precision": precision, "tolerance": tolerance,
+    result = {"runtime": runtime, "precision": precision, "cpu_vnni": has_vnni(),
+              "tolerance": tolerance,
               "export_seconds": round(seconds, 1), "difference": difference,
               "torch": {k: v for k, v in torch_metrics.items() if k != "training"},
               "exported": exported}
