@@ -233,8 +233,8 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
         policy_delay=p.policy_delay,
         target_policy_noise=p.target_policy_noise,
         target_noise_clip=p.target_noise_clip,
-        # torch's fused Adam: one kernel per step instead of a Python loop of ops per tensor,
-        # most of an update of these small networks (README, "Performance").
+        # torch's fused Adam: one kernel per tensor instead of a loop of small ops each, which
+        # on networks this small is a share of every gradient step (README, "Performance").
         policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU,
                        "optimizer_kwargs": {"fused": True}},
         seed=seed,
