@@ -18,7 +18,8 @@ camera:
   height: 234
 # The detector runs as an OpenVINO int8 model (nncf, calibrated on the train split at the loop's
 # letterbox): 17.5 ms a detection on one core against fp32's 28.6, val mAP within 0.003 of
-# best.pt's (the export job refuses more than 0.01; README, "Performance").
+# best.pt's (the export job refuses more than 0.01; README, "Performance"). On a CPU with VNNI
+# the weights keep the full 8-bit range (nncf's overflow fix is for CPUs without it).
 detector:
   precision: int8
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
