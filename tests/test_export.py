@@ -171,7 +171,11 @@ def test_one_epoch_detector_exported_finds_the_torch_boxes(offline_exports, tiny
     floor = gap_floor(scores, FRAMES, 2 * FRAMES)
     torch_boxes = run(YoloDetector(load_detector(weights), 160, floor, threads=1), frames)
     path = model_path(root, runtime, "fp32")
-    exported = run(ExportedDetector(path, 160, floor, threads=1), frames)
+    # fp32 compute: OpenVINO's default on a CPU with bf16 units is bf16, whose rounding can move
+    # this untrained detector's near-floor scores across the gap (the export job's val measures
+    # what the default computes; this test is about the export path itself).
+    precision = {"inference_precision": "f32"} if runtime == "openvino" else {}
+    exported = run(ExportedDetector(path, 160, floor, threads=1, **precision), frames)
     assert sum(len(b) for b in torch_boxes) >= FRAMES
     assert_same_boxes(torch_boxes, exported)
 
