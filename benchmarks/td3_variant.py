@@ -1,4 +1,4 @@
-"""Train TD3 variants on several seeds and fly them against PD: the rows of the README's table.
+"""Train TD3 variants on several seeds and fly them against PD: the rows of docs/td3.md's table.
 
     nice -n 10 python benchmarks/td3_variant.py --name NAME [--set '{td3: {...}}']
     nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
@@ -29,7 +29,7 @@ at most 10 % above, JvX and JvY at most 25 % above).
 Kept in the repository as each seed finishes, under KEEP/NAME/seed{N} (and KEEP/pd_PERCEPTION):
 metrics.csv, seed.json with the variant's set, the perception and the commit that ran it, and
 curve.csv, the training log's means per 1000 steps. results/ goes with the machine; these few
-kB a seed are what benchmarks/variant_table.py builds the README's table from, and a seed kept
+kB a seed are what benchmarks/variant_table.py builds docs/td3.md's table from, and a seed kept
 with the variant's set, perception and detector is not run again, on any machine.
 """
 

@@ -1,4 +1,4 @@
-# The TD3 variants of the README's table (issue 11): each is config/config.yaml with `base` and
+# The TD3 variants of docs/td3.md's table (issue 11): each is config/config.yaml with `base` and
 # then its own `set` merged on top, one ingredient added per row. Run:
 #   nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
 # `base` is the fast path with the study's observation and reward (parked cars, the paper's

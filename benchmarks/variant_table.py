@@ -1,4 +1,4 @@
-"""The README's variant tables, from the seeds benchmarks/td3_variant.py kept: one markdown row
+"""docs/td3.md's variant tables, from the seeds benchmarks/td3_variant.py kept: one markdown row
 per variant and one for PD, each the mean over the variant's seeds per trajectory.
 
     python benchmarks/variant_table.py NAME [NAME ...] [--seeds 0 1 2 3 4]

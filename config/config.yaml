@@ -12,13 +12,13 @@ heldout: [circle, polyline]
 # frame costs TinyRenderer about twice the time for pixels nobody reads. PD with YOLO flies the
 # same at both sizes (README, "Choices for a 2-core CPU"); the dataset renders at this size too.
 # 320 x 180 with a 320 px detector was tried and not kept: PD held the distance worse (the
-# triangle's Ydif +51 %, over the tests' 25 %; README, "Performance").
+# triangle's Ydif +51 %, over the tests' 25 %; docs/performance.md).
 camera:
   width: 416
   height: 234
 # The detector runs as an OpenVINO int8 model (nncf, calibrated on the train split at the loop's
 # letterbox): 17.5 ms a detection on one core against fp32's 28.6, val mAP within 0.003 of
-# best.pt's (the export job refuses more than 0.01; README, "Performance"). On a CPU with VNNI
+# best.pt's (the export job refuses more than 0.01; docs/performance.md). On a CPU with VNNI
 # the weights keep the full 8-bit range (nncf's overflow fix is for CPUs without it).
 detector:
   precision: int8
@@ -28,13 +28,13 @@ perception: yolo
 # The full study's report, tables and figures are copied under paper/results/ (README).
 report:
   publish: true
-# TD3 as variant Q of benchmarks/td3_variants.yaml (README, "TD3 on the fast path"): trained
+# TD3 as variant Q of benchmarks/td3_variants.yaml (docs/td3.md): trained
 # without rendering (projected boxes with the detector's fitted box error), cars driving in
 # half the episodes, the dense reward, the actor's output a correction to the hand PD's command
 # for the same state (td3.action residual, at most half of Max), smoothed by CAPS (temporal
 # 0.1, spatial 1.0); one observation with the previous command; 10000 steps with four gradient
 # steps per step collected. Of the variants kept on seeds 0-4 with one detector it meets the
-# most checks of the bar (13 of 16, with R: all but JvX on three trajectories; README, the
+# most checks of the bar (13 of 16, with R: all but JvX on three trajectories; docs/td3.md, the
 # kept table). The residual makes the TD3 compared
 # PD with a learnt correction, not the paper's end-to-end policy, and the report says so
 # first. Every change from the paper is listed in the report (paper/departures.yaml);

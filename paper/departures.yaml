@@ -152,7 +152,7 @@
     On the 2-core CPU one detection costs about 30 ms at 416 px in PyTorch, 50 ms at 640. At
     320 px the detector still met the quality bar (val mAP50 0.994, mAP50-95 0.659), but PD held
     the distance worse with its boxes (the triangle's Ydif 4.03 m against 2.68, the square's
-    JvY +28 %) and its int8 model lost 0.0195 mAP50-95, so 416 was kept (README, Performance).
+    JvY +28 %) and its int8 model lost 0.0195 mAP50-95, so 416 was kept (docs/performance.md).
   when: {detector.imgsz: 416}
 - topic: Detector training settings kept and added
   paper: SGD, momentum 0.937, weight decay 0.0005, cosine decay of the learning rate from 0.01 to 0.0001, random horizontal flips and scale transformations.
@@ -200,7 +200,7 @@
     about what holding still does), and the policies learned a bang-bang law that chattered
     between full-speed commands. With the paper's "either axis", a policy earned +v by settling
     one axis and crept along the other (seed 2: mean |s2| 0.25 over the last 200 steps, |s1|
-    0.05). README, "TD3: what we changed and why", has the numbers of each variant.
+    0.05). docs/td3.md has the numbers of each variant.
   when: {controllers: td3, reward.near_s1: 0.05}
 - topic: TD3 observation, the previous command
   paper: The state is (s1, s2) of Eqs. (7)-(8).
@@ -212,8 +212,7 @@
     The PX4-style velocity loop takes about a second to follow a setpoint, so (s1, s2) alone
     cannot tell a drone that is still from one about to overshoot. The critic of the policy
     trained on (s1, s2) alone (seed 0 of the run published at commit 3649517) ranked vx = -Max
-    best at s1 = 0, 0.1 and 0.3 alike, where s1 > 0 calls for +x. README, "TD3: what we changed
-    and why", has the numbers of each variant.
+    best at s1 = 0, 0.1 and 0.3 alike, where s1 > 0 calls for +x. docs/td3.md has the numbers of each variant.
   when: {td3.observe_command: true}
 - topic: TD3 observation, two stacked frames
   paper: The state is (s1, s2) of Eqs. (7)-(8), of the current frame.
@@ -225,7 +224,7 @@
     the policy cannot see how fast the box moves, so it cannot tell a car that pulls away from
     one that stands. With YOLO in the rollouts (benchmarks/td3_variants.yaml, variant D on
     seeds 0-3 against G on seeds 0-4) the second frame cut the mean Xdif by 26-51 % and the mean
-    Ydif by 42-61 % on the four trajectories (README, "TD3 on the fast path").
+    Ydif by 42-61 % on the four trajectories (docs/td3.md).
   when: {td3.frame_stack: 2}
 - topic: TD3 reward, which state gates Rspeed and Rstability
   paper: Eqs. (11)-(12) test s1, s2 and the speeds fb, lr without a time index.
@@ -242,7 +241,7 @@
     keeps below the worst return of going on, so that losing the car never pays: below -(W2 +
     W3) v / (1 - gamma) with the paper's reward form (-150 against -110 with the study's
     weights in config/config.yaml, -50 against -30 with config/paper.yaml's), below -(We + Wc)
-    / (1 - gamma) with the dense one (-250 against -200 in the README's variants). The
+    / (1 - gamma) with the dense one (-250 against -200 in docs/td3.md's variants). The
     observation is the last state seen. In rollouts the TD3 controller then hovers
     (td3.lost_target), like the PD.
   reason: Without a box there is no state; ending the episode keeps the replay buffer free of made-up states.
@@ -263,7 +262,7 @@
     covers the boxes of the rollouts around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m,
     so it never pays in training. With placements at 20-70 m, where it can, the critic spread
     over s2 up to 3; with 30-55 m the policies fell 60-75 m behind a car that pulled away, a box
-    smaller than any they had trained on (README). Measuring S_des per placement makes s2 = 0
+    smaller than any they had trained on (docs/td3.md). Measuring S_des per placement makes s2 = 0
     mean 40 m whatever the heading.
   when: {controllers: td3}
 - topic: TD3 updates and constants the paper does not give
@@ -419,7 +418,7 @@
   reason: >-
     On the 2-core CPU the PyTorch detector alone cost about 32 ms a frame; OpenVINO ran the same
     network about twice as fast in fp32, with val mAP50 and mAP50-95 equal to the torch model's
-    (the export job refuses an export that moves either by more than 0.01; README, Performance).
+    (the export job refuses an export that moves either by more than 0.01; docs/performance.md).
   when: {detector.runtime: openvino}
 - topic: Detector precision
   paper: fp32 (PyTorch on a GPU).
@@ -438,6 +437,5 @@
   ours: GMC (sparse optical flow + RANSAC) on the frame shrunk 4 times (tracker.gmc_downscale).
   reason: >-
     At 2, GMC was most of BoT-SORT's time a frame; at 4 it works on a quarter of the pixels and
-    cost a third as much, with the square wave's id changes and PD's metrics unchanged (README,
-    Performance).
+    cost a third as much, with the square wave's id changes and PD's metrics unchanged (docs/performance.md).
   when: {tracker.gmc_downscale: 4}

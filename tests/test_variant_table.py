@@ -1,4 +1,4 @@
-"""The variant tables of the README: built from the seeds benchmarks/td3_variant.py keeps in the
+"""The variant tables of docs/td3.md: built from the seeds benchmarks/td3_variant.py keeps in the
 repository, never typed in, and refused when a kept seed ran another recipe; and
 benchmarks/compare_runs.py, which compares two runs' metrics as the rollout test bounds them."""
 
@@ -21,6 +21,7 @@ from variant_table import HEADER, table  # noqa: E402
 
 TRAJECTORIES = ["triangular", "square", "sawtooth", "square_wave"]
 KEPT = ROOT / "benchmarks/variants"
+VARIANT_DOC = ROOT / "docs/td3.md"
 
 
 def write_seed(folder: Path, seed: int, xdif: float, record: dict) -> None:
@@ -85,10 +86,10 @@ def test_table_refuses_a_seed_of_another_recipe_or_perception(tmp_path):
         table(["V"], tmp_path, {}, seeds=[0, 3])
 
 
-def readme_rows() -> list[tuple[str, list[int], str]]:
-    """(variant, seeds, line) of every TD3 row in the README's tables with the variant header."""
+def doc_rows() -> list[tuple[str, list[int], str]]:
+    """(variant, seeds, line) of every TD3 row in docs/td3.md's tables with the variant header."""
     rows, in_table = [], False
-    for line in (ROOT / "README.md").read_text().splitlines():
+    for line in VARIANT_DOC.read_text().splitlines():
         in_table = line == HEADER or (in_table and line.startswith("|"))
         match = re.match(r"\| TD3, `([^`]+)` \| ([0-9, -]+) \|", line) if in_table else None
         if match:
@@ -102,17 +103,17 @@ def readme_rows() -> list[tuple[str, list[int], str]]:
     return rows
 
 
-def test_readme_variant_rows_are_the_kept_seeds_means():
-    """Each TD3 row of the README, and the PD row above it, is what variant_table.py prints
+def test_doc_variant_rows_are_the_kept_seeds_means():
+    """Each TD3 row of docs/td3.md, and the PD row above it, is what variant_table.py prints
     from benchmarks/variants for that variant's seeds now, to every digit."""
-    rows = readme_rows()
-    assert rows, "the README has no variant table"
+    rows = doc_rows()
+    assert rows, "docs/td3.md has no variant table"
     sets = {v["name"]: v["set"] for v in read_variants(ROOT / "benchmarks/td3_variants.yaml")}
-    readme = (ROOT / "README.md").read_text()
+    doc = VARIANT_DOC.read_text()
     for name, seeds, line in rows:
         pd_row, td3_row = table([name], KEPT, sets, seeds)[2:]
         assert line == td3_row, name
-        assert pd_row in readme, f"PD's row on seeds {seeds}"
+        assert pd_row in doc, f"PD's row on seeds {seeds}"
 
 
 def test_compare_runs_flags_what_the_rollout_test_would_fail():

@@ -1,6 +1,6 @@
 # What each job asks a cluster scheduler for beyond its threads (set on each rule): memory (mem_mb)
 # and a time limit (runtime, minutes). Both follow the config's sizes, from the times and memory
-# measured on the 2-core reference machine (README, "Performance"), so that profiles/slurm needs
+# measured on the 2-core reference machine (docs/performance.md), so that profiles/slurm needs
 # no edit per job and config/paper.yaml asks for more than the study. A local run ignores them
 # (no --resources caps mem_mb or runtime there).
 #
@@ -17,7 +17,7 @@ from vtd3.sim.trajectories import CarPath  # noqa: E402
 TIME_MARGIN = 3.0
 START_S = 600.0
 MEM_MARGIN = 1.5
-# Measured on the reference machine (README and benchmarks/): one control step's physics and PX4
+# Measured on the reference machine (docs/performance.md and benchmarks/): one control step's physics and PX4
 # cascade, one 640 x 360 render, one YOLOv8n detection at 416 px plus BoT-SORT, one TD3 gradient
 # step (2 x 64 networks, batch 64), one rendered dataset image, and one YOLOv8n training image
 # (an epoch of 360 images at 416 px, batch 16, took 30.7 s with validation on 2 threads).

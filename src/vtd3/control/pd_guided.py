@@ -4,7 +4,7 @@ steps (td3.pd_share), so that PD's actions land in the replay buffer.
 The paper fills stage 1 with uniformly random actions. A critic trained from those, and then
 from its own policy with a noise that decays within a thousand steps, has seen few of the
 actions a tracking controller takes on the states where it tracks. On variant G's policies
-(`benchmarks/training_env_return.py --branches`, numbers in the README) flying PD's command
+(`benchmarks/training_env_return.py --branches`, numbers in docs/td3.md) flying PD's command
 once, then the policy, gains a little, while the critic ranks it well below the policy's own:
 the actor's greedy step does not move toward PD's law although PD's flights return more.
 With `warmup: pd` the PD baseline flies stage 1, with the stage-2 noise's initial std added
@@ -12,7 +12,7 @@ With `warmup: pd` the PD baseline flies stage 1, with the stage-2 noise's initia
 actions around PD's there, as DDPGfD seeds its buffer with demonstrations (Vecerik et al.,
 2017). Stages 2 and 3 are the paper's.
 
-That warmup did not help (variant J in the README): its critics still rank PD's action below
+That warmup did not help (variant J in docs/td3.md): its critics still rank PD's action below
 their policy's on the states the policy reaches, which lag more than PD's. With `pd_share` p,
 each step of stages 2 and 3 flies PD's command (plus that step's noise) with probability p and
 the policy's otherwise, so the buffer keeps PD's action on the policy's own states, one step

@@ -234,7 +234,7 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
         target_policy_noise=p.target_policy_noise,
         target_noise_clip=p.target_noise_clip,
         # torch's fused Adam: one kernel per tensor instead of a loop of small ops each, which
-        # on networks this small is a share of every gradient step (README, "Performance").
+        # on networks this small is a share of every gradient step (docs/performance.md).
         policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU,
                        "optimizer_kwargs": {"fused": True}},
         seed=seed,

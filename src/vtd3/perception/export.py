@@ -6,7 +6,7 @@ with auto-install off (vtd3.perception.detector.import_ultralytics), and int8 ca
 the project's own rendered train split, never coco8. OpenVINO's int8 is quantised here, with
 nncf, from ultralytics' fp32 model (`quantize_openvino`): ultralytics calibrates on square
 416 x 416 letterboxes with nncf's fast bias correction, where the loop feeds 416 x 256 ones, and
-that cost 0.013 val mAP50-95, over the export job's 0.01 (README, Performance). Files, by
+that cost 0.013 val mAP50-95, over the export job's 0.01 (docs/performance.md). Files, by
 `detector.runtime` and `detector.precision`:
 
     openvino  results/detector/export/openvino_{precision}/best_openvino_model/best.xml (+ .bin,
@@ -192,12 +192,12 @@ def quantize_openvino(xml: str | os.PathLike[str], calibration: str | os.PathLik
     so the activation ranges are those of the loop's inputs. nncf's full bias correction
     (`fast_bias_correction=False`) re-fits every quantised layer's bias on them; on the study's
     detector it kept val mAP50-95 within 0.003 of best.pt's, against 0.0074 with the fast
-    correction and 0.013 for ultralytics' export (README, Performance). The MIXED preset
+    correction and 0.013 for ultralytics' export (docs/performance.md). The MIXED preset
     quantises weights symmetrically and activations asymmetrically (YOLO's SiLU outputs are not
     centred on zero). nncf's overflow fix (the first convolution's weights on half the 8-bit
     range) is for CPUs whose int8 multiply-add saturates, those without VNNI; on a CPU with
     VNNI the weights keep the full range: there, on a detector whose int8 the fix put at
-    -0.0149 val mAP50-95 (refused), the full range gave -0.0060 (README, Performance). The
+    -0.0149 val mAP50-95 (refused), the full range gave -0.0060 (docs/performance.md). The
     model is quantised for the CPU that exports it, which is the CPU that runs it, except on a
     cluster whose nodes differ.
     """
