@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import config_with
+from matplotlib.text import Text
 
 from vtd3.config import ConfigError
 from vtd3.config_checks import CAR_SPEED_FRACTION
@@ -229,3 +230,26 @@ def test_a_damaged_front_point_is_named(tmp_path):
     path.write_text('{"kp": [4, 4], "kd": [0, 0]}')
     with pytest.raises(GainsFileError, match=f"point {path}"):
         front_table([path])
+
+
+def test_fig18_names_clustered_seeds_apart():
+    """TD3 seeds within a hair of each other get names that do not overlap, each joined to
+    its own dot."""
+    grid = pd.DataFrame({"kp": [4.0, 80.0], "kd": [0.0, 10.0], "accuracy": [25.0, 6.0],
+                         "smoothness": [0.1, 0.8]})
+    marks = pd.DataFrame({"controller": ["pd", "pd_tuned"] + ["td3"] * 4,
+                          "seed": [0, 0, 0, 1, 2, 3],
+                          "accuracy": [7.45, 7.45, 6.90, 6.91, 6.92, 6.93],
+                          "smoothness": [0.308, 0.308, 0.345, 0.346, 0.347, 0.348]})
+    fig = pd_front_figure(grid, marks)
+    fig.canvas.draw()
+    labels = [t for t in fig.axes[0].texts if t.get_text().startswith("seed")]
+    assert sorted(t.get_text() for t in labels) == [f"seed {s}" for s in range(4)]
+    boxes = [Text.get_window_extent(t) for t in labels]  # the name alone, not its line
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b)
+    for t in labels:
+        seed = int(t.get_text().split()[1])
+        row = marks[(marks.controller == "td3") & (marks.seed == seed)].iloc[0]
+        assert t.xy == pytest.approx((row["accuracy"], row["smoothness"]))

@@ -223,6 +223,26 @@ def pareto_front(points: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
     return ordered.loc[keep]
 
 
+def label_seeds(ax: plt.Axes, rows: pd.DataFrame, gap: float = 0.045) -> None:
+    """Name each TD3 seed's dot in a column right of the seeds, the names at least `gap` of
+    the axes' height apart and joined to their dots by thin lines: the seeds of one recipe
+    land within a few centimetres and millimetres per second of each other, where labels
+    beside the dots would lie on top of one another."""
+    ax.autoscale_view()
+    to_axes = ax.transAxes.inverted()
+    placed = []
+    for _, row in rows.sort_values("smoothness").iterrows():
+        x, y = to_axes.transform(ax.transData.transform((row["accuracy"], row["smoothness"])))
+        placed.append((row, x, max(y, placed[-1][2] + gap) if placed else y))
+    # Right of the seeds, unless that is off the axes (then left of them).
+    right = max(x for _, x, _ in placed) + 0.06
+    column, ha = (right, "left") if right < 0.85 else (min(x for _, x, _ in placed) - 0.06, "right")
+    for row, _, y in placed:
+        ax.annotate(f"seed {int(row['seed'])}", (row["accuracy"], row["smoothness"]),
+                    xytext=(column, y), textcoords="axes fraction", fontsize=7, ha=ha,
+                    va="center", arrowprops={"arrowstyle": "-", "color": "gray", "lw": 0.5})
+
+
 def pd_front_figure(grid: pd.DataFrame, marks: pd.DataFrame) -> Figure:
     """Fig. 18 (ours). `grid`: one row per PD gain set of the grid (kp, kd, accuracy =
     Xdif + Ydif, smoothness = JvX + JvY, means over the evaluation trajectories), drawn
@@ -253,9 +273,7 @@ def pd_front_figure(grid: pd.DataFrame, marks: pd.DataFrame) -> Figure:
         ax.scatter(rows["accuracy"], rows["smoothness"], marker=marker, s=size,
                    color=COLORS.get(controller), edgecolors="black", zorder=3, label=label)
         if controller == "td3":
-            for _, row in rows.iterrows():
-                ax.annotate(f"seed {int(row['seed'])}", (row["accuracy"], row["smoothness"]),
-                            xytext=(4, 4), textcoords="offset points", fontsize=7)
+            label_seeds(ax, rows)
     ax.set_xlabel("Xdif + Ydif (m), mean over the evaluation trajectories: lower is more accurate")
     ax.set_ylabel("JvX + JvY (m/s): lower is smoother")
     ax.set_title("PD's accuracy-smoothness front and TD3")
