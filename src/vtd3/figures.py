@@ -188,16 +188,18 @@ def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
                           label=LABELS.get(controller, controller) if j == 0 else None)
             bars.patches[0].set_gid(f"{controller}/{metric}")  # found by the tests
             ax.plot(np.full(len(values), x), values, "o", color="black", ms=2.5, zorder=3)
-            # Above the error bar and above every seed's dot (one may lie beyond mean + std).
+            # Above the error bar and above every seed's dot (one may lie beyond mean + std),
+            # upright: three bars of a metric are narrower than their labels side by side.
             ax.annotate(f"{mean:.3g}", (x, max(mean + std, float(values.max()))), xytext=(0, 3),
-                        textcoords="offset points", ha="center", va="bottom", fontsize=7)
+                        textcoords="offset points", ha="center", va="bottom", fontsize=7,
+                        rotation=90)
     left.axvline(len(LEFT) - 0.5, color="gray", ls=":", lw=1)
     left.set_xticks(range(len(order)),
                     [f"{m}\n({UNITS[m].replace('^3', '³')})" for m in order])
     left.set_ylabel("Xdif, Ydif (m)")
     right.set_ylabel("Zdif (m), Jv (m/s), Jrms (m/s³)")
     for ax in (left, right):  # room above the tallest bar for its label
-        ax.set_ylim(0, ax.get_ylim()[1] * 1.1)
+        ax.set_ylim(0, ax.get_ylim()[1] * 1.15)
     names = " and ".join(LABELS.get(c, c) for c in controllers)
     n_seeds = runs.groupby("controller")["seed"].nunique().min()
     left.set_title(f"{names} on the {trajectory.replace('_', ' ')} trajectory "
