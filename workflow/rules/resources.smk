@@ -17,10 +17,11 @@ from vtd3.sim.trajectories import CarPath  # noqa: E402
 TIME_MARGIN = 3.0
 START_S = 600.0
 MEM_MARGIN = 1.5
-# Measured on the reference machine (docs/performance.md and benchmarks/): one control step's physics and PX4
-# cascade, one 640 x 360 render, one YOLOv8n detection at 416 px plus BoT-SORT, one TD3 gradient
-# step (2 x 64 networks, batch 64), one rendered dataset image, and one YOLOv8n training image
-# (an epoch of 360 images at 416 px, batch 16, took 30.7 s with validation on 2 threads).
+# Measured on the reference machine (docs/performance.md and benchmarks/): one control step's
+# physics and PX4 cascade, one 640 x 360 render, one YOLOv8n detection at 416 px plus BoT-SORT,
+# one TD3 gradient step (2 x 64 networks, batch 64), one rendered dataset image, and one YOLOv8n
+# training image (an epoch of 360 images at 416 px, batch 16, took 30.7 s with validation on 2
+# threads).
 PHYSICS_S = 0.009
 RENDER_S = 0.038
 DETECT_S = 0.044
