@@ -38,8 +38,8 @@ from closed_loop_yolo import camera_size
 
 from vtd3.config import load_config, merge
 from vtd3.control.pd import PDController
-from vtd3.control.state import StateReference
 from vtd3.perception.oracle import OraclePerception
+from vtd3.perception.state import StateReference
 from vtd3.sim.flight import Flight
 from vtd3.sim.trajectories import CarPath
 

@@ -16,10 +16,10 @@ import time
 import numpy as np
 import pandas as pd
 
-from vtd3.claims import check_claims, load_claims
-from vtd3.intervals import Bootstrap
-from vtd3.metrics import METRICS
-from vtd3.tables import improvement_range, summary_table
+from vtd3.analysis.claims import check_claims, load_claims
+from vtd3.analysis.intervals import Bootstrap
+from vtd3.analysis.metrics import METRICS
+from vtd3.analysis.tables import improvement_range, summary_table
 
 HELDOUT = ("loop", "polyline")
 

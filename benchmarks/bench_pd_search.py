@@ -16,10 +16,11 @@ import time
 
 import torch
 
+from vtd3.analysis.pd_search import rollout_score, tuning_paths, tuning_perception
 from vtd3.config import load_config
-from vtd3.control.pd_search import Gains, rollout_score, tuning_paths, tuning_perception
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.rollout import run_rollout
+from vtd3.control.pd import Gains
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import run_rollout
 from vtd3.sim.trajectories import CarPath
 
 

@@ -34,7 +34,6 @@ import torch
 
 from vtd3.config import load_config
 from vtd3.control.pd import PDController
-from vtd3.control.state import StateReference
 from vtd3.perception.detector import evaluate_detector, load_detector
 from vtd3.perception.export import (
     ExportedDetector,
@@ -43,6 +42,7 @@ from vtd3.perception.export import (
     model_path,
 )
 from vtd3.perception.oracle import OraclePerception
+from vtd3.perception.state import StateReference
 from vtd3.perception.tracker import YoloDetector, YoloPerception
 from vtd3.sim.camera import Frame
 from vtd3.sim.flight import Flight

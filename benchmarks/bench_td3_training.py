@@ -27,10 +27,10 @@ from pathlib import Path
 import torch
 
 from vtd3.config import load_config, merge, read_yaml
-from vtd3.control.td3 import train_td3
-from vtd3.evaluation import make_training_perception, training_box_noise
+from vtd3.loop.evaluation import make_training_perception, training_box_noise
 from vtd3.perception.export import model_path
 from vtd3.perception.projected import state_noise_std
+from vtd3.rl.training import train_td3
 
 ROOT = Path(__file__).resolve().parents[1]
 

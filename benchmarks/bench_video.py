@@ -24,9 +24,9 @@ import imageio.v2 as imageio
 import numpy as np
 
 from vtd3.config import load_config, read_yaml
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.rollout import control_steps, run_rollout
-from vtd3.video import CRF, PRESET, PlanView, Run, camera_panel, read_log, write_video
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import control_steps, run_rollout
+from vtd3.loop.video import CRF, PRESET, PlanView, Run, camera_panel, read_log, write_video
 
 ROOT = Path(__file__).resolve().parents[1]
 

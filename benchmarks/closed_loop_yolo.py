@@ -29,11 +29,11 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from vtd3.analysis.metrics import tracking_metrics
 from vtd3.config import load_config, merge, read_yaml
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.metrics import tracking_metrics
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import run_rollout
 from vtd3.perception.export import export_detector, model_path
-from vtd3.rollout import run_rollout
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -29,16 +29,16 @@ import numpy as np
 import pandas as pd
 import torch
 
-from vtd3.config import load_config
-from vtd3.control.pd_search import (
+from vtd3.analysis.pd_search import (
     SCORED,
-    Gains,
     objective,
     rollout_score,
     tuning_paths,
     tuning_perception,
 )
-from vtd3.evaluation import make_perception
+from vtd3.config import load_config
+from vtd3.control.pd import Gains
+from vtd3.loop.evaluation import make_perception
 
 
 def pick(trials: pd.DataFrame, n: int) -> pd.DataFrame:

@@ -19,8 +19,8 @@ import numpy as np
 
 from vtd3.config import load_config, merge, read_yaml
 from vtd3.control.pd import PDController
-from vtd3.env import VisualTrackingEnv
-from vtd3.evaluation import make_perception
+from vtd3.loop.evaluation import make_perception
+from vtd3.rl.env import VisualTrackingEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = ((0, 10), (10, 30), (30, 100))  # steps since the car was placed

@@ -4,9 +4,9 @@
         [--variants benchmarks/td3_variants.yaml] [--models results/variants]
 
 For each seed's model (MODELS/NAME/seed{N}/model.zip, as benchmarks/td3_variant.py leaves it)
-the policy map of Fig. 17 (src/vtd3/control/policy_map.py: the command over a grid of (s1, s2)
-from rest) and, for the same grid, PD's command from rest (the pd section's gains). Printed per
-seed, in m/s:
+the policy map of Fig. 17 (src/vtd3/analysis/figures/policy_map.py: the command over a grid of
+(s1, s2) from rest) and, for the same grid, PD's command from rest (the pd section's gains).
+Printed per seed, in m/s:
 
     slope x / slope y   the fitted change of vx over s1 (at s2 = 0) and of vy over s2 (at
                         s1 = 0) across |s| <= 0.1, in m/s per unit of s; PD's are kp (20) and
@@ -28,9 +28,9 @@ from pathlib import Path
 import numpy as np
 from td3_variant import read_variants, variant_config
 
+from vtd3.analysis.figures.policy_map import S1, S2, policy_map
 from vtd3.control.pd import PDController
-from vtd3.control.policy_map import S1, S2, policy_map
-from vtd3.env import residual_base
+from vtd3.control.td3 import residual_base
 
 ROOT = Path(__file__).resolve().parents[1]
 CENTRE = 0.1  # |s| over which a slope is fitted

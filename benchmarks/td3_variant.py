@@ -48,9 +48,9 @@ import pandas as pd
 import yaml
 from variant_table import means
 
+from vtd3.analysis.metrics import command_diagnostics, tracking_metrics
+from vtd3.analysis.tables import QUALITY_BAR as BAR
 from vtd3.config import load_config, merge, read_yaml
-from vtd3.metrics import command_diagnostics, tracking_metrics
-from vtd3.tables import QUALITY_BAR as BAR
 
 ROOT = Path(__file__).resolve().parents[1]
 KEPT_DETECTOR = ROOT / "benchmarks/variants/detector"
@@ -104,8 +104,8 @@ def sha256(path: Path) -> str:
 
 def fly(cfg, controller: str, inputs: dict, seed: int) -> pd.DataFrame:
     """The metrics and diagnostics of one controller on every evaluation trajectory."""
-    from vtd3.evaluation import make_controller, make_perception
-    from vtd3.rollout import run_rollout
+    from vtd3.loop.evaluation import make_controller, make_perception
+    from vtd3.loop.rollout import run_rollout
 
     perception = make_perception(cfg, cfg.perception, inputs)
     rows = []
@@ -125,7 +125,7 @@ CURVE_BLOCK = 1000  # training steps per row of curve.csv
 def learning_curve(log: pd.DataFrame, block: int = CURVE_BLOCK) -> pd.DataFrame:
     """The training log's means per `block` steps: the reward, each of its terms and |s1|, |s2|
     (steps that lost the car excluded), and the steps that lost it, per block."""
-    from vtd3.control.reward import TERMS
+    from vtd3.rl.reward import TERMS
 
     blocks = log.assign(abs_s1=log["s1"].abs(), abs_s2=log["s2"].abs(),
                         lost=~log["detected"].astype(bool)).groupby(log["step"] // block)
@@ -176,9 +176,9 @@ def run_seed(overlay: dict, perception: str, inputs: dict, seed: int, out: Path,
         return done
     import torch
 
-    from vtd3.control.td3 import train_td3
-    from vtd3.evaluation import make_training_perception, training_box_noise
+    from vtd3.loop.evaluation import make_training_perception, training_box_noise
     from vtd3.perception.projected import state_noise_std
+    from vtd3.rl.training import train_td3
 
     torch.set_num_threads(1)
     cfg = variant_config(overlay, perception)

@@ -43,9 +43,9 @@ import torch
 from td3_variant import read_variants, variant_config
 
 from vtd3.control.pd import PDController
-from vtd3.control.td3 import TD3Controller
-from vtd3.env import VisualTrackingEnv, action_for_command
-from vtd3.evaluation import make_training_perception
+from vtd3.control.td3 import TD3Controller, action_for_command
+from vtd3.loop.evaluation import make_training_perception
+from vtd3.rl.env import VisualTrackingEnv
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from vtd3.tables import QUALITY_BAR as BAR
+from vtd3.analysis.tables import QUALITY_BAR as BAR
 
 ROOT = Path(__file__).resolve().parents[1]
 MEANS = ["Xdif", "Ydif", "JvX", "JvY"]

@@ -87,7 +87,7 @@ trajectories:
   circle:
     waypoints: [[30, 100], [18, 135.1], [28.9, 170.5], [58.6, 192.8], [95.7, 193.3],
                 [126, 172], [138, 136.9], [127.1, 101.5], [97.4, 79.2], [60.3, 78.7], [30, 100]]
-  # Held-out: a seeded random polyline, vtd3.control.pd_search.random_path(
+  # Held-out: a seeded random polyline, vtd3.analysis.pd_search.random_path(
   # numpy.random.default_rng(0), (30, 100), legs=4, leg_length=(25, 65), max_turn_deg=120,
   # heading_deg=(0, 90)) rounded to 0.1 m (tests/test_heldout.py draws it again): legs of 36, 26,
   # 62 and 54 m (2.1 to 5.0 m/s). One wall stands 6 m on the drone's side of the third leg's

@@ -235,7 +235,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "The search of the PD gains of controller pd_tuned (rule tune_pd; src/vtd3/control/pd_search.py): Optuna's TPE over (kp, kd) of each axis on seeded random tuning paths that no evaluated or held-out trajectory is, minimising Xdif + Ydif with JvX and JvY at most those of the hand gains (`pd`) on the same paths. Not in the paper, which gives no PD gains."
+    description: "The search of the PD gains of controller pd_tuned (rule tune_pd; src/vtd3/analysis/pd_search.py): Optuna's TPE over (kp, kd) of each axis on seeded random tuning paths that no evaluated or held-out trajectory is, minimising Xdif + Ydif with JvX and JvY at most those of the hand gains (`pd`) on the same paths. Not in the paper, which gives no PD gains."
     properties:
       trials: {type: integer, minimum: 1, maximum: 10000, default: 40, description: "Gain sets tried, the hand gains first (so the search never returns worse than them on the tuning paths). Each costs `paths` rollouts."}
       paths: {type: integer, minimum: 1, maximum: 50, default: 2, description: "Random tuning paths; a gain set's score is the mean over them."}
@@ -264,7 +264,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: The comparison's tables, figures and reproduction report (src/vtd3/tables.py, claims.py, figures.py, report.py).
+    description: The comparison's tables, figures and reproduction report (tables.py, claims.py, figures/ and report.py in src/vtd3/analysis).
     properties:
       tolerance_pp: {type: number, minimum: 0, maximum: 100, default: 5.0, description: "A paper improvement counts as reproduced ('holds') when the lower bound of our interval is at most this many percentage points below it."}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "Confidence level of every interval of TD3's improvement over a PD (tables, claims check)."}
@@ -335,7 +335,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: The TD3 training environment (paper Section 4.2.1; src/vtd3/env.py).
+    description: The TD3 training environment (paper Section 4.2.1; src/vtd3/rl/env.py).
     properties:
       relocate_steps: {type: integer, minimum: 1, default: 100, description: "Control steps between two random placements of the car in the field of view; one placement is one episode. Paper: 100."}
       distance_range: {$ref: "#/definitions/positive_pair", default: [30.0, 80.0], description: "Distance (m) of a placed car ahead of the drone, drawn uniformly; not given by the paper. s2 then spans -0.75 to +0.78, from a car at 30 m to one that pulls away to 80 m, which covers the rollouts' boxes around the 40 m goal. Rspeed's far branch (s2 > 1.5) needs a car nearer than 25 m, so it never pays here; placing cars that near (20-70 m) spread the critic over s2 up to 3 and left it too coarse near the target, and 30-55 m left the policy lost when the car pulled away (docs/td3.md)."}
@@ -360,7 +360,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "The reward of paper Section 3.4.4, R = W1 Rs + W2 Rspeed + W3 Rstability (src/vtd3/control/reward.py)."
+    description: "The reward of paper Section 3.4.4, R = W1 Rs + W2 Rspeed + W3 Rstability (src/vtd3/rl/reward.py)."
     properties:
       weights: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3, default: [100.0, 0.1, 0.2], description: "W1, W2, W3; not given by the paper. W1 = 100 makes one full-speed step toward a car 40 m ahead worth about 9, so that progress outweighs the lost-target penalty (with W1 = 10 the policy learns to back away, where |s1| + |s2| tends to 1 and the car is never lost); the +-v terms stay small tie-breakers, which keeps reward/lost_target moderate."}
       unit: {type: number, exclusiveMinimum: 0, default: 1.0, description: "v, the magnitude of Rspeed and Rstability; not given by the paper (only W2 v and W3 v matter)."}
@@ -370,7 +370,7 @@ properties:
       near_s2: {type: number, exclusiveMinimum: 0, default: 0.02, description: "|s2| under which the drone is on target in distance in Rstability; paper: 0.02."}
       still_speed: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Command (m/s) under which an on-target axis counts as still in Rstability; paper: 0.1."}
       stability_axes: {type: string, enum: [any, each], default: any, description: "Rstability: `any` pays +v when either axis is on target and still, -v otherwise (paper, Eq. 12); `each` pays +v/2 or -v/2 per axis, so that a policy gains by settling both axes, not just one (docs/td3.md)."}
-      form: {type: string, enum: [paper, dense], default: paper, description: "paper: Eqs. (9)-(12) with `weights`. dense: We Rerror + Wc Rchange with `dense_weights`, a penalty on |s1| and |s2| on every step and on the change of command (not in the paper; src/vtd3/control/reward.py)."}
+      form: {type: string, enum: [paper, dense], default: paper, description: "paper: Eqs. (9)-(12) with `weights`. dense: We Rerror + Wc Rchange with `dense_weights`, a penalty on |s1| and |s2| on every step and on the change of command (not in the paper; src/vtd3/rl/reward.py)."}
       dense_weights: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [1.0, 1.0], description: "We, Wc of the dense form: the tracking error (mean of |s1| and min(|s2|, 1)) and the squared change of command (in units of Max, over 8); each term lies in [-1, 0]."}
       lost_target: {type: number, maximum: 0, default: -50.0, description: "Reward of the step on which perception loses the car; the episode ends there. Not in the paper. Below the worst return of going on, -(W2 + W3) v / (1 - gamma) for the paper form and -(We + Wc) / (1 - gamma) for the dense one, so that losing the car never pays."}
 
@@ -378,7 +378,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "TD3 (stable-baselines3) with the paper's Table 2 and its three training stages (src/vtd3/control/td3.py)."
+    description: "TD3 (stable-baselines3) with the paper's Table 2 and its three training stages (src/vtd3/rl/training.py; the policy as a controller: src/vtd3/control/td3.py)."
     properties:
       net_arch: {type: array, items: {type: integer, minimum: 1}, minItems: 1, default: [64, 64], description: "Hidden layers of the actor and of both critics (ReLU); paper: 2 x 64."}
       learning_rate: {type: number, exclusiveMinimum: 0, default: 0.001, description: "Adam learning rate of the actor and the critics; paper: 0.001."}

@@ -92,7 +92,7 @@ stated:
 # The claims the report checks, each with its source sentence. Besides these, every metric above
 # is one claim (its quote; checks: the min, max and average improvement). A claim is a list of
 # checks; its verdict is "holds" when every check holds, "does not hold" when none does, and
-# "partly" otherwise (src/vtd3/claims.py). Check kinds:
+# "partly" otherwise (src/vtd3/analysis/claims.py). Check kinds:
 #   better_everywhere   TD3's value is below PD's on every trajectory, for every metric listed
 #   improvement         the max / min / mean improvement over the listed metrics (on `trajectory`
 #                       when given, else over the four trajectories) reaches the paper's number.

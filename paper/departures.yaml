@@ -1,5 +1,5 @@
 # Every way this reproduction departs from the paper, with its reason. The report lists them all
-# (src/vtd3/report.py). Every engineer appends here when a choice differs from the paper or fills
+# (src/vtd3/analysis/report.py). Every engineer appends here when a choice differs from the paper or fills
 # a gap the paper leaves. Keys: topic, paper, ours, reason, and optionally `when`: a mapping of
 # dotted config keys to values, so that the entry is listed only for configs that have them
 # (a list value matches when it contains the given one; {not: V} matches any value but V).
@@ -64,7 +64,7 @@
   reason: >-
     With the drone behind the car (y_drone < y_vehicle) the printed formula is about 80 m for
     perfect tracking; the text's definition is the only reading under which a lower Ydif is
-    better (src/vtd3/metrics.py).
+    better (src/vtd3/analysis/metrics.py).
 - topic: Velocity jitter Jv
   paper: >-
     Described as the standard deviation of the first difference of the velocity; the formula is

@@ -16,11 +16,11 @@ from conftest import ROOT, config_with
 from test_cluster import Job, parse_dry_run
 from test_workflow import SNAKEMAKE, copy_repo
 
-from vtd3.ablation import ablation_table, read_ablation_metrics, write_ablation
+from vtd3.analysis.ablation import ablation_table, read_ablation_metrics, write_ablation
+from vtd3.analysis.intervals import Bootstrap, Paired, pair_interval
+from vtd3.analysis.metrics import METRICS
+from vtd3.analysis.tables import Run
 from vtd3.config import load_config, read_yaml
-from vtd3.intervals import Bootstrap, Paired, pair_interval
-from vtd3.metrics import METRICS
-from vtd3.tables import Run
 
 BOOT = Bootstrap(resamples=2000, confidence=0.95, seed=0)
 SEEDS = [0, 1, 2, 3]
@@ -59,7 +59,7 @@ def test_known_means_give_known_changes_and_intervals(tmp_path):
     assert (pd_x["change_pct_yolo_raw"], pd_x["ci_low_yolo_raw"],
             pd_x["ci_high_yolo_raw"]) == pytest.approx((100.0, 100.0, 100.0))
     # The oracle: 100 (2.0 - 2.5) / 2.5 = -20 %, its interval the improvement's of
-    # vtd3.intervals for (yolo, oracle), negated and swapped.
+    # vtd3.analysis.intervals for (yolo, oracle), negated and swapped.
     improvement = pair_interval(Paired(REFERENCE, REFERENCE - 0.5), BOOT)
     assert pd_x["change_pct_oracle"] == pytest.approx(-20.0)
     assert (pd_x["ci_low_oracle"], pd_x["ci_high_oracle"]) == \

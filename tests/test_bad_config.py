@@ -7,7 +7,7 @@ Three parts:
   repository so that nothing lands in the user's results/;
 - NaN and infinities in every numeric key found by walking `config/schema.yaml`, so that a key
   added later is covered without editing this file;
-- the trajectory physics of `vtd3.config_checks` at its boundaries (speed margin, clearances).
+- the trajectory physics of `vtd3.config.checks` at its boundaries (speed margin, clearances).
 """
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ import pytest
 import yaml
 from conftest import ROOT, config_with
 
-from vtd3 import config_checks
 from vtd3.config import SCHEMA_PATH, ConfigError, load_config, merge, read_yaml, validate
+from vtd3.config import checks as config_checks
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 DRY_RUN_TIMEOUT_S = 120

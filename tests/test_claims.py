@@ -11,7 +11,7 @@ import pytest
 import yaml
 from conftest import ROOT
 
-from vtd3.claims import (
+from vtd3.analysis.claims import (
     FAILS,
     HOLDS,
     NOT_EVALUATED,
@@ -26,8 +26,8 @@ from vtd3.claims import (
     interval_verdict,
     load_claims,
 )
-from vtd3.intervals import Bootstrap, Interval, Paired
-from vtd3.metrics import METRICS
+from vtd3.analysis.intervals import Bootstrap, Interval, Paired
+from vtd3.analysis.metrics import METRICS
 
 CLAIMS = ROOT / "paper" / "claims.yaml"
 PAPER = load_claims(CLAIMS)

@@ -11,8 +11,8 @@ from conftest import rendered_config_with
 from stable_baselines3.common.env_checker import check_env
 
 from vtd3.control.pd import PDController
-from vtd3.env import ENV_ID, GROUND_MARGIN, VisualTrackingEnv
 from vtd3.perception.oracle import OraclePerception
+from vtd3.rl.env import ENV_ID, GROUND_MARGIN, VisualTrackingEnv
 
 
 def oracle(flight):
@@ -167,7 +167,7 @@ def test_moving_fraction_mixes_parked_and_moving_episodes():
 
 
 def test_fast_path_renders_nothing_and_sees_what_the_camera_would():
-    from vtd3.evaluation import make_training_perception
+    from vtd3.loop.evaluation import make_training_perception
 
     cfg = rendered_config_with(camera={"width": 320, "height": 180},
                                env={"box": "projected", "box_noise": "none"})

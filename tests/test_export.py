@@ -19,7 +19,7 @@ from conftest import ROOT, config_with
 from test_detector import block_network
 
 from vtd3.config import ConfigError
-from vtd3.evaluation import make_perception
+from vtd3.loop.evaluation import make_perception
 from vtd3.perception.dataset import render_dataset
 from vtd3.perception.detector import (
     WeightsError,

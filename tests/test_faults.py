@@ -29,23 +29,23 @@ import pandas as pd
 import pytest
 from conftest import EXACT_BOXES_CAPS_SIGMA, config_with
 
-from vtd3.config import Config
-from vtd3.control.plots import TrainingLogError, read_training_log
-from vtd3.control.td3 import ModelFileError, TD3Controller, load_model, train_td3
-from vtd3.env import residual_base
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.jobs import write_json
-from vtd3.metrics import (
+from vtd3.analysis.figures.training import TrainingLogError, read_training_log
+from vtd3.analysis.metrics import (
     RolloutLogError,
     command_diagnostics,
     read_rollout_log,
     rollout_rows,
     tracking_metrics,
 )
+from vtd3.analysis.tables import MetricsFileError, Run, read_metrics
+from vtd3.config import Config
+from vtd3.control.td3 import ModelFileError, TD3Controller, load_model, residual_base
+from vtd3.jobs import write_json
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import run_rollout
 from vtd3.perception.box_noise import BoxNoise, BoxNoiseError, ErrorModel, load_box_noise
-from vtd3.rollout import run_rollout
+from vtd3.rl.training import train_td3
 from vtd3.sim.trajectories import CarPath
-from vtd3.tables import MetricsFileError, Run, read_metrics
 
 Damage = Callable[[Path], None]
 
@@ -267,7 +267,7 @@ def test_whole_training_log_is_read(outputs):
 
 def test_report_refuses_a_training_log_shorter_than_its_provenance(outputs, tmp_path):
     # The report reads the step count from the training's provenance.json.
-    from vtd3.report import td3_training
+    from vtd3.analysis.report import td3_training
 
     path = damaged(outputs, "training.csv", tmp_path, cut_at_a_line)
     prov = tmp_path / "provenance.json"

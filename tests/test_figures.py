@@ -8,16 +8,16 @@ import pandas as pd
 import pytest
 from matplotlib.image import imread
 
-from vtd3.figures import (
+from vtd3.analysis.figures.common import save
+from vtd3.analysis.figures.comparison import (
     bar_figure_name,
     bars_figure,
     fig12_tracking,
     fig_bars,
-    save,
     tracking_figure,
     trajectories_figure,
 )
-from vtd3.metrics import METRICS
+from vtd3.analysis.metrics import METRICS
 from vtd3.sim.trajectories import CarPath
 
 RGB = {"red": (214, 39, 40), "blue": (31, 119, 180), "green": (44, 160, 44)}

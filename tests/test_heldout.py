@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 from conftest import config_with
 
+from vtd3.analysis.pd_search import random_path
 from vtd3.config import ConfigError
-from vtd3.config_checks import CAR_SPEED_FRACTION, segment_box_distance
-from vtd3.control.pd_search import random_path
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.rollout import run_rollout
+from vtd3.config.checks import CAR_SPEED_FRACTION, segment_box_distance
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import run_rollout
 from vtd3.sim.trajectories import CarPath
 
 
@@ -32,7 +32,7 @@ def test_heldout_are_configured_and_never_evaluated(cfg):
 @pytest.mark.parametrize("name", ["circle", "polyline"])
 def test_heldout_legs_are_within_the_drones_speed(cfg, name):
     path = CarPath(cfg.trajectories[name], cfg.vehicle)
-    # The car's top speed stays safely under the drone's 6 m/s (config_checks' 95 %).
+    # The car's top speed stays safely under the drone's 6 m/s (config.checks' 95 %).
     assert path.max_speed() < CAR_SPEED_FRACTION * cfg.sim.max_speed
     assert path.max_speed() == pytest.approx(
         legs(cfg.trajectories[name].waypoints).max() / (cfg.vehicle.segment_s
@@ -69,7 +69,7 @@ def test_polyline_wall_stands_beside_the_path_on_the_drones_side(cfg):
     hi = (wall.x + wall.width / 2, wall.y + wall.thickness / 2)
     gaps = [segment_box_distance(a, b, lo, hi)
             for a, b in itertools.pairwise(trajectory.waypoints)]
-    # Off the car's path (config_checks needs half the car's width) but near it: within 5 m.
+    # Off the car's path (config.checks needs half the car's width) but near it: within 5 m.
     assert cfg.vehicle.width / 2 < min(gaps) < 5.0
     # Below (in -y) the third leg it faces, so between the car and the drone 40 m behind.
     (x0, y0), (x1, y1) = trajectory.waypoints[2], trajectory.waypoints[3]

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vtd3.metrics import (
+from vtd3.analysis.metrics import (
     METRICS,
     command_diagnostics,
     jerk_rms,

@@ -7,7 +7,7 @@ import pytest
 
 from vtd3.config import PDParams
 from vtd3.control.pd import PDController
-from vtd3.control.state import StateReference
+from vtd3.perception.state import StateReference
 from vtd3.sim.camera import Box
 
 

@@ -8,10 +8,10 @@ import pytest
 from conftest import config_with
 
 from vtd3.config import Config, ConfigError
-from vtd3.control.pd_guided import PDGuidedTD3
-from vtd3.control.td3 import StagedGaussianNoise, train_td3
-from vtd3.env import action_for_command, command_from_action
-from vtd3.evaluation import make_training_perception
+from vtd3.control.td3 import action_for_command, command_from_action
+from vtd3.loop.evaluation import make_training_perception
+from vtd3.rl.pd_guided import PDGuidedTD3
+from vtd3.rl.training import StagedGaussianNoise, train_td3
 
 
 def fast_cfg(**td3) -> Config:

@@ -1,4 +1,4 @@
-"""The PD gain search (control/pd_search.py): the optimiser on a toy objective with a known
+"""The PD gain search (analysis/pd_search.py): the optimiser on a toy objective with a known
 constrained optimum, determinism, the tuning paths, the gains file and the pd_tuned controller
 that reads it, and Fig. 18's grid."""
 
@@ -14,24 +14,22 @@ import pytest
 from conftest import config_with
 from matplotlib.text import Text
 
-from vtd3.config import ConfigError
-from vtd3.config_checks import CAR_SPEED_FRACTION
-from vtd3.control.pd_search import (
+from vtd3.analysis.figures.comparison import fig18_pd_front, pareto_front, pd_front_figure
+from vtd3.analysis.pd_search import (
     TRIAL_COLUMNS,
-    Gains,
-    GainsFileError,
     front_grid,
     front_table,
     mark_table,
-    read_gains,
     rollout_score,
     search_gains,
     tuning_paths,
     tuning_perception,
     write_gains,
 )
-from vtd3.evaluation import make_controller
-from vtd3.figures import fig18_pd_front, pareto_front, pd_front_figure
+from vtd3.config import ConfigError
+from vtd3.config.checks import CAR_SPEED_FRACTION
+from vtd3.control.pd import Gains, GainsFileError, read_gains
+from vtd3.loop.evaluation import make_controller
 
 HAND = Gains(kp=(20.0, 20.0), kd=(2.0, 2.0))
 # Toy PD: the error falls as kd grows and is least at kp = (30, 12); the jitter grows with

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from conftest import config_with
 
-from vtd3.evaluation import make_perception
+from vtd3.loop.evaluation import make_perception
 from vtd3.perception.detector import import_ultralytics
 from vtd3.perception.raw import UNTRACKED, RawYoloPerception
 from vtd3.perception.tracker import YoloDetector, boxes

@@ -11,11 +11,11 @@ import pandas as pd
 import pytest
 from conftest import ROOT, config_with
 
-from vtd3.ablation import write_ablation
-from vtd3.claims import check_claims, claims_table, load_claims
-from vtd3.intervals import Bootstrap
-from vtd3.metrics import METRICS
-from vtd3.report import (
+from vtd3.analysis.ablation import write_ablation
+from vtd3.analysis.claims import check_claims, claims_table, load_claims
+from vtd3.analysis.intervals import Bootstrap
+from vtd3.analysis.metrics import METRICS
+from vtd3.analysis.report import (
     Departure,
     ReportInputs,
     applies,
@@ -26,7 +26,7 @@ from vtd3.report import (
     summarize_provenance,
     write_report,
 )
-from vtd3.tables import Run, TableFiles, write_tables
+from vtd3.analysis.tables import Run, TableFiles, write_tables
 
 PAPER = load_claims(ROOT / "paper" / "claims.yaml")
 FOUR = ["triangular", "square", "sawtooth", "square_wave"]

@@ -33,8 +33,8 @@ import pytest
 from conftest import EXACT_BOXES_CAPS_SIGMA, config_with
 
 from vtd3.config import Config
-from vtd3.env import VisualTrackingEnv
-from vtd3.evaluation import make_training_perception
+from vtd3.loop.evaluation import make_training_perception
+from vtd3.rl.env import VisualTrackingEnv
 from vtd3.sim.flight import Flight
 from vtd3.sim.trajectories import CarPath
 

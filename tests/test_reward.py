@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from vtd3.config import RewardParams
-from vtd3.control.reward import TrackingReward
+from vtd3.rl.reward import TrackingReward
 
 MAX = 6.0  # m/s
 

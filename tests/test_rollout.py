@@ -8,9 +8,9 @@ import pandas as pd
 import pytest
 from conftest import config_with
 
-from vtd3.evaluation import hand_pd_log, make_controller, make_perception
-from vtd3.metrics import tracking_metrics
-from vtd3.rollout import COLUMNS, run_rollout
+from vtd3.analysis.metrics import tracking_metrics
+from vtd3.loop.evaluation import hand_pd_log, make_controller, make_perception
+from vtd3.loop.rollout import COLUMNS, run_rollout
 
 # PD + oracle, seed 0, default config (measured when the foundation landed) with the schema's
 # 640 x 360 frames. A change of the physics, the cascade, the camera or the PD that moves a

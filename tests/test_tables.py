@@ -11,10 +11,10 @@ import pandas as pd
 import pytest
 from conftest import ROOT
 
-from vtd3.claims import load_claims
-from vtd3.intervals import Bootstrap
-from vtd3.metrics import DIAGNOSTICS, METRICS
-from vtd3.tables import (
+from vtd3.analysis.claims import load_claims
+from vtd3.analysis.intervals import Bootstrap
+from vtd3.analysis.metrics import DIAGNOSTICS, METRICS
+from vtd3.analysis.tables import (
     Run,
     TableFiles,
     improvement_range,

@@ -10,18 +10,17 @@ from conftest import rendered_config_with
 
 from vtd3.config import Config, ConfigError
 from vtd3.control.pd import PDController
-from vtd3.control.td3 import (
+from vtd3.control.td3 import ModelFileError, TD3Controller
+from vtd3.loop.evaluation import make_controller
+from vtd3.perception.base import Detection
+from vtd3.perception.oracle import OraclePerception
+from vtd3.rl.training import (
     LOG_COLUMNS,
-    ModelFileError,
     NonFiniteTrainingError,
     StagedGaussianNoise,
-    TD3Controller,
     stage_of,
     train_td3,
 )
-from vtd3.evaluation import make_controller
-from vtd3.perception.base import Detection
-from vtd3.perception.oracle import OraclePerception
 from vtd3.sim.camera import Box
 
 # A short run: 60 random steps, 40 noisy, 20 pure policy; an update of 10 gradient steps every
@@ -274,7 +273,7 @@ def test_config_rejects_a_lost_target_penalty_that_pays():
 
 
 def test_policy_map_is_the_controller_over_the_state_grid(trained, tmp_path):
-    from vtd3.control.policy_map import S1, S2, fig17_policy_map, policy_map
+    from vtd3.analysis.figures.policy_map import S1, S2, fig17_policy_map, policy_map
 
     cfg, training = trained
     training.model.save(tmp_path / "model.zip")

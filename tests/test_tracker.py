@@ -12,10 +12,10 @@ import pandas as pd
 import pytest
 from conftest import config_with
 
-from vtd3.evaluation import make_controller, make_perception
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import run_rollout
 from vtd3.perception.detector import WeightsError, import_ultralytics
 from vtd3.perception.tracker import YoloDetector, YoloPerception, boxes, tracker_args
-from vtd3.rollout import run_rollout
 from vtd3.sim.camera import Box, Frame, mask_box
 from vtd3.sim.flight import Flight
 from vtd3.sim.trajectories import CarPath

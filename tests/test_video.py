@@ -13,10 +13,10 @@ import pytest
 from conftest import ROOT
 
 from vtd3.config import load_config, merge, read_yaml
-from vtd3.evaluation import make_controller, make_perception
-from vtd3.rollout import control_steps, log_table, run_rollout
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import control_steps, log_table, run_rollout
+from vtd3.loop.video import ReplayError, Run, first_difference, read_log, write_video
 from vtd3.sim.trajectories import CarPath
-from vtd3.video import ReplayError, Run, first_difference, read_log, write_video
 
 # One 20 m leg along +x behind an 8 m wall 5 m in front of the car's path: the car is hidden
 # from the drone 40 m behind for a few seconds mid-leg, seen before and after.

@@ -27,10 +27,10 @@ import pandas as pd
 import pytest
 from conftest import ROOT
 
-from vtd3.claims import load_claims
+from vtd3.analysis.claims import load_claims
+from vtd3.analysis.figures.comparison import bar_figure_name
+from vtd3.analysis.metrics import METRICS
 from vtd3.config import load_config, read_yaml
-from vtd3.figures import bar_figure_name
-from vtd3.metrics import METRICS
 from vtd3.sim.trajectories import CarPath
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))

@@ -3,7 +3,7 @@
 #
 # The perception ablation, `snakemake --cores 2 ablation_perception`: every controller on the
 # evaluation trajectories and seeds under each perception of ablation.perceptions, and the table
-# of what each does against the study's own perception (src/vtd3/ablation.py). The study's
+# of what each does against the study's own perception (src/vtd3/analysis/ablation.py). The study's
 # perception is not flown again: its runs are the study's own (rules rollout and metrics).
 include: "ablation_common.smk"
 

@@ -86,7 +86,7 @@ rule fig17_policy_map:
         "../scripts/fig17_policy_map.py"
 
 
-# The PD gain search behind controller pd_tuned (src/vtd3/control/pd_search.py): TPE over (kp,
+# The PD gain search behind controller pd_tuned (src/vtd3/analysis/pd_search.py): TPE over (kp,
 # kd) of each axis on seeded random tuning paths (no evaluated or held-out trajectory), Xdif +
 # Ydif under the hand PD's jitter, with the cheap boxes of pd_search.perception (no detector).
 rule tune_pd:

@@ -1,5 +1,5 @@
 # Helpers of workflow/rules/report.smk: the comparison's target lists and what the report reads.
-from vtd3.figures import bar_figure_name  # noqa: E402
+from vtd3.analysis.figures.comparison import bar_figure_name  # noqa: E402
 
 # One bar figure per evaluated trajectory, named after the paper's figure (fig13_triangular ...).
 BAR_FIGURES = {bar_figure_name(t): t for t in TRAJECTORIES}

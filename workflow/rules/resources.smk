@@ -5,7 +5,7 @@
 # (no --resources caps mem_mb or runtime there).
 #
 # None of the jobs asks for a GPU. The config has no device key, and the detector, the tracker
-# and TD3 run on device "cpu" (src/vtd3/perception/detector.py, src/vtd3/control/td3.py).
+# and TD3 run on device "cpu" (src/vtd3/perception/detector.py, src/vtd3/rl/training.py).
 import math
 import re
 
@@ -96,7 +96,7 @@ def td3_runtime(wildcards, attempt):
 
 
 def rollout_steps(trajectory):
-    """Control steps of one rollout on `trajectory`, as src/vtd3/rollout.py counts them."""
+    """Control steps of one rollout on `trajectory`, as src/vtd3/loop/rollout.py counts them."""
     duration = CarPath(CFG.trajectories[trajectory], CFG.vehicle).duration
     return math.ceil((duration + CFG.sim.end_hold_s) / CFG.sim.control_period_s)
 

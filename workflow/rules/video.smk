@@ -1,5 +1,5 @@
 # Rollout videos: a rollout replayed with its seed, perception and controller, drawn per control
-# step (src/vtd3/video.py). Any single run is a target; `rule all` builds one PD | TD3 video per
+# step (src/vtd3/loop/video.py). Any single run is a target; `rule all` builds one PD | TD3 video per
 # trajectory, of the first seed, which the HTML report embeds in the trajectory's subcategory.
 include: "video_common.smk"
 

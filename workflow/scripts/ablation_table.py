@@ -2,11 +2,11 @@
 
 from pathlib import Path
 
-from vtd3.ablation import write_ablation
+from vtd3.analysis.ablation import write_ablation
+from vtd3.analysis.intervals import from_report
+from vtd3.analysis.tables import Run
 from vtd3.config import load_config
-from vtd3.intervals import from_report
 from vtd3.jobs import Provenance, job_log
-from vtd3.tables import Run
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

@@ -1,11 +1,11 @@
 """Snakemake job: the verdict on each claim of the paper against each PD, from the intervals of
 TD3's paired improvement -> results/tables/claims.csv"""
 
-from vtd3.claims import check_claims, claims_table, load_claims
+from vtd3.analysis.claims import check_claims, claims_table, load_claims
+from vtd3.analysis.intervals import from_report
+from vtd3.analysis.tables import read_metrics_table
 from vtd3.config import load_config
-from vtd3.intervals import from_report
 from vtd3.jobs import Provenance, atomic_path, job_log
-from vtd3.tables import read_metrics_table
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

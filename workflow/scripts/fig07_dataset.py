@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from vtd3.analysis.figures.perception import fig07_dataset
 from vtd3.jobs import job_log
-from vtd3.perception.plots import fig07_dataset
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):

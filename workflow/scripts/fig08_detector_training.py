@@ -1,7 +1,7 @@
 """Snakemake job: paper Fig. 8, YOLOv8 losses and metrics per epoch -> results/figures/fig08_*"""
 
+from vtd3.analysis.figures.perception import fig08_detector_training
 from vtd3.jobs import job_log
-from vtd3.perception.plots import fig08_detector_training
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):

@@ -4,10 +4,10 @@ from pathlib import Path
 
 import pandas as pd
 
+from vtd3.analysis.figures.perception import fig09_detections
 from vtd3.config import load_config
 from vtd3.jobs import job_log
 from vtd3.perception.detector import load_detector
-from vtd3.perception.plots import fig09_detections
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):

@@ -1,7 +1,7 @@
 """Snakemake job: paper Fig. 10, TD3's training reward per seed -> results/figures/fig10_*"""
 
+from vtd3.analysis.figures.training import fig10_td3_training, read_training_log
 from vtd3.config import load_config
-from vtd3.control.plots import fig10_td3_training, read_training_log
 from vtd3.jobs import job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)

@@ -1,7 +1,7 @@
 """Snakemake job: Fig. 11, the car's trajectories with the walls -> results/figures/"""
 
+from vtd3.analysis.figures.comparison import fig11_trajectories
 from vtd3.config import load_config
-from vtd3.figures import fig11_trajectories
 from vtd3.jobs import Provenance, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)

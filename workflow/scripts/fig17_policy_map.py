@@ -1,8 +1,8 @@
 """Snakemake job: Fig. 17, each seed's TD3 command over (s1, s2) -> results/figures/fig17_*"""
 
+from vtd3.analysis.figures.policy_map import fig17_policy_map
 from vtd3.config import load_config
-from vtd3.control.policy_map import fig17_policy_map
-from vtd3.env import residual_base
+from vtd3.control.td3 import residual_base
 from vtd3.jobs import job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)

@@ -1,11 +1,11 @@
 """Snakemake job: Fig. 18 (ours), PD's accuracy-smoothness front with the hand and tuned PD and
 each TD3 seed -> results/figures/fig18_pd_front.png and .pdf"""
 
+from vtd3.analysis.figures.comparison import fig18_pd_front
+from vtd3.analysis.pd_search import front_table, mark_table
+from vtd3.analysis.tables import Run, read_metrics
 from vtd3.config import load_config
-from vtd3.control.pd_search import front_table, mark_table
-from vtd3.figures import fig18_pd_front
 from vtd3.jobs import Provenance, job_log
-from vtd3.tables import Run, read_metrics
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

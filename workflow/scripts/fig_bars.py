@@ -2,8 +2,8 @@
 
 import pandas as pd
 
+from vtd3.analysis.figures.comparison import fig_bars
 from vtd3.config import load_config
-from vtd3.figures import fig_bars
 from vtd3.jobs import Provenance, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)

@@ -1,9 +1,14 @@
 """Snakemake job: the seven metrics of one rollout and its command diagnostics
 -> results/metrics/.../seed{seed}.json"""
 
+from vtd3.analysis.metrics import (
+    command_diagnostics,
+    read_rollout_log,
+    rollout_rows,
+    tracking_metrics,
+)
 from vtd3.config import load_config
 from vtd3.jobs import job_log, write_json
-from vtd3.metrics import command_diagnostics, read_rollout_log, rollout_rows, tracking_metrics
 from vtd3.sim.trajectories import CarPath
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)

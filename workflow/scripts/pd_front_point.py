@@ -1,10 +1,10 @@
 """Snakemake job: one point of Fig. 18, PD with the grid's gain set `point` on every
 evaluation trajectory -> results/pd_front/point{point}.json"""
 
+from vtd3.analysis.pd_search import front_grid, front_point
 from vtd3.config import load_config
-from vtd3.control.pd_search import front_grid, front_point
-from vtd3.evaluation import make_perception
 from vtd3.jobs import job_log, write_json
+from vtd3.loop.evaluation import make_perception
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

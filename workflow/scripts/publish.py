@@ -1,7 +1,7 @@
 """Snakemake job: copy the report, its figures and the tables under paper/results/"""
 
+from vtd3.analysis.report import publish
 from vtd3.jobs import job_log
-from vtd3.report import publish
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

@@ -2,9 +2,9 @@
 
 from pathlib import Path
 
+from vtd3.analysis.report import ReportInputs, write_report
 from vtd3.config import load_config
 from vtd3.jobs import Provenance, job_log
-from vtd3.report import ReportInputs, write_report
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
@@ -23,8 +23,9 @@ with job_log(sm.log[0]):
             td3_provenance=[Path(p) for p in sm.input.get("td3_provenance", [])],
             box_noise=Path(noise) if noise else None,
             box_errors=Path(sm.input.box_errors) if noise else None,
+            # keys(): iterating a Namedlist gives its files, not its names.
             job_costs={key.removeprefix("cost_"): [Path(p) for p in sm.input[key]]
-                       for key in sm.input.keys() if key.startswith("cost_")},
+                       for key in sm.input.keys() if key.startswith("cost_")},  # noqa: SIM118
             ablation_perception=Path(ablation) if ablation else None,
         )
         write_report(cfg, inputs, sm.output.md)

@@ -3,15 +3,15 @@
 Output: results/rollouts/{trajectory}/{controller}/seed{seed}.csv
 
 A pd_tuned rollout whose search kept the hand gains is pd's flight: it copies pd's log of the
-same trajectory and seed (vtd3.evaluation.hand_pd_log) and says so in its log and provenance.
+same trajectory and seed (vtd3.loop.evaluation.hand_pd_log) and says so in its log and provenance.
 """
 
 import shutil
 
 from vtd3.config import load_config
-from vtd3.evaluation import hand_pd_log, make_controller, make_perception
 from vtd3.jobs import Provenance, atomic_path, job_log
-from vtd3.rollout import run_rollout
+from vtd3.loop.evaluation import hand_pd_log, make_controller, make_perception
+from vtd3.loop.rollout import run_rollout
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

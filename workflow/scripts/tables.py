@@ -3,11 +3,11 @@ holds out trajectories, generalisation.csv -> results/tables/"""
 
 from pathlib import Path
 
-from vtd3.claims import load_claims
+from vtd3.analysis.claims import load_claims
+from vtd3.analysis.intervals import from_report
+from vtd3.analysis.tables import Run, TableFiles, write_tables
 from vtd3.config import load_config
-from vtd3.intervals import from_report
 from vtd3.jobs import Provenance, job_log
-from vtd3.tables import Run, TableFiles, write_tables
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

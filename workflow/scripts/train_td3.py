@@ -2,10 +2,10 @@
 training.csv)"""
 
 from vtd3.config import load_config
-from vtd3.control.td3 import train_td3
-from vtd3.evaluation import make_training_perception, training_box_noise
 from vtd3.jobs import Provenance, job_log
+from vtd3.loop.evaluation import make_training_perception, training_box_noise
 from vtd3.perception.projected import state_noise_std
+from vtd3.rl.training import train_td3
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

@@ -4,8 +4,8 @@ Output: results/controller/pd_tuned/gains.json (the gains the pd_tuned rollouts 
 gains and both scores on the tuning paths), trials.csv (every trial) and provenance.json.
 """
 
+from vtd3.analysis.pd_search import tune_pd, write_gains
 from vtd3.config import load_config
-from vtd3.control.pd_search import tune_pd, write_gains
 from vtd3.jobs import Provenance, atomic_path, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)

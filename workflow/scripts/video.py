@@ -9,7 +9,7 @@ from pathlib import Path
 
 from vtd3.config import load_config
 from vtd3.jobs import job_log
-from vtd3.video import rollout_video
+from vtd3.loop.video import rollout_video
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:

@@ -7,9 +7,20 @@ The derivative is the backward difference over one control period. Both outputs 
 to the max speed. When perception reports no target, `lost_target` decides: `hover` commands
 zero velocity (the drone stops and waits for the car to reappear), `hold` keeps the last command.
 The derivative restarts after a loss instead of differencing across the gap.
+
+`Gains` are a PD's four numbers as the gain search writes them (`gains.json`, read back by
+`read_gains` for controller pd_tuned).
 """
 
 from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -40,3 +51,54 @@ class PDController:
         self._prev = s
         self._last = np.clip(self.kp * s + self.kd * ds, -self.max_speed, self.max_speed)
         return self._last.copy()
+
+
+class GainsFileError(ValueError):
+    """A gains.json is missing, not JSON, or holds no valid gains; the message names it."""
+
+
+@dataclass(frozen=True)
+class Gains:
+    """PD gains of both axes: kp and kd of (s1 -> vx, s2 -> vy)."""
+
+    kp: tuple[float, float]
+    kd: tuple[float, float]
+
+    def params(self, lost_target: str) -> PDParams:
+        return PDParams(kp=self.kp, kd=self.kd, lost_target=lost_target)
+
+    def as_dict(self) -> dict[str, list[float]]:
+        return {"kp": list(self.kp), "kd": list(self.kd)}
+
+
+def _pair(data: Mapping[str, Any], key: str, path: Path) -> tuple[float, float]:
+    value = data.get(key)
+    if (not isinstance(value, list) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+        raise GainsFileError(f"gains file {path}: {key!r} must be a pair of numbers, got "
+                             f"{value!r}")
+    if not all(math.isfinite(v) and v >= 0 for v in value):
+        raise GainsFileError(f"gains file {path}: {key!r} must be finite and non-negative, got "
+                             f"{value!r}")
+    return float(value[0]), float(value[1])
+
+
+def gains_of(data: Mapping[str, Any], path: Path) -> Gains:
+    """The kp and kd pairs of a gains or front-point file, refusing any that is not a pair of
+    finite non-negative numbers with the file named."""
+    return Gains(kp=_pair(data, "kp", path), kd=_pair(data, "kd", path))
+
+
+def read_gains(path: str | os.PathLike[str]) -> Gains:
+    """The tuned gains of a gains.json, refusing a file the search cannot have written (none,
+    empty, not JSON, without kp and kd as pairs of finite non-negative numbers)."""
+    path = Path(path)
+    if not path.is_file():
+        raise GainsFileError(f"gains file {path} does not exist")
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise GainsFileError(f"gains file {path} is not readable JSON: {err}") from err
+    if not isinstance(data, dict):
+        raise GainsFileError(f"gains file {path} holds {type(data).__name__}, not an object")
+    return gains_of(data, path)

@@ -1,199 +1,31 @@
-"""TD3 as the paper trains it (Section 4.2, Table 2, Algorithm 1), and the trained controller.
+"""The trained TD3 policy as a controller, and the action space it shares with training.
 
-Training is stable-baselines3's TD3 on `VisualTrackingEnv` (or `CapsTD3`, with CAPS' smoothness
-terms in the actor loss, where td3.caps_* ask for them), with the paper's three stages mapped
-onto SB3's own mechanisms:
+The actor's tanh output in [-1, 1]^2 becomes a velocity setpoint in one of three ways
+(td3.action): scaled to +-Max_action (absolute, the paper's), as the change of the last command
+(increment, the velocity form), or as a correction of the PD baseline's command for the same
+state (residual): `command_from_action`. The training env (`vtd3.rl.env`) flies its actions
+through the same function, so a policy flies in rollouts exactly as it was trained.
 
-    stage 1  random actions     steps [0, random_steps)          SB3 learning_starts
-             (or, td3.warmup pd, the PD baseline with noise: `vtd3.control.pd_guided`)
-    stage 2  policy + noise     next noise_steps                 `StagedGaussianNoise`
-    stage 3  pure policy        next policy_steps                the same noise, now zero
-             (td3.pd_share: on that share of the steps of stages 2 and 3, PD's command flies)
-
-Updates: every `train_freq` (UPDATE_INTERVAL = 50) steps, `gradient_steps` minibatches (SB3
-train_freq / gradient_steps); SB3 starts them after learning_starts. Actor and both critics are
-2 x 64 ReLU MLPs; the actor's tanh output in [-1, 1] is scaled by the env to +-Max_action (or,
-with td3.action increment, to the change of the last command, and with residual, to a
-correction of the PD baseline's command: `command_from_action`).
-`VecCheckNan` stops training on a NaN or inf in an observation, reward or action.
-
-What the actor and the critics see is the paper's state (s1, s2), optionally with the previous
-command appended (`PreviousCommand`, td3.observe_command) and the last few of those stacked
-(SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds the same vector in rollouts.
-
-`TD3Controller` flies a saved policy deterministically in rollouts.
+What the actor sees is the paper's state (s1, s2), optionally with the previous command
+appended (td3.observe_command) and the last few of those stacked (td3.frame_stack);
+`TD3Controller` builds the vector that training's wrappers built (`vtd3.rl.training`).
 """
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-import gymnasium as gym
 import numpy as np
-import pandas as pd
-import torch
 from stable_baselines3 import TD3
-from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import Logger
-from stable_baselines3.common.noise import ActionNoise
-from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, VecFrameStack
-from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
-from vtd3.control.caps import CapsTD3
 from vtd3.control.pd import PDController
-from vtd3.control.pd_guided import PDDemonstrator, PDGuidedCapsTD3, PDGuidedTD3
-from vtd3.control.reward import TERMS
-from vtd3.env import VisualTrackingEnv, command_from_action
-from vtd3.jobs import atomic_path
-from vtd3.rollout import PerceptionFactory
-
-LOG_COLUMNS = ["step", "stage", "episode", "reward", *TERMS, "s1", "s2", "action_vx",
-               "action_vy", "detected"]
-QUALITY_WINDOW = 200  # the issue's quality bar is taken over the last 200 training steps
 
 
 class ModelFileError(RuntimeError):
     """A TD3 model file is missing, cannot be read, or observes another layout than the config
     asks for; the message names the file."""
-
-
-class NonFiniteTrainingError(RuntimeError):
-    """Training met a NaN or inf in an observation, reward or action and stopped."""
-
-
-def stage_of(step: int, params: TD3Params) -> int:
-    """1, 2 or 3: the training stage of Section 4.2.1 that the 0-based `step` belongs to."""
-    if step < params.random_steps:
-        return 1
-    if step < params.random_steps + params.noise_steps:
-        return 2
-    return 3
-
-
-class StagedGaussianNoise(ActionNoise):
-    """The paper's exploration noise: N(0, sigma_k) with sigma_k = sigma * decay^k on the k-th
-    step of stage 2, zero in stage 3 and in stage 1, whose actions are random; sigma in stage 1
-    where PD flies it (td3.warmup pd), so that its demonstrations vary around PD's commands.
-
-    SB3 calls the noise once per environment step from step 0 (it also adds it to the random
-    actions of learning_starts), so the call count is the training step; `reset`, which SB3
-    calls at every episode end, keeps the schedule, because the paper decays per step.
-    """
-
-    def __init__(self, params: TD3Params, dim: int, rng: np.random.Generator) -> None:
-        super().__init__()
-        self.start = params.random_steps
-        self.stop = params.random_steps + params.noise_steps
-        self.sigma, self.decay = params.noise_sigma, params.noise_decay
-        self.warmup_sigma = params.noise_sigma if params.warmup == "pd" else 0.0
-        self.dim, self.rng = dim, rng
-        self.calls = 0
-
-    def std(self, step: int) -> float:
-        """The noise std on training step `step`."""
-        if step < self.start:
-            return self.warmup_sigma
-        if step < self.stop:
-            return self.sigma * self.decay ** (step - self.start)
-        return 0.0
-
-    def __call__(self) -> np.ndarray:
-        std = self.std(self.calls)
-        self.calls += 1
-        if std == 0.0:
-            return np.zeros(self.dim, dtype=np.float32)
-        return self.rng.normal(0.0, std, self.dim).astype(np.float32)
-
-    def reset(self) -> None:
-        """Episode ends do not restart the per-step decay."""
-
-
-class PreviousCommand(gym.ObservationWrapper):
-    """Appends the previous command (vx, vy) / Max to the state: (s1, s2, a1, a2).
-
-    The velocity loop lags the setpoint by about a second, so the box alone cannot tell a drone
-    at rest from one about to overshoot; its own last command, which is no sensor reading, can.
-    Zero after a reset, where the drone hovers.
-    """
-
-    def __init__(self, env: gym.Env) -> None:
-        super().__init__(env)
-        low, high = env.observation_space.low, env.observation_space.high
-        self.observation_space = gym.spaces.Box(
-            np.concatenate([low, -np.ones(2, np.float32)]),
-            np.concatenate([high, np.ones(2, np.float32)]), dtype=np.float32)
-        self._command = np.zeros(2, np.float32)
-
-    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
-        self._command = np.zeros(2, np.float32)
-        return super().reset(**kwargs)
-
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        observation, reward, terminated, truncated, info = self.env.step(action)
-        # The command the env flew, not the action: they differ where the action is its change.
-        self._command = (info["command"] / self.env.unwrapped.max_speed).astype(np.float32)
-        return self.observation(observation), reward, terminated, truncated, info
-
-    def observation(self, observation: np.ndarray) -> np.ndarray:
-        return np.concatenate([observation, self._command]).astype(np.float32)
-
-
-def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
-    """The training env as the agent sees it: state, optional command, stacked, NaN-checked."""
-
-    def make() -> gym.Env:
-        env = VisualTrackingEnv(cfg, perception)
-        if cfg.td3.warmup == "pd" or cfg.td3.pd_share > 0:
-            env = PDDemonstrator(env, cfg)
-        return PreviousCommand(env) if cfg.td3.observe_command else env
-
-    return VecCheckNan(VecFrameStack(DummyVecEnv([make]), cfg.td3.frame_stack),
-                       raise_exception=True)
-
-
-class TrainingLog(BaseCallback):
-    """One row of `LOG_COLUMNS` per training step, from the env's info (training.csv)."""
-
-    def __init__(self, params: TD3Params) -> None:
-        super().__init__()
-        self.params = params
-        self.rows: list[list[Any]] = []
-        self.episode = 0
-
-    def _on_step(self) -> bool:
-        info = self.locals["infos"][0]
-        step = self.num_timesteps - 1
-        command = info["command"]
-        self.rows.append([
-            step, stage_of(step, self.params), self.episode, float(self.locals["rewards"][0]),
-            *(info[term] for term in TERMS), info["s1"], info["s2"],
-            float(command[0]), float(command[1]), info["detected"],
-        ])
-        if self.locals["dones"][0]:
-            self.episode += 1
-        return True
-
-    def table(self) -> pd.DataFrame:
-        return pd.DataFrame(self.rows, columns=LOG_COLUMNS)
-
-
-class _Progress(BaseCallback):
-    """A tqdm bar over the training steps (SB3's own bar needs rich, which is not installed)."""
-
-    def __init__(self, total: int, enabled: bool) -> None:
-        super().__init__()
-        self.bar = tqdm(total=total, desc="train td3", disable=not enabled, leave=False)
-
-    def _on_step(self) -> bool:
-        self.bar.update(1)
-        return True
-
-    def _on_training_end(self) -> None:
-        self.bar.close()
 
 
 def observed_state_dims(params: TD3Params) -> list[int]:
@@ -202,110 +34,53 @@ def observed_state_dims(params: TD3Params) -> list[int]:
     return [k * frame + i for k in range(params.frame_stack) for i in (0, 1)]
 
 
-def build_model(cfg: Config, env: VecEnv, seed: int,
-                caps_sigma: tuple[float, float] | None = None) -> TD3:
-    """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing);
-    `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise on (s1, s2);
-    either with the PD baseline in the behaviour policy where td3.warmup is pd or td3.pd_share
-    is set."""
-    p = cfg.td3
-    noise_seed, share_seed = np.random.SeedSequence(seed).spawn(2)
-    noise_rng = np.random.default_rng(noise_seed)
-    caps = {}
-    if p.caps_temporal > 0 or p.caps_spatial > 0:
-        caps = {"caps_temporal": p.caps_temporal, "caps_spatial": p.caps_spatial,
-                "caps_sigma": caps_sigma or (0.0, 0.0), "state_dims": observed_state_dims(p)}
-    guided = p.warmup == "pd" or p.pd_share > 0
-    algorithm = {(False, False): TD3, (True, False): CapsTD3, (False, True): PDGuidedTD3,
-                 (True, True): PDGuidedCapsTD3}[(bool(caps), guided)]
-    model = algorithm(
-        "MlpPolicy",
-        env,
-        learning_rate=p.learning_rate,
-        buffer_size=p.buffer_size,
-        learning_starts=p.random_steps,
-        batch_size=p.batch_size,
-        tau=p.tau,
-        gamma=p.gamma,
-        train_freq=(p.train_freq, "step"),
-        gradient_steps=p.gradient_steps,
-        action_noise=StagedGaussianNoise(p, 2, noise_rng),
-        policy_delay=p.policy_delay,
-        target_policy_noise=p.target_policy_noise,
-        target_noise_clip=p.target_noise_clip,
-        # torch's fused Adam: one kernel per tensor instead of a loop of small ops each, which
-        # on networks this small is a share of every gradient step (docs/performance.md).
-        policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU,
-                       "optimizer_kwargs": {"fused": True}},
-        seed=seed,
-        device="cpu",
-        **caps,
-    )
-    if guided:
-        model.guide(p.warmup == "pd", p.pd_share, np.random.default_rng(share_seed))
-    return model
+def residual_base(cfg: Config) -> PDController | None:
+    """The PD baseline whose command a td3.action residual corrects (the pd section's gains,
+    its derivative over the control period), or None for the other action modes. Training env
+    and rollout controller each own one and feed it the states their actor sees, so the base
+    is PD's rollout command for those states."""
+    if cfg.td3.action != "residual":
+        return None
+    return PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
 
 
-@dataclass(frozen=True)
-class Training:
-    """A trained model and its per-step log (`LOG_COLUMNS`)."""
-
-    model: TD3
-    log: pd.DataFrame
-
-    def save(self, model_path: str | os.PathLike[str], csv_path: str | os.PathLike[str]) -> None:
-        """Write model.zip and training.csv, each atomically."""
-        with atomic_path(model_path) as tmp:
-            self.model.save(tmp)
-        with atomic_path(csv_path) as tmp:
-            self.log.to_csv(tmp, index=False)
-
-    def summary(self, window: int = QUALITY_WINDOW) -> dict[str, float]:
-        """The issue's quality numbers: mean |s1| and |s2| over the last `window` steps (steps
-        that lost the car excluded, and counted), and the mean reward of each stage."""
-        return training_summary(self.log, window)
+def _base_command(base: np.ndarray | None) -> np.ndarray:
+    if base is None:
+        raise ValueError("td3.action residual corrects the PD baseline's command: pass it as "
+                         "`base` (residual_base)")
+    return np.asarray(base, dtype=float)
 
 
-def training_summary(log: pd.DataFrame, window: int = QUALITY_WINDOW) -> dict[str, float]:
-    last = log.tail(window)
-    out = {
-        f"last{window}_abs_s1": float(last["s1"].abs().mean()),
-        f"last{window}_abs_s2": float(last["s2"].abs().mean()),
-        f"last{window}_lost": int((~last["detected"].astype(bool)).sum()),
-        "lost": int((~log["detected"].astype(bool)).sum()),
-        "episodes": int(log["episode"].nunique()),
-    }
-    for stage, rows in log.groupby("stage"):
-        out[f"stage{stage}_mean_reward"] = float(rows["reward"].mean())
-    return out
+def command_from_action(action: np.ndarray, previous: np.ndarray, max_speed: float,
+                        params: TD3Params, base: np.ndarray | None = None) -> np.ndarray:
+    """The velocity setpoint (vx, vy) in m/s that the actor's output in [-1, 1]^2 asks for:
+    the output times Max (td3.action absolute, the paper's), the previous command changed by
+    the output times max_increment Max (increment, the velocity form), or PD's command for this
+    state, `base`, corrected by the output times max_residual Max (residual); the last two kept
+    within +-Max."""
+    u = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    if params.action == "increment":
+        step = u * params.max_increment * max_speed
+        return np.clip(np.asarray(previous, dtype=float) + step, -max_speed, max_speed)
+    if params.action == "residual":
+        correction = u * params.max_residual * max_speed
+        return np.clip(_base_command(base) + correction, -max_speed, max_speed)
+    return u * max_speed
 
 
-def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: int = 1,
-              progress: bool = True, caps_sigma: tuple[float, float] | None = None) -> Training:
-    """Train TD3 for the three stages of `cfg.td3` with one seed; returns the model and the
-    per-step training log. `caps_sigma` is the std of the spatial CAPS noise on (s1, s2) where
-    td3.caps_sigma leaves it to the box-noise model. Raises NonFiniteTrainingError on a NaN or
-    inf from the env."""
-    torch.set_num_threads(threads)
-    env = make_training_env(cfg, perception)
-    model = build_model(cfg, env, seed, cfg.td3.caps_sigma or caps_sigma)
-    # A logger with no outputs: SB3's default makes an empty /tmp/SB3-<date> folder every run.
-    model.set_logger(Logger(folder=None, output_formats=[]))
-    log = TrainingLog(cfg.td3)
-    total = cfg.td3.total_steps
-    try:
-        model.learn(total_timesteps=total, callback=[log, _Progress(total, progress)],
-                    log_interval=None)
-    except ValueError as err:
-        if "found nan" not in str(err) and "found inf" not in str(err):
-            raise
-        raise NonFiniteTrainingError(
-            f"training stopped after {model.num_timesteps} of {total} steps (seed {seed}): the "
-            f"environment produced a non-finite value: {' '.join(str(err).split())}"
-        ) from err
-    finally:
-        env.close()
-    return Training(model, log.table())
+def action_for_command(command: np.ndarray, previous: np.ndarray, max_speed: float,
+                       params: TD3Params, base: np.ndarray | None = None) -> np.ndarray:
+    """The actor's output in [-1, 1]^2 that flies `command` (m/s) after `previous` (and, for
+    residual, over PD's `base`): the inverse of `command_from_action`, clipped to what one
+    action can ask for."""
+    command = np.asarray(command, dtype=float)
+    if params.action == "increment":
+        u = (command - np.asarray(previous, dtype=float)) / (params.max_increment * max_speed)
+    elif params.action == "residual":
+        u = (command - _base_command(base)) / (params.max_residual * max_speed)
+    else:
+        u = command / max_speed
+    return np.clip(u, -1.0, 1.0)
 
 
 def load_model(path: str | os.PathLike[str]) -> TD3:

@@ -9,10 +9,14 @@ car's shape projected into the camera, no frame rendered).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from vtd3.sim.camera import Box, Frame
+
+if TYPE_CHECKING:  # a type only: perception's face stays free of the physics
+    from vtd3.sim.flight import Flight
 
 
 @dataclass(frozen=True)
@@ -35,3 +39,8 @@ class Perception(Protocol):
 
     def observe(self, frame: Frame | None) -> Detection | None:
         """The target in this frame (None when `renders` is False), or None when not seen."""
+
+
+# What a rollout or the training env is given: a perception built for its own flight (the
+# projected box and the oracle read the car from it).
+PerceptionFactory = Callable[["Flight"], Perception]

@@ -140,7 +140,7 @@ def build_model(params: DetectorParams) -> Any:
 def train_args(params: DetectorParams) -> dict[str, Any]:
     """Ultralytics train arguments: the paper's settings from the config, and the fixed choices
     that keep the run offline, on the CPU and free of ultralytics' own plots (Figs. 8 and 9
-    are drawn by vtd3.perception.plots)."""
+    are drawn by vtd3.analysis.figures.perception)."""
     return dict(
         epochs=params.epochs, batch=params.batch, nbs=params.nbs, imgsz=params.imgsz,
         optimizer=params.optimizer,

@@ -16,12 +16,10 @@ import pybullet as p
 import pybullet_data
 
 from vtd3.config import CameraParams, DroneParams, VehicleParams, Wall
+from vtd3.ground import GROUND_CENTRE
 from vtd3.sim.camera import Camera
 from vtd3.sim.quadrotor import DroneState, Quadrotor
 from vtd3.sim.vehicle import Vehicle
-
-GROUND_CENTRE = (100.0, 100.0)  # plane100.obj is 200 m x 200 m; this covers every trajectory
-GROUND_HALF_SIZE = 100.0
 
 
 def _ground_texture() -> Path:

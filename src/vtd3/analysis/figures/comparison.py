@@ -31,10 +31,10 @@ import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
+from vtd3.analysis.figures.common import save  # noqa: E402
+from vtd3.analysis.tables import LABELS, UNITS  # noqa: E402
 from vtd3.config import Trajectory, VehicleParams  # noqa: E402
-from vtd3.jobs import atomic_path  # noqa: E402
 from vtd3.sim.trajectories import CarPath  # noqa: E402
-from vtd3.tables import LABELS, UNITS  # noqa: E402
 
 # The paper's figure of each of its trajectories (Figures 13 to 16).
 PAPER_BAR_FIGURES = {"triangular": 13, "square": 14, "sawtooth": 15, "square_wave": 16}
@@ -45,19 +45,6 @@ LEFT, RIGHT = ("Xdif", "Ydif"), ("Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
 def bar_figure_name(trajectory: str) -> str:
     number = PAPER_BAR_FIGURES.get(trajectory)
     return f"fig{number}_{trajectory}" if number else f"bars_{trajectory}"
-
-
-def save(fig: Figure, png: str | Path, pdf: str | Path | None = None) -> None:
-    """Write `png` and `pdf` (by default the PDF beside it), each atomically, then close the
-    figure. Every figure of the workflow is written here."""
-    png = Path(png)
-    pdf = png.with_suffix(".pdf") if pdf is None else Path(pdf)
-    for path, fmt in ((png, "png"), (pdf, "pdf")):
-        with atomic_path(path) as tmp:
-            # No creation date in the PDF, so a rerun with the same data gives the same file.
-            meta = {"CreationDate": None} if fmt == "pdf" else {}
-            fig.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight", metadata=meta)
-    plt.close(fig)
 
 
 def _grid(n: int, ncols: int, size: tuple[float, float]) -> tuple[Figure, np.ndarray]:

@@ -11,9 +11,9 @@ perception does to every controller's metrics, against the study's own perceptio
 The change is 100 (mean under p - mean under the reference) / mean under the reference: positive
 when the metric grows under p, which is worse, every metric being an error or a roughness. A seed
 fixes the drone's start and the TD3 policy whatever the perception, so the runs of one seed are a
-pair, and the interval is the comparison tables' own (vtd3.intervals: scipy's bootstrap of the
-seeds, paired), of the improvement 100 (reference - p) / reference, negated: the same statistic
-read the other way, so its bounds are exactly those of that interval, swapped and negated.
+pair, and the interval is the comparison tables' own (vtd3.analysis.intervals: scipy's bootstrap
+of the seeds, paired), of the improvement 100 (reference - p) / reference, negated: the same
+statistic read the other way, so its bounds are exactly those of that interval, swapped and negated.
 """
 
 from __future__ import annotations
@@ -24,10 +24,17 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vtd3.intervals import LABELS, Bootstrap, Interval, Paired, format_interval, pair_interval
+from vtd3.analysis.intervals import (
+    LABELS,
+    Bootstrap,
+    Interval,
+    Paired,
+    format_interval,
+    pair_interval,
+)
+from vtd3.analysis.metrics import METRICS
+from vtd3.analysis.tables import UNITS, Run, by_seed, markdown_table, num, read_metrics
 from vtd3.jobs import atomic_path
-from vtd3.metrics import METRICS
-from vtd3.tables import UNITS, Run, by_seed, markdown_table, num, read_metrics
 
 # What each perception is, for the line above the markdown table.
 PERCEPTIONS = {
@@ -53,7 +60,7 @@ def read_ablation_metrics(runs: Sequence[tuple[str, Run, str | Path]]) -> pd.Dat
 def change_interval(reference: np.ndarray, other: np.ndarray, boot: Bootstrap,
                     reference_name: str) -> Interval:
     """100 (mean other - mean reference) / mean reference and its paired interval: the
-    improvement's interval of vtd3.intervals, negated."""
+    improvement's interval of vtd3.analysis.intervals, negated."""
     iv = pair_interval(Paired(reference, other), boot, baseline=f"perception {reference_name}")
     return Interval(-iv.estimate, -iv.high, -iv.low, iv.undefined)
 

@@ -18,7 +18,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from vtd3.config import ConfigError
+from vtd3.config.errors import ConfigError
+from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
 
 CAR_SPEED_FRACTION = 0.95
 """A leg's cruise speed may be at most this fraction of `sim.max_speed`.
@@ -74,8 +75,6 @@ def check_finite(cfg: Mapping[str, Any]) -> None:
 
 def _ground() -> tuple[Point, float]:
     """The ground plane's centre and half size, from the one place that builds it."""
-    from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
-
     return (float(GROUND_CENTRE[0]), float(GROUND_CENTRE[1])), float(GROUND_HALF_SIZE)
 
 
@@ -237,3 +236,106 @@ def check_config(cfg: Mapping[str, Any]) -> None:
     weights = cfg["detector"]["weights"]
     if weights is not None:
         check_readable_file(("detector", "weights"), weights)
+
+
+def check_cross_references(cfg: Mapping[str, Any]) -> None:
+    """The rules between keys: names that must exist, ranges that must be ordered, settings
+    that need one another."""
+    for key in ("evaluate", "heldout"):
+        for i, name in enumerate(cfg[key]):
+            if name not in cfg["trajectories"]:
+                known = ", ".join(sorted(cfg["trajectories"]))
+                raise ConfigError(
+                    f"invalid config at '{key}/{i}': unknown trajectory {name!r} (known: {known})"
+                )
+    for i, name in enumerate(cfg["report"]["videos"] or ()):
+        if name not in cfg["evaluate"]:
+            raise ConfigError(
+                f"invalid config at 'report/videos/{i}': {name!r} is not in 'evaluate'; a video "
+                "replays the rollouts of an evaluated trajectory"
+            )
+    for i, name in enumerate(cfg["heldout"]):
+        if name in cfg["evaluate"]:
+            raise ConfigError(
+                f"invalid config at 'heldout/{i}': {name!r} is also in 'evaluate'; a held-out "
+                "trajectory is one nothing was tuned or evaluated on"
+            )
+    if set(cfg["ablation"]["perceptions"]) <= {cfg["perception"]}:
+        raise ConfigError(
+            f"invalid config at 'ablation/perceptions': {cfg['ablation']['perceptions']} holds "
+            f"no perception but the study's own ({cfg['perception']!r}), so the ablation would "
+            "compare it with nothing; add another of oracle, yolo, yolo_raw"
+        )
+    veh = cfg["vehicle"]
+    if 2 * veh["accel_s"] >= veh["segment_s"]:
+        raise ConfigError(
+            f"invalid config at 'vehicle/accel_s': {veh['accel_s']} leaves no constant-speed "
+            f"phase in a {veh['segment_s']} s segment (needs 2*accel_s < segment_s)"
+        )
+    det = cfg["detector"]
+    if det["runtime"] == "torch" and det["precision"] != "fp32":
+        raise ConfigError(
+            f"invalid config at 'detector/precision': {det['precision']!r} needs an exported "
+            "model; detector.runtime torch runs best.pt in fp32 on the CPU (use openvino or onnx)"
+        )
+    period, hz = cfg["sim"]["control_period_s"], cfg["sim"]["physics_hz"]
+    if not math.isclose(period * hz, round(period * hz), abs_tol=1e-9):
+        raise ConfigError(
+            f"invalid config at 'sim/control_period_s': {period} s is not a whole number "
+            f"of physics steps at {hz} Hz"
+        )
+    for key in ("distance_m", "altitude_m", "occluded_visible"):
+        low, high = cfg["dataset"][key]
+        if low > high:
+            raise ConfigError(f"invalid config at 'dataset/{key}': {low} > {high}")
+    for key in ("distance_range", "legs", "leg_length", "pause_range"):
+        low, high = cfg["env"][key]
+        if low > high:
+            raise ConfigError(f"invalid config at 'env/{key}': {low} > {high}")
+    search = cfg["pd_search"]
+    for key in ("leg_length", "heading_deg", "kp_range", "kd_range"):
+        low, high = search[key]
+        if low > high:
+            raise ConfigError(f"invalid config at 'pd_search/{key}': {low} > {high}")
+    for axis, name in enumerate(("x", "y")):
+        for gain in ("kp", "kd"):
+            low, high = search[f"{gain}_range"]
+            hand = cfg["pd"][gain][axis]
+            if not low <= hand <= high:
+                raise ConfigError(
+                    f"invalid config at 'pd_search/{gain}_range': [{low}, {high}] leaves out "
+                    f"the hand {gain} of axis {name} ({hand}, pd/{gain}), which the search "
+                    "tries first so that it never returns worse gains than the hand ones")
+    td3 = cfg["td3"]
+    if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
+        raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")
+    rew = cfg["reward"]
+    if rew["form"] == "dense":
+        # Rchange's floor: -1 when the command may jump across its range, -c^2 / 4 when it
+        # moves at most c = max_increment Max a step on each axis (td3.action: increment).
+        increment = td3["action"] == "increment"
+        change = min(td3["max_increment"], 2.0) ** 2 / 4 if increment else 1.0
+        we, wc = rew["dense_weights"]
+        worst = -(we + wc * change) / (1 - td3["gamma"])
+        bound = ("-(We + Wc max_increment^2 / 4) / (1 - gamma)" if increment
+                 else "-(We + Wc) / (1 - gamma)")
+    else:
+        worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
+        bound = "-(W2 + W3) v / (1 - gamma)"
+    if rew["lost_target"] >= worst:
+        raise ConfigError(
+            f"invalid config at 'reward/lost_target': {rew['lost_target']} must be below "
+            f"{bound} = {worst:.4g} for reward.form {rew['form']}, or losing the car would pay"
+        )
+    if td3["action"] == "increment" and not td3["observe_command"]:
+        raise ConfigError(
+            "invalid config at 'td3/action': increment changes the last command, so the actor "
+            "must see it: set td3.observe_command: true"
+        )
+    if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
+            cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):
+        raise ConfigError(
+            "invalid config at 'td3/caps_sigma': null takes the spatial CAPS noise from the "
+            "fitted detector box noise, which needs env.box: projected and env.box_noise: "
+            "detector; give the std of s1 and s2 as a pair instead"
+        )

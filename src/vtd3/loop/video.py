@@ -5,8 +5,8 @@ track id, the state (s1, s2) and the command, above a plan view of the car and t
 (walls, and the goal 40 m behind the car). Several runs of one trajectory play side by side (PD |
 TD3), in lockstep, since every rollout of a trajectory has the same number of control steps.
 
-The replay is the rollout's own loop (`control_steps` in src/vtd3/rollout.py) with the same seed:
-its log must equal the rollout's CSV, or the video would show another flight than the one the
+The replay is the rollout's own loop (`control_steps` in src/vtd3/loop/rollout.py) with the same
+seed: its log must equal the rollout's CSV, or the video would show another flight than the one the
 metrics were computed on; a difference raises ReplayError. Frames are drawn with OpenCV (about a
 millisecond a frame, no font file: the Hershey fonts are built in) and encoded to H.264 by the
 ffmpeg that imageio-ffmpeg bundles, so nothing is downloaded (README, "Rollout videos").
@@ -26,9 +26,10 @@ import numpy as np
 import pandas as pd
 
 from vtd3.config import Config
-from vtd3.evaluation import make_controller, make_perception
 from vtd3.jobs import atomic_path
-from vtd3.rollout import COLUMNS, Controller, PerceptionFactory, Step, control_steps, log_table
+from vtd3.loop.evaluation import make_controller, make_perception
+from vtd3.loop.rollout import COLUMNS, Controller, Step, control_steps, log_table
+from vtd3.perception.base import PerceptionFactory
 
 # RGB, chosen apart from the scene (green ground, red car, grey walls, white sky): the test finds
 # the box by its colour.

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from vtd3.figures import save  # noqa: E402
+from vtd3.analysis.figures.common import save  # noqa: E402
 from vtd3.jobs import read_checked_csv  # noqa: E402
 
 STAGE_NAMES = {1: "random", 2: "noise", 3: "policy"}

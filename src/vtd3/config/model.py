@@ -9,7 +9,6 @@ dataclasses, never a dict or the Snakemake object.
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -17,11 +16,10 @@ from typing import Any
 
 import yaml
 
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "config" / "schema.yaml"
+from vtd3.config import checks
+from vtd3.config.errors import ConfigError
 
-
-class ConfigError(ValueError):
-    """A config value is invalid; the message names the offending key and value."""
+SCHEMA_PATH = Path(__file__).resolve().parents[3] / "config" / "schema.yaml"
 
 
 @dataclass(frozen=True)
@@ -141,8 +139,8 @@ class SimParams:
 @dataclass(frozen=True)
 class ReportParams:
     """How the claims check judges a reproduced number, how the intervals it reads are drawn
-    (vtd3.intervals), whether `rule all` publishes, and the trajectories whose PD | TD3 video
-    it builds (None: every evaluated one)."""
+    (vtd3.analysis.intervals), whether `rule all` publishes, and the trajectories whose PD | TD3
+    video it builds (None: every evaluated one)."""
 
     tolerance_pp: float
     confidence: float
@@ -162,7 +160,7 @@ class PDParams:
 
 @dataclass(frozen=True)
 class PDSearchParams:
-    """The PD gain search of controller pd_tuned (`control/pd_search.py`): its budget, its
+    """The PD gain search of controller pd_tuned (`analysis/pd_search.py`): its budget, its
     tuning paths, its ranges and the boxes its rollouts see."""
 
     trials: int
@@ -386,11 +384,9 @@ def validate(raw: Mapping[str, Any], schema_path: Path = SCHEMA_PATH) -> dict[st
         snakemake_validate(cfg, str(schema_path), set_default=True)
     except WorkflowError as err:
         raise ConfigError(_schema_message(err)) from None
-    from vtd3 import config_checks  # here: it imports ConfigError from this module
-
-    config_checks.check_finite(cfg)  # first, so that no check below computes with a NaN
-    _check_cross_references(cfg)
-    config_checks.check_config(cfg)  # trajectories as physics, files named
+    checks.check_finite(cfg)  # first, so that no check below computes with a NaN
+    checks.check_cross_references(cfg)
+    checks.check_config(cfg)  # trajectories as physics, files named
     return cfg
 
 
@@ -403,107 +399,6 @@ def _schema_message(err: Exception) -> str:
         return f"invalid config: {err}"
     path = "/".join(str(p) for p in cause.absolute_path) or "<top level>"
     return f"invalid config at '{path}': {cause.message}"
-
-
-def _check_cross_references(cfg: Mapping[str, Any]) -> None:
-    for key in ("evaluate", "heldout"):
-        for i, name in enumerate(cfg[key]):
-            if name not in cfg["trajectories"]:
-                known = ", ".join(sorted(cfg["trajectories"]))
-                raise ConfigError(
-                    f"invalid config at '{key}/{i}': unknown trajectory {name!r} (known: {known})"
-                )
-    for i, name in enumerate(cfg["report"]["videos"] or ()):
-        if name not in cfg["evaluate"]:
-            raise ConfigError(
-                f"invalid config at 'report/videos/{i}': {name!r} is not in 'evaluate'; a video "
-                "replays the rollouts of an evaluated trajectory"
-            )
-    for i, name in enumerate(cfg["heldout"]):
-        if name in cfg["evaluate"]:
-            raise ConfigError(
-                f"invalid config at 'heldout/{i}': {name!r} is also in 'evaluate'; a held-out "
-                "trajectory is one nothing was tuned or evaluated on"
-            )
-    if set(cfg["ablation"]["perceptions"]) <= {cfg["perception"]}:
-        raise ConfigError(
-            f"invalid config at 'ablation/perceptions': {cfg['ablation']['perceptions']} holds "
-            f"no perception but the study's own ({cfg['perception']!r}), so the ablation would "
-            "compare it with nothing; add another of oracle, yolo, yolo_raw"
-        )
-    veh = cfg["vehicle"]
-    if 2 * veh["accel_s"] >= veh["segment_s"]:
-        raise ConfigError(
-            f"invalid config at 'vehicle/accel_s': {veh['accel_s']} leaves no constant-speed "
-            f"phase in a {veh['segment_s']} s segment (needs 2*accel_s < segment_s)"
-        )
-    det = cfg["detector"]
-    if det["runtime"] == "torch" and det["precision"] != "fp32":
-        raise ConfigError(
-            f"invalid config at 'detector/precision': {det['precision']!r} needs an exported "
-            "model; detector.runtime torch runs best.pt in fp32 on the CPU (use openvino or onnx)"
-        )
-    period, hz = cfg["sim"]["control_period_s"], cfg["sim"]["physics_hz"]
-    if not math.isclose(period * hz, round(period * hz), abs_tol=1e-9):
-        raise ConfigError(
-            f"invalid config at 'sim/control_period_s': {period} s is not a whole number "
-            f"of physics steps at {hz} Hz"
-        )
-    for key in ("distance_m", "altitude_m", "occluded_visible"):
-        low, high = cfg["dataset"][key]
-        if low > high:
-            raise ConfigError(f"invalid config at 'dataset/{key}': {low} > {high}")
-    for key in ("distance_range", "legs", "leg_length", "pause_range"):
-        low, high = cfg["env"][key]
-        if low > high:
-            raise ConfigError(f"invalid config at 'env/{key}': {low} > {high}")
-    search = cfg["pd_search"]
-    for key in ("leg_length", "heading_deg", "kp_range", "kd_range"):
-        low, high = search[key]
-        if low > high:
-            raise ConfigError(f"invalid config at 'pd_search/{key}': {low} > {high}")
-    for axis, name in enumerate(("x", "y")):
-        for gain in ("kp", "kd"):
-            low, high = search[f"{gain}_range"]
-            hand = cfg["pd"][gain][axis]
-            if not low <= hand <= high:
-                raise ConfigError(
-                    f"invalid config at 'pd_search/{gain}_range': [{low}, {high}] leaves out "
-                    f"the hand {gain} of axis {name} ({hand}, pd/{gain}), which the search "
-                    "tries first so that it never returns worse gains than the hand ones")
-    td3 = cfg["td3"]
-    if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
-        raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")
-    rew = cfg["reward"]
-    if rew["form"] == "dense":
-        # Rchange's floor: -1 when the command may jump across its range, -c^2 / 4 when it
-        # moves at most c = max_increment Max a step on each axis (td3.action: increment).
-        increment = td3["action"] == "increment"
-        change = min(td3["max_increment"], 2.0) ** 2 / 4 if increment else 1.0
-        we, wc = rew["dense_weights"]
-        worst = -(we + wc * change) / (1 - td3["gamma"])
-        bound = ("-(We + Wc max_increment^2 / 4) / (1 - gamma)" if increment
-                 else "-(We + Wc) / (1 - gamma)")
-    else:
-        worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
-        bound = "-(W2 + W3) v / (1 - gamma)"
-    if rew["lost_target"] >= worst:
-        raise ConfigError(
-            f"invalid config at 'reward/lost_target': {rew['lost_target']} must be below "
-            f"{bound} = {worst:.4g} for reward.form {rew['form']}, or losing the car would pay"
-        )
-    if td3["action"] == "increment" and not td3["observe_command"]:
-        raise ConfigError(
-            "invalid config at 'td3/action': increment changes the last command, so the actor "
-            "must see it: set td3.observe_command: true"
-        )
-    if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
-            cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):
-        raise ConfigError(
-            "invalid config at 'td3/caps_sigma': null takes the spatial CAPS noise from the "
-            "fitted detector box noise, which needs env.box: projected and env.box_noise: "
-            "detector; give the std of s1 and s2 as a pair instead"
-        )
 
 
 def merge(base: Mapping[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:

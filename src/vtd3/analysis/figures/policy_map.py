@@ -21,10 +21,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from vtd3.analysis.figures.common import save  # noqa: E402
 from vtd3.config import TD3Params  # noqa: E402
 from vtd3.control.pd import PDController  # noqa: E402
 from vtd3.control.td3 import TD3Controller  # noqa: E402
-from vtd3.figures import save  # noqa: E402
 
 S1 = np.linspace(-0.6, 0.6, 61)  # half image widths: the rollouts' range with margin
 S2 = np.linspace(-0.8, 0.8, 81)  # the training placements' -0.75 to +0.78 with margin
@@ -34,7 +34,7 @@ def policy_map(model_path: str | os.PathLike[str], params: TD3Params, max_speed:
                base: PDController | None = None) -> np.ndarray:
     """(2, len(S2), len(S1)): the command / Max on each axis over the grid, from a controller
     reset at each point (previous command zero, stacked frames the same state); `base` is
-    the PD a td3.action residual corrects (`env.residual_base`)."""
+    the PD a td3.action residual corrects (`control.td3.residual_base`)."""
     controller = TD3Controller(model_path, max_speed, params, base)
     out = np.empty((2, len(S2), len(S1)))
     for i, s2 in enumerate(S2):

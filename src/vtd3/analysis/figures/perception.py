@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from vtd3.figures import save  # noqa: E402
+from vtd3.analysis.figures.common import save  # noqa: E402
 from vtd3.perception.dataset import SCENARIOS  # noqa: E402
 from vtd3.perception.detector import LOSSES, METRICS, read_results  # noqa: E402
 

@@ -13,12 +13,12 @@ from typing import Any
 import numpy as np
 
 from vtd3.config import Config
-from vtd3.control.pd import PDController
-from vtd3.control.pd_search import read_gains
+from vtd3.control.pd import PDController, read_gains
+from vtd3.loop.rollout import Controller
+from vtd3.perception.base import PerceptionFactory
 from vtd3.perception.box_noise import BoxNoise, load_box_noise
 from vtd3.perception.oracle import OraclePerception
 from vtd3.perception.projected import ProjectedPerception
-from vtd3.rollout import Controller, PerceptionFactory
 
 
 def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Controller:
@@ -33,8 +33,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
         return PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name == "td3":
         # Imported here so that pd runs never import torch and stable-baselines3.
-        from vtd3.control.td3 import TD3Controller
-        from vtd3.env import residual_base
+        from vtd3.control.td3 import TD3Controller, residual_base
 
         model = inputs.get("model")  # .get: works on dicts and on Snakemake's input list
         if model is None:

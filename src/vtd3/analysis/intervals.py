@@ -29,8 +29,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from vtd3.analysis.metrics import METRICS
 from vtd3.config import ReportParams
-from vtd3.metrics import METRICS
 
 BASELINES, CANDIDATE = ("pd", "pd_tuned"), "td3"
 # How tables, claims and figures name each controller.

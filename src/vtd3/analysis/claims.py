@@ -3,8 +3,8 @@
 An improvement is the relative reduction of a metric from PD to TD3 in percent,
 100 (PD - TD3) / PD of the means over seeds, positive when TD3 is better (every metric is an
 error or a roughness). The check reads each statistic with its bootstrap confidence interval,
-the seeds resampled in pairs (vtd3.intervals), and is run against each PD baseline separately
-(`pd`, the paper-style hand gains; `pd_tuned`, the searched ones). Verdicts per check:
+the seeds resampled in pairs (vtd3.analysis.intervals), and is run against each PD baseline
+separately (`pd`, the paper-style hand gains; `pd_tuned`, the searched ones). Verdicts per check:
 
     improvement         holds: low >= paper - tolerance;  partly: low > 0;  does not hold:
                         high < 0;  else undecided (the interval holds 0, or is undefined)
@@ -36,7 +36,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vtd3.intervals import (
+from vtd3.analysis.intervals import (
     BASELINES,
     LABELS,
     Bootstrap,
@@ -52,7 +52,7 @@ from vtd3.intervals import (
     single,
     smallest,
 )
-from vtd3.metrics import METRICS
+from vtd3.analysis.metrics import METRICS
 
 HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
 UNDECIDED, NOT_EVALUATED = "undecided", "not evaluated"

@@ -2,10 +2,11 @@
 
 One step is one control period (0.3 s): the action in [-1, 1]^2 is scaled to the max speed as
 the setpoint (vx, vy) (or, with td3.action increment, as its change, and with residual, as a
-correction to the PD baseline's command for the same state: `command_from_action`),
-`Flight.fly` holds it for the period, the camera frame goes through the configured perception
-(oracle, yolo or yolo_raw, the same objects the rollouts use) and the box becomes the observation
-(s1, s2) of Eqs. (7)-(8). The reward is Eqs. (9)-(12) or the dense form (`control/reward.py`).
+correction to the PD baseline's command for the same state: `control.td3.command_from_action`,
+which the rollouts' controller calls too), `Flight.fly` holds it for the period, the camera
+frame goes through the configured perception (oracle, yolo or yolo_raw, the same objects the
+rollouts use) and the box becomes the observation (s1, s2) of Eqs. (7)-(8). The reward is
+Eqs. (9)-(12) or the dense form (`rl/reward.py`).
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
@@ -41,15 +42,14 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from vtd3.config import Config, TD3Params, Trajectory
-from vtd3.control.pd import PDController
-from vtd3.control.reward import TERMS, TrackingReward
-from vtd3.control.state import StateReference
-from vtd3.perception.base import Detection
-from vtd3.rollout import PerceptionFactory
+from vtd3.config import Config, Trajectory
+from vtd3.control.td3 import command_from_action, residual_base
+from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
+from vtd3.perception.base import Detection, PerceptionFactory
+from vtd3.perception.state import StateReference
+from vtd3.rl.reward import TERMS, TrackingReward
 from vtd3.sim.flight import CarMotion, Flight
 from vtd3.sim.trajectories import CarPath, CarPose, random_waypoints
-from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
 
 ENV_ID = "vtd3/VisualTracking-v0"
 MAX_PLACEMENT_TRIES = 20
@@ -166,59 +166,10 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.flight.close()
 
 
-def residual_base(cfg: Config) -> PDController | None:
-    """The PD baseline whose command a td3.action residual corrects (the pd section's gains,
-    its derivative over the control period), or None for the other action modes. Training env
-    and rollout controller each own one and feed it the states their actor sees, so the base
-    is PD's rollout command for those states."""
-    if cfg.td3.action != "residual":
-        return None
-    return PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
-
-
-def _base_command(base: np.ndarray | None) -> np.ndarray:
-    if base is None:
-        raise ValueError("td3.action residual corrects the PD baseline's command: pass it as "
-                         "`base` (residual_base)")
-    return np.asarray(base, dtype=float)
-
-
-def command_from_action(action: np.ndarray, previous: np.ndarray, max_speed: float,
-                        params: TD3Params, base: np.ndarray | None = None) -> np.ndarray:
-    """The velocity setpoint (vx, vy) in m/s that the actor's output in [-1, 1]^2 asks for:
-    the output times Max (td3.action absolute, the paper's), the previous command changed by
-    the output times max_increment Max (increment, the velocity form), or PD's command for this
-    state, `base`, corrected by the output times max_residual Max (residual); the last two kept
-    within +-Max."""
-    u = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-    if params.action == "increment":
-        step = u * params.max_increment * max_speed
-        return np.clip(np.asarray(previous, dtype=float) + step, -max_speed, max_speed)
-    if params.action == "residual":
-        correction = u * params.max_residual * max_speed
-        return np.clip(_base_command(base) + correction, -max_speed, max_speed)
-    return u * max_speed
-
-
-def action_for_command(command: np.ndarray, previous: np.ndarray, max_speed: float,
-                       params: TD3Params, base: np.ndarray | None = None) -> np.ndarray:
-    """The actor's output in [-1, 1]^2 that flies `command` (m/s) after `previous` (and, for
-    residual, over PD's `base`): the inverse of `command_from_action`, clipped to what one
-    action can ask for."""
-    command = np.asarray(command, dtype=float)
-    if params.action == "increment":
-        u = (command - np.asarray(previous, dtype=float)) / (params.max_increment * max_speed)
-    elif params.action == "residual":
-        u = (command - _base_command(base)) / (params.max_residual * max_speed)
-    else:
-        u = command / max_speed
-    return np.clip(u, -1.0, 1.0)
-
-
 def _on_ground(x: float, y: float) -> bool:
     """Whether (x, y) lies on the ground, at least GROUND_MARGIN inside its edge."""
     reach = GROUND_HALF_SIZE - GROUND_MARGIN
     return abs(x - GROUND_CENTRE[0]) <= reach and abs(y - GROUND_CENTRE[1]) <= reach
 
 
-gym.register(id=ENV_ID, entry_point="vtd3.env:VisualTrackingEnv")
+gym.register(id=ENV_ID, entry_point="vtd3.rl.env:VisualTrackingEnv")

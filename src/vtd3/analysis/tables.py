@@ -21,7 +21,7 @@ hand PD's (Xdif below PD's, Ydif at most 10 % above, JvX and JvY at most 25 % ab
 seen whenever at least half of it is visible as often as PD sees it, within a point).
 
 The improvement is 100 (PD - TD3) / PD of the means over seeds: positive when TD3 is better.
-Its interval is scipy's bootstrap over the seeds, paired (vtd3.intervals says why this
+Its interval is scipy's bootstrap over the seeds, paired (vtd3.analysis.intervals says why this
 statistic and this pairing). `td3_better_seeds` counts the seeds on which TD3 is below PD,
 pairing the runs of one seed (the same start jitter, and TD3 trained with that seed), so a mean
 carried by one seed shows up. The standard deviation is the sample one (ddof = 1), undefined for
@@ -38,8 +38,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from vtd3.claims import PaperClaims, baselines_of
-from vtd3.intervals import (
+from vtd3.analysis.claims import PaperClaims, baselines_of
+from vtd3.analysis.intervals import (
     CANDIDATE,
     LABELS,
     Bootstrap,
@@ -50,8 +50,8 @@ from vtd3.intervals import (
     pair_interval,
     paired_runs,
 )
+from vtd3.analysis.metrics import DIAGNOSTICS, METRICS
 from vtd3.jobs import atomic_path, read_checked_csv
-from vtd3.metrics import DIAGNOSTICS, METRICS
 
 # The hand PD: the quality bar's reference.
 BASELINE = "pd"

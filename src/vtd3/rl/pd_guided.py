@@ -37,7 +37,7 @@ from stable_baselines3.common.noise import ActionNoise
 from vtd3.config import Config
 from vtd3.control.caps import CapsTD3
 from vtd3.control.pd import PDController
-from vtd3.env import action_for_command
+from vtd3.control.td3 import action_for_command
 
 
 class PDDemonstrator(gym.Wrapper):

@@ -20,7 +20,7 @@ import jinja2
 import pandas as pd
 import yaml
 
-from vtd3.claims import (
+from vtd3.analysis.claims import (
     FAILS,
     HOLDS,
     NOT_EVALUATED,
@@ -29,11 +29,11 @@ from vtd3.claims import (
     VERDICTS,
     WORSE_PAIRS,
 )
+from vtd3.analysis.intervals import CANDIDATE, LABELS
+from vtd3.analysis.tables import compared, interval_cell, markdown_table, num
 from vtd3.config import Config
-from vtd3.intervals import CANDIDATE, LABELS
 from vtd3.jobs import atomic_path
 from vtd3.sim.trajectories import CarPath
-from vtd3.tables import compared, interval_cell, markdown_table, num
 
 # Titles of the figures the report can show, by file stem (the paper's numbering).
 FIGURE_TITLES = {
@@ -315,8 +315,8 @@ def td3_training(csvs: Sequence[Path], provenances: Sequence[Path]) -> dict[str,
     |s2| over the last QUALITY_WINDOW steps while the car was seen; 0 is on target) and what the
     training cost."""
     # Imported here: the rest of the report needs neither torch nor stable-baselines3.
-    from vtd3.control.plots import read_training_log
-    from vtd3.control.td3 import QUALITY_WINDOW, training_summary
+    from vtd3.analysis.figures.training import read_training_log
+    from vtd3.rl.training import QUALITY_WINDOW, training_summary
 
     rows = []
     for csv, prov in zip(csvs, provenances, strict=True):

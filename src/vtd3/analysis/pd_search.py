@@ -37,37 +37,20 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from vtd3.config import Config, PDParams, PDSearchParams, Trajectory
-from vtd3.control.pd import PDController
+from vtd3.analysis.metrics import tracking_metrics
+from vtd3.config import Config, PDSearchParams, Trajectory
+from vtd3.control.pd import Gains, GainsFileError, PDController, gains_of
+from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
 from vtd3.jobs import write_json
-from vtd3.metrics import tracking_metrics
+from vtd3.loop.rollout import run_rollout
+from vtd3.perception.base import PerceptionFactory
 from vtd3.perception.oracle import OraclePerception
 from vtd3.perception.projected import ProjectedPerception
-from vtd3.rollout import PerceptionFactory, run_rollout
 from vtd3.sim.trajectories import CarPose, random_waypoints
-from vtd3.sim.world import GROUND_CENTRE, GROUND_HALF_SIZE
 
 GROUND_MARGIN = 10.0  # m between a tuning path's corner and the ground's edge, as in training
 SCORED = ("Xdif", "Ydif", "JvX", "JvY")
 TRIAL_COLUMNS = ("trial", "kp_x", "kp_y", "kd_x", "kd_y", *SCORED, "objective", "feasible")
-
-
-class GainsFileError(ValueError):
-    """A gains.json is missing, not JSON, or holds no valid gains; the message names it."""
-
-
-@dataclass(frozen=True)
-class Gains:
-    """PD gains of both axes: kp and kd of (s1 -> vx, s2 -> vy)."""
-
-    kp: tuple[float, float]
-    kd: tuple[float, float]
-
-    def params(self, lost_target: str) -> PDParams:
-        return PDParams(kp=self.kp, kd=self.kd, lost_target=lost_target)
-
-    def as_dict(self) -> dict[str, list[float]]:
-        return {"kp": list(self.kp), "kd": list(self.kd)}
 
 
 Score = Mapping[str, float]  # Xdif, Ydif, JvX, JvY of one gain set
@@ -228,33 +211,6 @@ def write_gains(path: str | os.PathLike[str], result: SearchResult,
     })
 
 
-def _pair(data: Mapping[str, Any], key: str, path: Path) -> tuple[float, float]:
-    value = data.get(key)
-    if (not isinstance(value, list) or len(value) != 2
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-        raise GainsFileError(f"gains file {path}: {key!r} must be a pair of numbers, got "
-                             f"{value!r}")
-    if not all(math.isfinite(v) and v >= 0 for v in value):
-        raise GainsFileError(f"gains file {path}: {key!r} must be finite and non-negative, got "
-                             f"{value!r}")
-    return float(value[0]), float(value[1])
-
-
-def read_gains(path: str | os.PathLike[str]) -> Gains:
-    """The tuned gains of a gains.json, refusing a file the search cannot have written (none,
-    empty, not JSON, without kp and kd as pairs of finite non-negative numbers)."""
-    path = Path(path)
-    if not path.is_file():
-        raise GainsFileError(f"gains file {path} does not exist")
-    try:
-        data = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
-        raise GainsFileError(f"gains file {path} is not readable JSON: {err}") from err
-    if not isinstance(data, dict):
-        raise GainsFileError(f"gains file {path} holds {type(data).__name__}, not an object")
-    return Gains(kp=_pair(data, "kp", path), kd=_pair(data, "kd", path))
-
-
 # ----------------------------------------------------------------------------- Fig. 18 grid
 
 
@@ -299,7 +255,7 @@ def front_table(paths: list[str | os.PathLike[str]]) -> pd.DataFrame:
     for path in map(Path, paths):
         try:
             point = json.loads(path.read_text())
-            gains = Gains(kp=_pair(point, "kp", path), kd=_pair(point, "kd", path))
+            gains = gains_of(point, path)
             accuracy, smoothness = front_plane(point["metrics"])
         except (OSError, json.JSONDecodeError, KeyError, TypeError, AttributeError) as err:
             raise GainsFileError(f"Fig. 18 point {path} is damaged or not a point file: "

@@ -1,11 +1,12 @@
-"""One closed-loop episode on a car trajectory, logged as a table (DESIGN.md data contract).
+"""One closed-loop episode on a car trajectory, logged as a table (the data contracts of
+docs/architecture.md).
 
 Every control period (0.3 s): render the camera frame, ask the perception for the target, turn
 its box into (s1, s2), let the controller choose (vx, vy), and fly that setpoint for the period.
 A row is logged every 0.1 s of simulated time with the latest perception and command.
 
 A perception that looks at no frame (`renders` False: the projected box of the PD gain search,
-`control/pd_search.py`) gets none: no frame is rendered, which makes a step cost its physics
+`analysis/pd_search.py`) gets none: no frame is rendered, which makes a step cost its physics
 alone, and the log's visible_fraction is NaN (nothing measured it).
 """
 
@@ -20,8 +21,8 @@ import pandas as pd
 from tqdm import tqdm
 
 from vtd3.config import Config, Trajectory
-from vtd3.control.state import StateReference
-from vtd3.perception.base import Detection, Perception
+from vtd3.perception.base import Detection, PerceptionFactory
+from vtd3.perception.state import StateReference
 from vtd3.sim.camera import Frame
 from vtd3.sim.flight import Flight, Sample
 from vtd3.sim.trajectories import CarPath
@@ -34,7 +35,6 @@ COLUMNS = [
 ]
 
 Controller = Callable[[tuple[float, float] | None], np.ndarray]
-PerceptionFactory = Callable[[Flight], Perception]
 
 
 @dataclass
@@ -49,7 +49,7 @@ class _Latest:
 
 @dataclass(frozen=True)
 class Step:
-    """One control step as the loop saw it, for a replay to draw (src/vtd3/video.py): the frame
+    """One control step as the loop saw it, for a replay to draw (src/vtd3/loop/video.py): the frame
     (None where the perception renders nothing), what perception reported, the state and the
     command flown for the period. `row` is the index in the log of the row logged at the
     frame's time (the period's first)."""
@@ -117,7 +117,7 @@ def control_steps(
 
 
 def log_table(rows: list[list[float]]) -> pd.DataFrame:
-    """The rollout log (DESIGN.md data contract) of the rows `control_steps` appended."""
+    """The rollout log (docs/architecture.md) of the rows `control_steps` appended."""
     return pd.DataFrame(rows, columns=COLUMNS)
 
 

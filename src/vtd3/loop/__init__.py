@@ -1,0 +1,1 @@
+"""The closed loop of the evaluation: a rollout on a car trajectory, and its replay as a video."""
