@@ -25,9 +25,6 @@ detector:
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
 # (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo
-# The full study's report, tables and figures are copied under paper/results/ (README).
-report:
-  publish: true
 # TD3 as variant Q of benchmarks/td3_variants.yaml (docs/td3.md): trained
 # without rendering (projected boxes with the detector's fitted box error), cars driving in
 # half the episodes, the dense reward, the actor's output a correction to the hand PD's command

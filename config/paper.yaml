@@ -48,6 +48,3 @@ reward:
   stability_axes: any
   weights: [100.0, 0.1, 0.2]
   lost_target: -50.0
-# A paper-sized run is not the study: never copy it over the published results.
-report:
-  publish: false

@@ -76,6 +76,14 @@ properties:
     items: {type: string}
     uniqueItems: true
     default: []
+  device:
+    type: string
+    pattern: "^(auto|cpu|cuda|cuda:[0-9]+)$"
+    default: auto
+    description: >
+      Where torch runs: the detector's training, validation and in-the-loop inference, the box
+      noise fit and TD3. auto: the first CUDA GPU where torch sees one, else the CPU; cpu; cuda
+      (GPU 0); cuda:N.
   perception:
     type: string
     enum: [oracle, yolo, yolo_raw]
@@ -271,7 +279,6 @@ properties:
       bootstrap_resamples: {type: integer, minimum: 100, maximum: 1000000, default: 9999, description: "Resamples of the seeds per interval (scipy.stats.bootstrap, paired by seed); with bootstrap_seed fixed, the same runs give byte-identical tables."}
       bootstrap_seed: {type: integer, minimum: 0, default: 0, description: "Seed of the bootstrap's resampling; each interval starts from it afresh, so adding a trajectory or a controller leaves the other intervals unchanged."}
       bootstrap_method: {type: string, enum: [BCa, percentile, basic], default: BCa, description: "scipy.stats.bootstrap's interval method. BCa (scipy's default) corrects the percentile interval for the bias and skew of the ratio statistic."}
-      publish: {type: boolean, default: false, description: "Copy the report, tables and figures under paper/results/ as part of `rule all`; true only in config.yaml (the full study), so smoke or partial runs never overwrite the published results."}
       videos: {type: [array, "null"], items: {type: string}, uniqueItems: true, default: null, description: "Evaluated trajectories (names in `evaluate`) whose PD | TD3 video of the first seed `rule all` builds and the HTML report embeds, where both controllers run; null: every evaluated one. Each video replays two rollouts, so the smoke run makes one (README, Rollout videos)."}
 
   dataset:

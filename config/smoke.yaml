@@ -16,10 +16,9 @@ detector:
 # A one-epoch detector sees no car, so the smoke loop uses the ground-truth box; YOLO + BoT-SORT
 # in the loop is tested in tests/test_tracker.py and used by the full config.
 perception: oracle
-# Never overwrite the published results of the full study with the smoke run's. One PD | TD3
-# video, of the shortest trajectory: each replays two rollouts (README, Rollout videos).
+# One PD | TD3 video, of the shortest trajectory: each replays two rollouts (README, Rollout
+# videos).
 report:
-  publish: false
   videos: [triangular]
 # TD3 on the training fast path, as the full config, with exact boxes: a one-epoch detector
 # finds no car to fit its box noise on, so CAPS' spatial noise, for the variants and tests that

@@ -228,8 +228,8 @@ def expected_jobs(cfg: Config) -> int:
     exported = cfg.detector.runtime != "torch"
     perception = (5 + fast_path_noise + exported) if yolo else 0
     td3_figures = 2 if td3 else 0  # fig10_td3_training, fig17_policy_map
-    # fig11, fig12, one bar figure per trajectory, tables, claims_check, report (+ publish), all
-    comparison = 2 + len(cfg.evaluate) + 3 + cfg.report.publish + 1
+    # fig11, fig12, one bar figure per trajectory, tables, claims_check, report, all
+    comparison = 2 + len(cfg.evaluate) + 3 + 1
     search = "pd_tuned" in cfg.controllers  # tune_pd
     # One PD | TD3 video per trajectory of report.videos (default: every evaluated one), where
     # both controllers run.

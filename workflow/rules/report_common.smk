@@ -228,10 +228,10 @@ def published_targets():
 
 
 def report_targets():
-    """What `rule all` builds of this stage; the copy under paper/ only where report.publish."""
+    """What `rule all` builds of this stage; never the copy under paper/ (`publish` alone)."""
     targets = [
         f"{RESULTS}/report/reproduction.md",
         f"{RESULTS}/tables/claims.csv",
         *comparison_figures(),
     ]
-    return targets + (published_targets() if CFG.report.publish else [])
+    return targets

@@ -139,15 +139,14 @@ class SimParams:
 @dataclass(frozen=True)
 class ReportParams:
     """How the claims check judges a reproduced number, how the intervals it reads are drawn
-    (vtd3.analysis.intervals), whether `rule all` publishes, and the trajectories whose PD | TD3
-    video it builds (None: every evaluated one)."""
+    (vtd3.analysis.intervals), and the trajectories whose PD | TD3 video it builds (None:
+    every evaluated one)."""
 
     tolerance_pp: float
     confidence: float
     bootstrap_resamples: int
     bootstrap_seed: int
     bootstrap_method: str
-    publish: bool
     videos: tuple[str, ...] | None
 
 
@@ -321,6 +320,7 @@ class Config:
     controllers: tuple[str, ...]
     evaluate: tuple[str, ...]
     heldout: tuple[str, ...]
+    device: str
     perception: str
     sim: SimParams
     drone: DroneParams
@@ -438,6 +438,7 @@ def load_config(source: str | Path | Mapping[str, Any]) -> Config:
         controllers=tuple(cfg["controllers"]),
         evaluate=tuple(cfg["evaluate"]),
         heldout=tuple(cfg["heldout"]),
+        device=cfg["device"],
         perception=cfg["perception"],
         sim=_build(SimParams, cfg["sim"]),
         drone=_build(DroneParams, cfg["drone"]),
