@@ -1,11 +1,20 @@
-"""CAPS (Mysore et al. 2021) in the TD3 actor loss: smoother actions on a fixed batch."""
+"""CAPS (Mysore et al. 2021) in the TD3 actor loss: smoother actions on a fixed batch, and
+CapsTD3.train kept SB3's TD3.train but for the CAPS terms."""
 
 from __future__ import annotations
 
+import ast
+import difflib
+import hashlib
+import inspect
+import textwrap
+
 import gymnasium as gym
 import numpy as np
+import stable_baselines3
 import torch
 from stable_baselines3 import TD3
+from stable_baselines3.common.logger import Logger
 
 from vtd3.control.caps import CapsTD3
 
@@ -55,8 +64,6 @@ def trained(caps: float) -> tuple[float, float]:
               "policy_kwargs": {"net_arch": [64, 64]}}
     model = CapsTD3("MlpPolicy", StateEnv(), caps_temporal=caps, caps_spatial=caps,
                     caps_sigma=(0.05, 0.05), state_dims=(0, 1), **kwargs)
-    from stable_baselines3.common.logger import Logger
-
     model.set_logger(Logger(folder=None, output_formats=[]))
     obs, nxt = fill(model)
     model.train(gradient_steps=400, batch_size=64)
@@ -92,3 +99,60 @@ def test_temporal_pairs_that_end_an_episode_are_masked():
     assert float(temporal) == 0.0
     temporal, _ = model.smoothness(obs, nxt, torch.zeros((4, 1)))
     assert float(temporal) > 0.0
+
+
+# The stable-baselines3 whose TD3.train CapsTD3.train mirrors, and the SHA-256 of that train()'s
+# normalised source (`normalised` below).
+SB3_MIRRORED = ("2.9.2", "48383b6660ec86a68e3f4f93df8268386b47f597e80c5f43991d168dd4398829")
+
+
+def normalised(function, drop_caps: bool = False) -> str:
+    """The function's source with comments and layout dropped (parsed, then unparsed); with
+    `drop_caps`, without its docstring and the `if` that adds the CAPS terms."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(function)))
+    if drop_caps:
+        body = tree.body[0].body
+        if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+            body.pop(0)
+        tree = CapsIfDropped().visit(tree)
+    return ast.unparse(tree)
+
+
+class CapsIfDropped(ast.NodeTransformer):
+    def visit_If(self, node: ast.If):
+        names = {n.attr for n in ast.walk(node.test) if isinstance(n, ast.Attribute)}
+        return None if names & {"caps_temporal", "caps_spatial"} else self.generic_visit(node)
+
+
+def test_sb3_train_is_the_one_caps_td3_mirrors():
+    """CapsTD3.train is a copy of SB3's TD3.train: a new SB3 must be read before it is used."""
+    version, digest = SB3_MIRRORED
+    source = normalised(TD3.train)
+    assert hashlib.sha256(source.encode()).hexdigest() == digest, (
+        f"stable-baselines3 {stable_baselines3.__version__}'s TD3.train is not the one "
+        f"CapsTD3.train mirrors ({version}): carry its changes into CapsTD3.train "
+        "(src/vtd3/control/caps.py), then put this version and the new hash in SB3_MIRRORED")
+
+
+def test_caps_td3_train_is_sb3s_train_but_for_the_caps_terms():
+    ours, sb3 = normalised(CapsTD3.train, drop_caps=True), normalised(TD3.train)
+    diff = "\n".join(difflib.unified_diff(sb3.splitlines(), ours.splitlines(), "TD3.train",
+                                          "CapsTD3.train", lineterm=""))
+    assert ours == sb3, f"CapsTD3.train left SB3's TD3.train outside the CAPS lines:\n{diff}"
+
+
+def test_with_both_weights_zero_caps_td3_trains_as_sb3s_td3():
+    """Bit for bit, at a batch small enough for torch to draw the target noise element by
+    element (where a draw of another form would differ in the last bits)."""
+    torch.set_num_threads(1)
+    weights = []
+    for cls in (TD3, CapsTD3):
+        torch.manual_seed(0)
+        model = cls("MlpPolicy", StateEnv(), learning_rate=1e-3, batch_size=4, seed=3,
+                    device="cpu", policy_kwargs={"net_arch": [16, 16]})
+        model.set_logger(Logger(folder=None, output_formats=[]))
+        fill(model, 200)
+        model.train(gradient_steps=20, batch_size=4)
+        weights.append(model.policy.state_dict())
+    assert weights[0].keys() == weights[1].keys()
+    assert all(torch.equal(weights[0][k], weights[1][k]) for k in weights[0])

@@ -15,9 +15,9 @@ masked out, because their successor is the stale last state, not a state the pol
 The spatial noise touches the (s1, s2) entries of the observation only (of every stacked frame),
 not the previous command the actor also sees, which has no sensor noise.
 
-`train` is TD3's update (clipped double-Q critics with target policy smoothing, a delayed actor
-step and Polyak-averaged targets, as SB3's TD3 does it) with the two terms in the actor loss.
-With both lambdas zero it is SB3's TD3 unchanged.
+`train` is SB3's TD3 update (clipped double-Q critics with target policy smoothing, a delayed
+actor step and Polyak-averaged targets), its text mirrored with the two terms added to the actor
+loss. With both lambdas zero it is SB3's TD3 unchanged.
 """
 
 from __future__ import annotations
@@ -26,10 +26,10 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import torch
+import torch as th
 from stable_baselines3 import TD3
 from stable_baselines3.common.utils import polyak_update
-from torch.nn.functional import mse_loss
+from torch.nn import functional as F  # noqa: N812 (SB3's names: train() is SB3's text)
 
 
 class CapsTD3(TD3):
@@ -46,58 +46,76 @@ class CapsTD3(TD3):
         sigma = np.zeros(self.observation_space.shape[0], np.float32)
         for k, dim in enumerate(state_dims):
             sigma[dim] = caps_sigma[k % 2]
-        self.caps_noise_std = torch.as_tensor(sigma)
+        self.caps_noise_std = th.as_tensor(sigma)
 
-    def smoothness(self, observations: torch.Tensor, next_observations: torch.Tensor,
-                   dones: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def smoothness(self, observations: th.Tensor, next_observations: th.Tensor,
+                   dones: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         """(L_T, L_S) of the current actor on one batch."""
         actions = self.actor(observations)
         keep = 1.0 - dones.view(-1)
-        step = torch.linalg.vector_norm(actions - self.actor(next_observations), dim=1)
+        step = th.linalg.vector_norm(actions - self.actor(next_observations), dim=1)
         temporal = (step * keep).sum() / keep.sum().clamp(min=1.0)
-        noisy = observations + torch.randn_like(observations) * self.caps_noise_std
-        spatial = torch.linalg.vector_norm(actions - self.actor(noisy), dim=1).mean()
+        noisy = observations + th.randn_like(observations) * self.caps_noise_std
+        spatial = th.linalg.vector_norm(actions - self.actor(noisy), dim=1).mean()
         return temporal, spatial
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        """SB3's `TD3.train` statement for statement, plus the CAPS terms in the actor loss: SB3
+        has no hook into that loss. tests/test_caps.py checks that this is the installed SB3's
+        train() but for the CAPS `if`, and that SB3's train() is the one reviewed here."""
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+
         actor_losses, critic_losses = [], []
         for _ in range(gradient_steps):
             self._n_updates += 1
-            batch = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-            with torch.no_grad():
-                smoothing = (torch.randn_like(batch.actions) * self.target_policy_noise).clamp(
-                    -self.target_noise_clip, self.target_noise_clip)
-                next_actions = (self.actor_target(batch.next_observations) + smoothing).clamp(
+            replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            discounts = replay_data.discounts if replay_data.discounts is not None else self.gamma
+
+            with th.no_grad():
+                noise = replay_data.actions.clone().data.normal_(0, self.target_policy_noise)
+                noise = noise.clamp(-self.target_noise_clip, self.target_noise_clip)
+                next_actions = (self.actor_target(replay_data.next_observations) + noise).clamp(
                     -1, 1)
-                next_q = torch.cat(self.critic_target(batch.next_observations, next_actions),
-                                   dim=1).min(dim=1, keepdim=True).values
-                discount = self.gamma if batch.discounts is None else batch.discounts
-                target_q = batch.rewards + (1 - batch.dones) * discount * next_q
-            critic_loss = sum(mse_loss(q, target_q)
-                              for q in self.critic(batch.observations, batch.actions))
+                next_q_values = th.cat(self.critic_target(replay_data.next_observations,
+                                                          next_actions), dim=1)
+                next_q_values, _ = th.min(next_q_values, dim=1, keepdim=True)
+                target_q_values = (replay_data.rewards
+                                   + (1 - replay_data.dones) * discounts * next_q_values)
+
+            current_q_values = self.critic(replay_data.observations, replay_data.actions)
+            critic_loss = sum(F.mse_loss(current_q, target_q_values)
+                              for current_q in current_q_values)
+            assert isinstance(critic_loss, th.Tensor)
             critic_losses.append(critic_loss.item())
+
             self.critic.optimizer.zero_grad()
             critic_loss.backward()
             self.critic.optimizer.step()
 
-            if self._n_updates % self.policy_delay != 0:
-                continue
-            actor_loss = -self.critic.q1_forward(batch.observations,
-                                                 self.actor(batch.observations)).mean()
-            if self.caps_temporal > 0 or self.caps_spatial > 0:
-                temporal, spatial = self.smoothness(batch.observations, batch.next_observations,
-                                                    batch.dones)
-                actor_loss = actor_loss + self.caps_temporal * temporal + (
-                    self.caps_spatial * spatial)
-            actor_losses.append(actor_loss.item())
-            self.actor.optimizer.zero_grad()
-            actor_loss.backward()
-            self.actor.optimizer.step()
-            polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-            polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+            if self._n_updates % self.policy_delay == 0:
+                actor_loss = -self.critic.q1_forward(replay_data.observations,
+                                                     self.actor(replay_data.observations)).mean()
+                if self.caps_temporal > 0 or self.caps_spatial > 0:
+                    temporal, spatial = self.smoothness(replay_data.observations,
+                                                        replay_data.next_observations,
+                                                        replay_data.dones)
+                    actor_loss = actor_loss + self.caps_temporal * temporal + (
+                        self.caps_spatial * spatial)
+                actor_losses.append(actor_loss.item())
+
+                self.actor.optimizer.zero_grad()
+                actor_loss.backward()
+                self.actor.optimizer.step()
+
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+                polyak_update(self.critic_batch_norm_stats, self.critic_batch_norm_stats_target,
+                              1.0)
+                polyak_update(self.actor_batch_norm_stats, self.actor_batch_norm_stats_target,
+                              1.0)
+
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        if actor_losses:
+        if len(actor_losses) > 0:
             self.logger.record("train/actor_loss", np.mean(actor_losses))
         self.logger.record("train/critic_loss", np.mean(critic_losses))
