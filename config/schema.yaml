@@ -34,6 +34,7 @@ definitions:
     required: [x, y]
   trajectory:
     type: object
+    description: "A car path: straight segments between waypoints, each driven in vehicle.segment_s seconds (src/vtd3/sim/trajectories.py)."
     additionalProperties: false
     properties:
       waypoints:
@@ -118,6 +119,7 @@ properties:
 
   sim:
     type: object
+    description: "The closed loop's clocks and bounds: the physics rate, the control and log periods, the following distance and the largest speed command (src/vtd3/sim/flight.py, src/vtd3/loop/rollout.py)."
     additionalProperties: false
     default: {}
     properties:
@@ -130,6 +132,7 @@ properties:
 
   drone:
     type: object
+    description: "The F450 quadrotor PyBullet flies: mass, inertia, rotors, drag and start (src/vtd3/sim/quadrotor.py)."
     additionalProperties: false
     default: {}
     properties:
@@ -199,6 +202,7 @@ properties:
 
   camera:
     type: object
+    description: "The drone's camera (src/vtd3/sim/camera.py); the dataset's images have its size."
     additionalProperties: false
     default: {}
     properties:
@@ -213,6 +217,7 @@ properties:
 
   vehicle:
     type: object
+    description: "The car: its box, colour and the speed profile of every segment it drives (src/vtd3/sim/vehicle.py, src/vtd3/sim/trajectories.py)."
     additionalProperties: false
     default: {}
     properties:
@@ -232,6 +237,7 @@ properties:
 
   pd:
     type: object
+    description: "The PD baseline on the state (s1, s2), hand gains (src/vtd3/control/pd.py); also the base of td3.action residual and td3.warmup pd."
     additionalProperties: false
     default: {}
     properties:
