@@ -34,7 +34,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from closed_loop_yolo import camera_size
 
 from vtd3.config import load_config, merge
 from vtd3.control.pd import PDController
@@ -44,6 +43,16 @@ from vtd3.sim.flight import Flight
 from vtd3.sim.trajectories import CarPath
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def camera_size(text: str) -> tuple[int, int]:
+    """WIDTHxHEIGHT, e.g. 416x234."""
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"camera size {text!r}; expected WIDTHxHEIGHT, "
+                                         "e.g. 416x234") from None
+    return width, height
 
 
 def control_loop(cfg, perception_factory, steps: int, segmentation: bool, clock) -> dict:

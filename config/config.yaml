@@ -25,7 +25,7 @@ detector:
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
 # (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo
-# TD3 as variant Q of benchmarks/td3_variants.yaml (docs/td3.md): trained
+# TD3 as variant Q of research/td3_variants.yaml (docs/td3.md): trained
 # without rendering (projected boxes with the detector's fitted box error), cars driving in
 # half the episodes, the dense reward, the actor's output a correction to the hand PD's command
 # for the same state (td3.action residual, at most half of Max), smoothed by CAPS (temporal

@@ -263,7 +263,7 @@ properties:
         type: string
         enum: [projected, oracle]
         default: projected
-        description: "The boxes of the tuning rollouts. projected: the car's shape projected into the camera, no frame rendered (the TD3 fast path's; a tuning path has no wall, so it is the mask box within a pixel): a step costs its physics alone. oracle: the rendered mask box. benchmarks/pd_rank_yolo.py checks that gains rank the same with YOLO in the loop."
+        description: "The boxes of the tuning rollouts. projected: the car's shape projected into the camera, no frame rendered (the TD3 fast path's; a tuning path has no wall, so it is the mask box within a pixel): a step costs its physics alone. oracle: the rendered mask box. research/pd_rank_yolo.py checks that gains rank the same with YOLO in the loop."
       seed: {type: integer, minimum: 0, default: 0, description: "Seed of the tuning paths, the drone's start jitter on them and the sampler."}
 
   pd_front:

@@ -222,7 +222,7 @@
   reason: >-
     A PD acts on the change of the state and a velocity-form PI on s_t - s_t-1; with one frame
     the policy cannot see how fast the box moves, so it cannot tell a car that pulls away from
-    one that stands. With YOLO in the rollouts (benchmarks/td3_variants.yaml, variant D on
+    one that stands. With YOLO in the rollouts (research/td3_variants.yaml, variant D on
     seeds 0-3 against G on seeds 0-4) the second frame cut the mean Xdif by 26-51 % and the mean
     Ydif by 42-61 % on the four trajectories (docs/td3.md).
   when: {td3.frame_stack: 2}
@@ -391,7 +391,7 @@
     Optuna's TPE sampler searched (controller pd_tuned, rule tune_pd; budget in pd_search) on
     seeded random multi-leg tuning paths that no evaluated or held-out trajectory is, minimising
     Xdif + Ydif with JvX and JvY at most those of the hand gains there, the boxes projected from
-    the car's shape instead of rendered (benchmarks/pd_rank_yolo.py checks the ranking with YOLO).
+    the car's shape instead of rendered (research/pd_rank_yolo.py checks the ranking with YOLO).
     Where the search keeps the hand gains, pd_tuned is pd: its rollouts copy pd's logs of the
     same trajectories and seeds instead of flying the same PD again.
   reason: >-

@@ -19,7 +19,7 @@ def config_with(**overlay: object) -> Config:
 # The training recipe the env and TD3 unit tests are about: boxes from the perception each test
 # passes (rendered frames), parked cars, the paper's reward form, one observation, the command
 # itself as the action, no CAPS. The study's config/config.yaml trains otherwise (variant P of
-# benchmarks/td3_variants.yaml); the fast path, moving cars, the dense reward, stacking, the
+# research/td3_variants.yaml); the fast path, moving cars, the dense reward, stacking, the
 # residual on PD and CAPS each have tests of their own.
 RENDERED_TRAINING = {
     "env": {"box": "perception", "box_noise": "none", "moving_fraction": 0.0},

@@ -146,13 +146,14 @@ DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 
 @pytest.fixture(scope="module")
 def repo_copy(tmp_path_factory) -> Path:
-    """The working tree as git sees it, without tests, benchmarks or any results: the dry runs
-    parse this copy's Snakefile and import its src/ (workflow/rules/common.smk puts it first)."""
+    """The working tree as git sees it, without tests, benchmarks, research or any results: the
+    dry runs parse this copy's Snakefile and import its src/ (workflow/rules/common.smk puts it
+    first)."""
     work = tmp_path_factory.mktemp("wf")
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
                            capture_output=True, check=True).stdout.decode().split("\0")
     for name in filter(None, files):
-        if name.startswith(("paper/results/", "tests/", "benchmarks/")):
+        if name.startswith(("paper/results/", "tests/", "benchmarks/", "research/")):
             continue
         if (ROOT / name).is_file():
             (work / name).parent.mkdir(parents=True, exist_ok=True)

@@ -2,7 +2,7 @@
 process's memory, PyBullet clients and file descriptors where they were (issue 14).
 
 A TD3 training makes one env, a rollout one `Flight`, but a benchmark or a test makes hundreds in
-one process (benchmarks/td3_variant.py trains and flies every variant in two workers), so a
+one process (research/td3_variant.py trains and flies every variant in two workers), so a
 client that is never disconnected or a buffer that outlives its world would add up there.
 
 How memory is read. VmRSS of /proc/self/status, after `gc.collect()` and glibc's `malloc_trim(0)`.

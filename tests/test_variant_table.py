@@ -1,26 +1,26 @@
-"""The variant tables of docs/td3.md: built from the seeds benchmarks/td3_variant.py keeps in the
+"""The variant tables of docs/td3.md: built from the seeds research/td3_variant.py keeps in the
 repository, never typed in, and refused when a kept seed ran another recipe; and
-benchmarks/compare_runs.py, which compares two runs' metrics as the rollout test bounds them."""
+research/compare_runs.py, which compares two runs' metrics as the rollout test bounds them."""
 
 from __future__ import annotations
 
 import json
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))
+from research.compare_runs import METRICS, compare
+from research.kept import read_variants
+from research.td3_variant import learning_curve, run_seed
+from research.variant_table import HEADER, table
 
-from td3_variant import learning_curve, read_variants, run_seed  # noqa: E402
-from variant_table import HEADER, table  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 TRAJECTORIES = ["triangular", "square", "sawtooth", "square_wave"]
-KEPT = ROOT / "benchmarks/variants"
+KEPT = ROOT / "research/variants"
 VARIANT_DOC = ROOT / "docs/td3.md"
 
 
@@ -105,10 +105,10 @@ def doc_rows() -> list[tuple[str, list[int], str]]:
 
 def test_doc_variant_rows_are_the_kept_seeds_means():
     """Each TD3 row of docs/td3.md, and the PD row above it, is what variant_table.py prints
-    from benchmarks/variants for that variant's seeds now, to every digit."""
+    from research/variants for that variant's seeds now, to every digit."""
     rows = doc_rows()
     assert rows, "docs/td3.md has no variant table"
-    sets = {v["name"]: v["set"] for v in read_variants(ROOT / "benchmarks/td3_variants.yaml")}
+    sets = {v["name"]: v["set"] for v in read_variants(ROOT / "research/td3_variants.yaml")}
     doc = VARIANT_DOC.read_text()
     for name, seeds, line in rows:
         pd_row, td3_row = table([name], KEPT, sets, seeds)[2:]
@@ -117,10 +117,8 @@ def test_doc_variant_rows_are_the_kept_seeds_means():
 
 
 def test_compare_runs_flags_what_the_rollout_test_would_fail():
-    """benchmarks/compare_runs.py: seed means over the seeds both runs flew, and a change
+    """research/compare_runs.py: seed means over the seeds both runs flew, and a change
     flagged only past both of tests/test_rollout.py's bounds (25 % and 0.003)."""
-    from compare_runs import METRICS, compare
-
     def run(xdif: list[float], zdif: float, seeds=(0, 1)) -> pd.DataFrame:
         rows = [{"trajectory": "square", "controller": "pd", "seed": s,
                  **dict.fromkeys(METRICS, 1.0), "Xdif": x, "Zdif": zdif}

@@ -18,7 +18,7 @@ bound with equality, so the search returns them at worst.
 
 Boxes. The tuning rollouts see the projected box (`perception/projected.py`, no frame rendered:
 a tuning path has no wall, so it is the mask box within a pixel) or the rendered mask box
-(`oracle`). benchmarks/pd_rank_yolo.py checks that gains rank the same with YOLO in the loop.
+(`oracle`). research/pd_rank_yolo.py checks that gains rank the same with YOLO in the loop.
 
 The result is `gains.json`, which the `pd_tuned` rollouts read through `read_gains`: a damaged
 file stops the job that reads it with the file named.

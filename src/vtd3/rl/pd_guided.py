@@ -4,7 +4,7 @@ steps (td3.pd_share), so that PD's actions land in the replay buffer.
 The paper fills stage 1 with uniformly random actions. A critic trained from those, and then
 from its own policy with a noise that decays within a thousand steps, has seen few of the
 actions a tracking controller takes on the states where it tracks. On variant G's policies
-(`benchmarks/training_env_return.py --branches`, numbers in docs/td3.md) flying PD's command
+(`python -m research.training_env_return --branches`, numbers in docs/td3.md) flying PD's command
 once, then the policy, gains a little, while the critic ranks it well below the policy's own:
 the actor's greedy step does not move toward PD's law although PD's flights return more.
 With `warmup: pd` the PD baseline flies stage 1, with the stage-2 noise's initial std added

@@ -1,11 +1,11 @@
 """Train TD3 variants on several seeds and fly them against PD: the rows of docs/td3.md's table.
 
-    nice -n 10 python benchmarks/td3_variant.py --name NAME [--set '{td3: {...}}']
-    nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
+    nice -n 10 python -m research.td3_variant --name NAME [--set '{td3: {...}}']
+    nice -n 10 python -m research.td3_variant --variants research/td3_variants.yaml
         [--only NAME ...] [--seeds 0 1 2 3 4] [--jobs 2] [--perception oracle|yolo]
-        [--detector benchmarks/variants/detector/best.pt]
-        [--box-noise benchmarks/variants/detector/box_noise.json]
-        [--out results/variants] [--keep benchmarks/variants]
+        [--detector research/variants/detector/best.pt]
+        [--box-noise research/variants/detector/box_noise.json]
+        [--out results/variants] [--keep research/variants]
 
 A variant is config/config.yaml with the YAML mapping of its `set` merged on top; --variants
 reads {base, variants: [{name, set}]}, each set merged onto the base. Every seed trains with
@@ -15,7 +15,7 @@ the same seeds once per perception (kept under KEEP/pd_<perception>). All (varia
 jobs share one pool of --jobs worker processes, one thread each.
 
 The detector is a trained best.pt, by default the one kept in the repository beside the seeds
-(benchmarks/variants/detector: the weights, the box-noise fit of its validation images and
+(research/variants/detector: the weights, the box-noise fit of its validation images and
 its val metrics), exported once to OUT/detector for config.yaml's detector.runtime. A detector
 trained again in a new checkout is another detector (PD's means move by up to 0.6 m), so every
 kept seed records the SHA-256 of the weights it flew with and a table never mixes two.
@@ -29,7 +29,7 @@ at most 10 % above, JvX and JvY at most 25 % above).
 Kept in the repository as each seed finishes, under KEEP/NAME/seed{N} (and KEEP/pd_PERCEPTION):
 metrics.csv, seed.json with the variant's set, the perception and the commit that ran it, and
 curve.csv, the training log's means per 1000 steps. results/ goes with the machine; these few
-kB a seed are what benchmarks/variant_table.py builds docs/td3.md's table from, and a seed kept
+kB a seed are what research/variant_table.py builds docs/td3.md's table from, and a seed kept
 with the variant's set, perception and detector is not run again, on any machine.
 """
 
@@ -46,27 +46,20 @@ from pathlib import Path
 
 import pandas as pd
 import yaml
-from variant_table import means
 
+from research.kept import means, read_variants
 from vtd3.analysis.metrics import command_diagnostics, tracking_metrics
 from vtd3.analysis.tables import QUALITY_BAR as BAR
 from vtd3.config import load_config, merge, read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-KEPT_DETECTOR = ROOT / "benchmarks/variants/detector"
+KEPT_DETECTOR = ROOT / "research/variants/detector"
 SHOWN = ["Xdif", "Ydif", "JvX", "JvY", "JrmsX", "JrmsY", "chatter_x", "chatter_y", "flips_x",
          "flips_y", "seen_visible"]
 
 
-def read_variants(path: Path) -> list[dict]:
-    """The variants of a {base, variants: [{name, set}]} file, each set merged onto the base."""
-    spec = yaml.safe_load(path.read_text())
-    return [{"name": v["name"], "set": merge(spec.get("base") or {}, v["set"] or {})}
-            for v in spec["variants"]]
-
-
 # The frames every kept seed trained and flew with, and the kept detector
-# (benchmarks/variants/detector) was trained and validated on, and the precision it flew in:
+# (research/variants/detector) was trained and validated on, and the precision it flew in:
 # config.yaml's camera and precision may differ (the study renders at the detector's input size
 # and runs it in int8), the variants keep theirs.
 CAMERA = {"width": 640, "height": 360}
@@ -141,7 +134,7 @@ def commit() -> str:
     head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
                           capture_output=True).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
-                            ":!benchmarks/variants"],  # a rerun's kept files are no code
+                            ":!research/variants"],  # a rerun's kept files are no code
                            cwd=ROOT, text=True, capture_output=True).stdout.strip()
     return head + ("+" if dirty else "")
 
@@ -258,7 +251,7 @@ def main() -> None:
     parser.add_argument("--box-noise", default=str(KEPT_DETECTOR / "box_noise.json"),
                         help="the box-noise fit of that detector (rule fit_box_noise)")
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants")
-    parser.add_argument("--keep", type=Path, default=ROOT / "benchmarks/variants",
+    parser.add_argument("--keep", type=Path, default=ROOT / "research/variants",
                         help="where each finished seed's metrics are kept (in the repository)")
     args = parser.parse_args()
     if args.variants:

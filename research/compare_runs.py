@@ -1,7 +1,7 @@
 """One controller's metrics in two study runs, side by side: has a change of the loop (frame size,
 detector, runtime) moved what the controller does?
 
-    python benchmarks/compare_runs.py BEFORE/tables/metrics.csv AFTER/tables/metrics.csv
+    python -m research.compare_runs BEFORE/tables/metrics.csv AFTER/tables/metrics.csv
         [--controller pd] [--tolerance 25] [--floor 0.003]
 
 Prints, per trajectory and metric, the seed mean of each run and the change in per cent, and

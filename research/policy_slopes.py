@@ -1,9 +1,9 @@
 """What a trained TD3 policy's map says in numbers, beside the PD it is compared with.
 
-    python benchmarks/policy_slopes.py --variant NAME [--seeds 0 1 2 3 4]
-        [--variants benchmarks/td3_variants.yaml] [--models results/variants]
+    python -m research.policy_slopes --variant NAME [--seeds 0 1 2 3 4]
+        [--variants research/td3_variants.yaml] [--models results/variants]
 
-For each seed's model (MODELS/NAME/seed{N}/model.zip, as benchmarks/td3_variant.py leaves it)
+For each seed's model (MODELS/NAME/seed{N}/model.zip, as research/td3_variant.py leaves it)
 the policy map of Fig. 17 (src/vtd3/analysis/figures/policy_map.py: the command over a grid of
 (s1, s2) from rest) and, for the same grid, PD's command from rest (the pd section's gains).
 Printed per seed, in m/s:
@@ -26,8 +26,9 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-from td3_variant import read_variants, variant_config
 
+from research.kept import read_variants
+from research.td3_variant import variant_config
 from vtd3.analysis.figures.policy_map import S1, S2, policy_map
 from vtd3.control.pd import PDController
 from vtd3.control.td3 import residual_base
@@ -70,7 +71,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variant", required=True)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    parser.add_argument("--variants", type=Path, default=ROOT / "benchmarks/td3_variants.yaml")
+    parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
     parser.add_argument("--models", type=Path, default=ROOT / "results/variants")
     args = parser.parse_args()
     sets = {v["name"]: v["set"] for v in read_variants(args.variants)}
@@ -84,7 +85,7 @@ def main() -> None:
     for seed in args.seeds:
         model = args.models / args.variant / f"seed{seed}" / "model.zip"
         if not model.is_file():
-            raise SystemExit(f"no model {model}: train it with benchmarks/td3_variant.py")
+            raise SystemExit(f"no model {model}: train it with python -m research.td3_variant")
         grid = policy_map(model, cfg.td3, max_speed, residual_base(cfg))
         rows[f"seed {seed}"] = summary(grid, pd, max_speed)
     keys = list(rows["PD"])

@@ -1,7 +1,7 @@
 """PD with YOLOv8 + BoT-SORT perception on the evaluation trajectories, against PD with the
 oracle: tracking errors, how often the car was seen, and how often the target id changed.
 
-    nice -n 10 python benchmarks/closed_loop_yolo.py [--weights results/detector/weights/best.pt]
+    nice -n 10 python -m research.closed_loop_yolo [--weights results/detector/weights/best.pt]
         [--trajectories triangular square sawtooth square_wave] [--seeds 0 1] [--out DIR]
         [--yolo torch:2 openvino:2 openvino:4] [--camera 640x360 416x234]
         [--set '{pd: {kp: [23.5, 20.0]}}'] [--no-oracle]
@@ -29,6 +29,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from benchmarks.bench_control_step import camera_size
 from vtd3.analysis.metrics import tracking_metrics
 from vtd3.config import load_config, merge, read_yaml
 from vtd3.loop.evaluation import make_controller, make_perception
@@ -74,16 +75,6 @@ def main() -> None:
         cfg = load_config(merge(base.raw, {"camera": {"width": width, "height": height}}))
         fly(cfg, args, out, f"{width}x{height}")
     print(f"logs in {out}")
-
-
-def camera_size(text: str) -> tuple[int, int]:
-    """WIDTHxHEIGHT, e.g. 416x234."""
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"camera size {text!r}; expected WIDTHxHEIGHT, "
-                                         "e.g. 416x234") from None
-    return width, height
 
 
 def fly(cfg, args: argparse.Namespace, out: Path, camera: str) -> None:

@@ -1,6 +1,6 @@
 # The TD3 variants of docs/td3.md's table (issue 11): each is config/config.yaml with `base` and
 # then its own `set` merged on top, one ingredient added per row. Run:
-#   nice -n 10 python benchmarks/td3_variant.py --variants benchmarks/td3_variants.yaml
+#   nice -n 10 python -m research.td3_variant --variants research/td3_variants.yaml
 # `base` is the fast path with the study's observation and reward (parked cars, the paper's
 # reward form with Rstability reachable on each axis), 10000 steps with four gradient steps
 # per step collected, so the rows do not move when config/config.yaml does.

@@ -1,8 +1,8 @@
 """PD and a trained TD3 policy in TD3's own training env, on the same placements: whose return
 is higher under the reward TD3 was trained on?
 
-    nice -n 10 python benchmarks/training_env_return.py --variant G_moving_dense_caps_stack2 \
-        [--variants benchmarks/td3_variants.yaml] [--model results/variants/NAME/seed0/model.zip]
+    nice -n 10 python -m research.training_env_return --variant G_moving_dense_caps_stack2 \
+        [--variants research/td3_variants.yaml] [--model results/variants/NAME/seed0/model.zip]
         [--episodes 40] [--seed 0]
 
 This separates the two ways TD3 can lose to PD. If PD's return in the training env is higher
@@ -12,10 +12,11 @@ the reward asks for something else than what the rollouts measure, and no traini
 that. Episode k is reset with seed (seed + k) for every controller, so the placements and the
 moving cars' paths are the same; the projected boxes draw their noise from the same seed.
 
-The variant's config is the one benchmarks/td3_variant.py trains it with (its read_variants and
-variant_config: config/config.yaml, the variants file's base, the variant's set). Printed per
-controller: the mean undiscounted and discounted (td3.gamma) return per episode, the episodes
-that lost the car, the mean of the dense reward's terms and of |s1| and |s2|.
+The variant's config is the one research/td3_variant.py trains it with (research.kept's
+read_variants and its variant_config: config/config.yaml, the variants file's base, the
+variant's set). Printed per controller: the mean undiscounted and discounted (td3.gamma) return
+per episode, the episodes that lost the car, the mean of the dense reward's terms and of |s1|
+and |s2|.
 
 Then, on the states the policy visits (PD shadowing it on the same boxes), where the
 optimisation fails: its critic's value of the policy's own action against the discounted
@@ -40,8 +41,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from td3_variant import read_variants, variant_config
 
+from research.kept import read_variants
+from research.td3_variant import variant_config
 from vtd3.control.pd import PDController
 from vtd3.control.td3 import TD3Controller, action_for_command
 from vtd3.loop.evaluation import make_training_perception
@@ -51,7 +53,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def variant_of(variants: Path, name: str):
-    """The config td3_variant.py trains `name` with (the perception plays no part here)."""
+    """The config research.td3_variant trains `name` with (the perception plays no part here)."""
     by_name = {v["name"]: v["set"] for v in read_variants(variants)}
     if name not in by_name:
         raise SystemExit(f"--variant {name!r} is not in {variants}; it has {sorted(by_name)}")
@@ -214,7 +216,7 @@ def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--variants", type=Path, default=ROOT / "benchmarks/td3_variants.yaml")
+    parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
     parser.add_argument("--variant", required=True)
     parser.add_argument("--model", type=Path, help="default: results/variants/VARIANT/seedN")
     parser.add_argument("--episodes", type=int, default=40)

@@ -1,6 +1,6 @@
 """The PD baseline flown in TD3's training environment: what the issue's bar asks of a policy.
 
-    nice -n 10 python benchmarks/pd_training_env.py [--perception oracle] [--steps 400]
+    nice -n 10 python -m research.pd_training_env [--perception oracle] [--steps 400]
         [--weights results/detector/weights/best.pt]
 
 The bar is a mean |s1| < 0.05 and |s2| < 0.1 over the last 200 training steps, relocations

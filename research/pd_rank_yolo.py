@@ -7,7 +7,7 @@ frames, and prints both scores side by side and Spearman's rank correlation of t
 (Xdif + Ydif) and of the jitter (JvX + JvY) between the two. It also times one tuning rollout
 each way, the cost the search saves.
 
-    python benchmarks/pd_rank_yolo.py --gains 6 \
+    python -m research.pd_rank_yolo --gains 6 \
         --trials results/controller/pd_tuned/trials.csv \
         --weights results/detector/weights/best.pt     # a symlink to a trained detector works
 

@@ -1,8 +1,8 @@
-"""docs/td3.md's variant tables, from the seeds benchmarks/td3_variant.py kept: one markdown row
+"""docs/td3.md's variant tables, from the seeds research/td3_variant.py kept: one markdown row
 per variant and one for PD, each the mean over the variant's seeds per trajectory.
 
-    python benchmarks/variant_table.py NAME [NAME ...] [--seeds 0 1 2 3 4]
-        [--kept benchmarks/variants] [--variants benchmarks/td3_variants.yaml]
+    python -m research.variant_table NAME [NAME ...] [--seeds 0 1 2 3 4]
+        [--kept research/variants] [--variants research/td3_variants.yaml]
 
 Rows: Xdif, Ydif, JvX, JvY per trajectory (in the order flown), the range over the trajectories
 of the command's chatter and sign flips per axis and of the share of frames with the car seen
@@ -18,11 +18,11 @@ perception or a detector trained again into a row.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import pandas as pd
 
+from research.kept import kept_seeds, means, read_variants, records
 from vtd3.analysis.tables import QUALITY_BAR as BAR
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,24 +30,6 @@ MEANS = ["Xdif", "Ydif", "JvX", "JvY"]
 RANGES = [("chatter_x", "chatter_y"), ("flips_x", "flips_y")]
 HEADER = ("| controller (variant) | seeds | Xdif (m) | Ydif (m) | JvX (m/s) | JvY (m/s) | "
           "chatter x; y (m/s per step) | sign flips x; y | seen when visible | bar |")
-
-
-def kept_seeds(folder: Path) -> list[int]:
-    """The seeds kept whole in `folder` (seed.json is written last)."""
-    return sorted(int(p.parent.name.removeprefix("seed")) for p in folder.glob("seed*/seed.json"))
-
-
-def records(folder: Path, seeds: list[int]) -> list[dict]:
-    missing = [s for s in seeds if not (folder / f"seed{s}" / "seed.json").exists()]
-    if missing:
-        raise SystemExit(f"{folder}: seeds {missing} are not kept; run td3_variant.py")
-    return [json.loads((folder / f"seed{s}" / "seed.json").read_text()) for s in seeds]
-
-
-def means(folder: Path, seeds: list[int]) -> pd.DataFrame:
-    records(folder, seeds)
-    runs = pd.concat(pd.read_csv(folder / f"seed{s}" / "metrics.csv") for s in seeds)
-    return runs.groupby("trajectory", sort=False).mean(numeric_only=True)
 
 
 def seeds_label(seeds: list[int]) -> str:
@@ -83,7 +65,7 @@ def table(names: list[str], kept: Path, variants: dict[str, dict],
     for name in names:
         chosen[name] = seeds or kept_seeds(kept / name)
         if not chosen[name]:
-            raise SystemExit(f"{kept / name}: no seed kept; run td3_variant.py")
+            raise SystemExit(f"{kept / name}: no seed kept; run python -m research.td3_variant")
         for record in records(kept / name, chosen[name]):
             if name in variants and record["set"] != variants[name]:
                 raise SystemExit(f"{kept / name}/seed{record['seed']} was run with another set "
@@ -110,12 +92,10 @@ def table(names: list[str], kept: Path, variants: dict[str, dict],
 
 
 def main() -> None:
-    from td3_variant import read_variants
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="+")
-    parser.add_argument("--kept", type=Path, default=ROOT / "benchmarks/variants")
-    parser.add_argument("--variants", type=Path, default=ROOT / "benchmarks/td3_variants.yaml")
+    parser.add_argument("--kept", type=Path, default=ROOT / "research/variants")
+    parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
     parser.add_argument("--seeds", type=int, nargs="+", help="these seeds of every variant")
     args = parser.parse_args()
     sets = {v["name"]: v["set"] for v in read_variants(args.variants)}

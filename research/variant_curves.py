@@ -1,10 +1,10 @@
 """The learning curves of the kept variants: mean reward a step per 1000 training steps, one
 line per seed, one panel per variant, with the stage boundaries marked.
 
-    python benchmarks/variant_curves.py NAME [NAME ...] [--kept benchmarks/variants]
+    python -m research.variant_curves NAME [NAME ...] [--kept research/variants]
         [--out results/variants/curves.png]
 
-Reads KEPT/NAME/seedN/curve.csv (written by benchmarks/td3_variant.py as each seed finishes).
+Reads KEPT/NAME/seedN/curve.csv (written by research/td3_variant.py as each seed finishes).
 A variant's reward form sets the scale, so compare panels of one form only.
 """
 
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="+")
-    parser.add_argument("--kept", type=Path, default=ROOT / "benchmarks/variants")
+    parser.add_argument("--kept", type=Path, default=ROOT / "research/variants")
     parser.add_argument("--out", type=Path, default=ROOT / "results/variants/curves.png")
     args = parser.parse_args()
     fig, axes = plt.subplots(1, len(args.names), figsize=(4.2 * len(args.names), 3.2),
@@ -33,7 +33,8 @@ def main() -> None:
     for ax, name in zip(axes[0], args.names, strict=True):
         curves = sorted((args.kept / name).glob("seed*/curve.csv"))
         if not curves:
-            raise SystemExit(f"{args.kept / name}: no curve.csv kept; run td3_variant.py")
+            raise SystemExit(f"{args.kept / name}: no curve.csv kept; "
+                             "run python -m research.td3_variant")
         for path in curves:
             curve = pd.read_csv(path)
             ax.plot(curve["step_end"], curve["reward"], marker=".", label=path.parent.name)
