@@ -17,7 +17,7 @@ def ablation_perception_inputs(wildcards):
 def ablation_controller_inputs(wildcards):
     """controller_inputs, pd's log (which a pd_tuned run with the hand gains copies) being the
     ablation's own under the same perception, not the study's."""
-    rollouts = ABLATION.format(perception=wildcards.perception) + "/rollouts"
+    rollouts = f"{ABLATION}/rollouts".format(perception=wildcards.perception)
     return controller_inputs(wildcards, rollouts)
 
 
