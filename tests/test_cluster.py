@@ -70,11 +70,16 @@ def parse_dry_run(text: str) -> list[Job]:
     return jobs
 
 
-def slurm_dry_run(repo: Path, *configfiles: str, targets: tuple[str, ...] = ()) -> list[Job]:
+def slurm_dry_run(repo: Path, *configfiles: str, targets: tuple[str, ...] = (),
+                  config: tuple[str, ...] = ()) -> list[Job]:
+    """The jobs of a dry run of the SLURM profile on `configfiles`, with `config` overrides
+    (`--config KEY=VALUE`)."""
     if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
         pytest.fail("snakemake-executor-plugin-slurm is missing: pip install -e '.[test]'")
+    overrides = ["--config", *config] if config else []
     proc = subprocess.run(
         [SNAKEMAKE, *targets, "-n", "--workflow-profile", PROFILE, "--configfile", *configfiles,
+         *overrides,
          "--default-resources", f"slurm_account={ACCOUNT}", f"slurm_partition={PARTITION}"],
         cwd=repo, env={**os.environ, "PYTHONPATH": str(repo / "src")}, capture_output=True,
         text=True, timeout=300)
@@ -126,7 +131,7 @@ def test_every_job_declares_memory_and_time_and_gets_the_users_account(paper_job
         assert int(job.resources["runtime"]) >= 10, job
         assert job.resources["slurm_account"] == ACCOUNT
         assert job.resources["slurm_partition"] == PARTITION
-        # The config has no device key and every model runs on device "cpu": no GPU asked.
+        # device auto (the default) asks for no GPU: the planner cannot know where a job lands.
         assert not {"gpu", "gres", "slurm_extra"} & set(job.resources), job
 
 
@@ -164,6 +169,45 @@ def test_detector_td3_and_rollout_resources(paper_jobs):
     for job in videos:
         assert job.wildcards["seed"] == str(cfg.seeds[0]) and job.threads == 1
         assert int(job.resources["runtime"]) > max(minutes[job.wildcards["trajectory"]])
+
+
+# The jobs that run torch: the detector's training and Fig. 9 (and its box noise on the fast
+# path), the TD3 trainings, and the rollouts and videos that fly TD3 or the detector.
+TORCH_RULES = {"train_detector", "fit_box_noise", "fig09_detections", "train_td3", "rollout",
+               "comparison_video"}
+
+
+def test_a_cuda_study_asks_a_gpu_for_its_torch_jobs_and_no_other(repo, paper_jobs):
+    """The paper's recipe on a GPU (its detector runs in torch), planned on this host, which has
+    no GPU: the planner reads the configured name and never asks CUDA."""
+    jobs = slurm_dry_run(repo, PAPER, config=("device=cuda",))
+    assert {j.rule for j in jobs} == {j.rule for j in paper_jobs}
+    asked = {j.rule for j in jobs if "gpu" in j.resources}
+    assert asked == TORCH_RULES - {"fit_box_noise"}  # the paper renders its training frames
+    for job in jobs:
+        if job.rule in asked:
+            assert job.resources["gpu"] == "1", job
+        assert not {"gres", "gpu_model", "slurm_extra"} & set(job.resources), job
+    # The detector's time limit comes from a GPU's assumed pace, a tenth of the CPU's.
+    [gpu], [cpu] = by_rule(jobs, "train_detector"), by_rule(paper_jobs, "train_detector")
+    assert int(gpu.resources["runtime"]) < int(cpu.resources["runtime"]) / 5
+
+
+def test_on_a_gpu_a_rollout_asks_for_one_only_where_it_runs_torch(repo, tmp_path):
+    """With the oracle's boxes, a PD rollout runs no torch and asks for no GPU; TD3's does, as
+    do the trainings and the detector's jobs, which the study still builds."""
+    overlay = tmp_path / "cuda_oracle.yaml"
+    overlay.write_text("device: cuda\nperception: oracle\n"
+                       "detector: {runtime: torch, precision: fp32}\n")
+    jobs = slurm_dry_run(repo, "config/config.yaml", str(overlay))
+    rollouts = by_rule(jobs, "rollout")
+    for job in rollouts:
+        assert ("gpu" in job.resources) == (job.wildcards["controller"] == "td3"), job
+    assert {"pd", "pd_tuned", "td3"} == {j.wildcards["controller"] for j in rollouts}
+    asked = {j.rule for j in jobs if "gpu" in j.resources}
+    assert asked == TORCH_RULES
+    for job in by_rule(jobs, "comparison_video"):  # PD | TD3: TD3 runs torch
+        assert job.resources["gpu"] == "1"
 
 
 @pytest.fixture(scope="module")

@@ -10,6 +10,13 @@
 # (sinfo). Each rule declares its threads (sbatch --cpus-per-task) and resources mem_mb (--mem)
 # and runtime in minutes (--time), scaled from the config's sizes (workflow/rules/resources.smk),
 # so nothing here names a rule.
+#
+# On GPUs: add `--config device=cuda` (with a config whose detector runs in torch, as
+# config/paper.yaml's does). The jobs that run torch then declare gpu=1, which the plugin submits
+# as --gpus=1; the others ask for none. Where GPUs sit in a partition of their own, give the
+# plugin a partition file (--slurm-partition-config FILE, the partitions' limits, max_gpu among
+# them) in place of slurm_partition: it sends each job to a partition that fits, the GPU jobs to
+# one with GPUs. device auto asks for no GPU: the planner cannot know where a job will land.
 executor: slurm
 # Jobs queued or running at once.
 jobs: 100

@@ -25,6 +25,7 @@ rule ablation_rollout:
     resources:
         mem_mb=job_mem_mb,
         runtime=ablation_rollout_runtime,
+        gpu=ablation_rollout_gpu,
     conda:
         "../envs/vtd3.yaml"
     params:

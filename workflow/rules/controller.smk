@@ -13,6 +13,8 @@ rule train_td3:
     output:
         model=f"{RESULTS}/controller/td3/seed{{seed}}/model.zip",
         training_csv=f"{RESULTS}/controller/td3/seed{{seed}}/training.csv",
+        # SB3's logger: each update round's actor and critic losses (src/vtd3/rl/training.py).
+        progress_csv=f"{RESULTS}/controller/td3/seed{{seed}}/progress.csv",
         provenance=f"{RESULTS}/controller/td3/seed{{seed}}/provenance.json",
     log:
         f"{RESULTS}/logs/train_td3/seed{{seed}}.log",
@@ -22,6 +24,7 @@ rule train_td3:
     resources:
         mem_mb=job_mem_mb,
         runtime=td3_runtime,
+        gpu=torch_gpu,
     # The trainings are the longest jobs after the detector: start them before the rollouts.
     priority: 10
     conda:

@@ -25,6 +25,7 @@ rule train_detector:
     resources:
         mem_mb=detector_mem_mb,
         runtime=detector_runtime,
+        gpu=torch_gpu,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -36,7 +37,8 @@ rule train_detector:
 
 # The CPU inference model of detector.runtime (OpenVINO by default) that the rollouts and the
 # TD3 training run, and its val metrics beside best.pt's (export_metrics.json; the job fails if
-# mAP50 or mAP50-95 moved by more than 0.01). No rule where runtime is torch: best.pt runs as is.
+# mAP50 or mAP50-95 moved by more than 0.01). No rule where runtime is torch: best.pt runs as is
+# (on a GPU it must: the config refuses device cuda with openvino or onnx). A CPU job.
 if CFG.detector.runtime != "torch":
 
     rule export_detector:
@@ -91,6 +93,7 @@ rule fit_box_noise:
     resources:
         mem_mb=job_mem_mb,
         runtime=detection_runtime,
+        gpu=torch_gpu,
     # Every TD3 training on the fast path waits for it.
     priority: 20
     conda:
@@ -148,6 +151,7 @@ rule fig09_detections:
     resources:
         mem_mb=job_mem_mb,
         runtime=light_runtime,
+        gpu=torch_gpu,
     conda:
         "../envs/vtd3.yaml"
     script:

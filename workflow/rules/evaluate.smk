@@ -16,6 +16,7 @@ rule rollout:
     resources:
         mem_mb=job_mem_mb,
         runtime=rollout_runtime,
+        gpu=rollout_gpu,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -61,6 +62,7 @@ rule pd_front_point:
     resources:
         mem_mb=job_mem_mb,
         runtime=pd_front_runtime,
+        gpu=lambda wildcards: gpu_ask(["pd"], CFG.perception),
     conda:
         "../envs/vtd3.yaml"
     params:

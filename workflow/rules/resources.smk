@@ -1,14 +1,19 @@
-# What each job asks a cluster scheduler for beyond its threads (set on each rule): memory (mem_mb)
-# and a time limit (runtime, minutes). Both follow the config's sizes, from the times and memory
-# measured on the 2-core reference machine (docs/performance.md), so that profiles/slurm needs
-# no edit per job and config/paper.yaml asks for more than the study. A local run ignores them
-# (no --resources caps mem_mb or runtime there).
+# What each job asks a cluster scheduler for beyond its threads (set on each rule): memory (mem_mb),
+# a time limit (runtime, minutes) and, on a GPU, the GPU (gpu). All follow the config, the times
+# and memory from those measured on the 2-core reference machine (docs/performance.md), so that
+# profiles/slurm needs no edit per job and config/paper.yaml asks for more than the study. A local
+# run ignores them (no --resources caps mem_mb, runtime or gpu there).
 #
-# None of the jobs asks for a GPU. The config has no device key, and the detector, the tracker
-# and TD3 run on device "cpu" (src/vtd3/perception/detector.py, src/vtd3/rl/training.py).
+# A GPU is asked for where the config's device names one (cuda, cuda:N), by every job that runs
+# torch: the detector's training, its box noise and Fig. 9, the TD3 trainings, and the rollouts
+# and videos that fly TD3 or the detector (`gpu_ask`). snakemake-executor-plugin-slurm passes
+# gpu=1 on as sbatch --gpus=1. Planning reads the configured name alone (vtd3.device), so a dry
+# run on a login node without a GPU plans a cuda study; device auto asks for none (on a cluster,
+# set device: cuda). The export to OpenVINO or ONNX is a CPU job (vtd3.perception.export).
 import math
 import re
 
+from vtd3.device import asks_for_gpu  # noqa: E402
 from vtd3.sim.trajectories import CarPath  # noqa: E402
 
 # A cluster node may be slower or busier than the reference machine: a time limit is this many
@@ -39,6 +44,39 @@ TRAIN_IMAGE_MB = 65
 # model yaml is taken as the largest.
 YOLO_SCALES = {"n": (1.0, 1.0), "s": (3.3, 1.5), "m": (9.1, 2.5), "l": (19.0, 4.0),
                "x": (29.6, 5.0)}
+# A GPU's times, NOT MEASURED (no GPU was available to this project); the paper gives only its
+# loop's detection-to-action time, about 0.05 s for YOLOv8l at 640 px on an RTX 4070 Ti Super.
+# Assumed, on the safe side: the detector's training and its passes over the dataset run
+# GPU_SPEEDUP times the reference CPU's pace (a GPU is usually far faster at convolutions; the
+# training's data loading stays on one CPU thread, workers=0); one detection in the loop, at
+# batch 1, takes at least GPU_DETECT_S, its launch and copy latency; a TD3 gradient step of the
+# 2 x 64 networks takes GPU_GRADIENT_S, twice the CPU's, since kernels this small cost more to
+# launch than to run. A limit that proves short is doubled by the profile's retry.
+GPU = asks_for_gpu(CFG.device)
+GPU_SPEEDUP = 10.0
+GPU_DETECT_S = 0.010
+GPU_GRADIENT_S = 2 * GRADIENT_S
+
+
+def gpu_ask(controllers, perception):
+    """The gpu resource of a job that flies `controllers` with `perception`: 1 on a GPU where it
+    runs torch (TD3, or the detector: on a GPU it runs best.pt, config check_device), else
+    None, which leaves the resource out."""
+    runs_torch = "td3" in controllers or perception in DETECTOR_PERCEPTIONS
+    return 1 if GPU and runs_torch else None
+
+
+def torch_gpu(wildcards):
+    """The gpu resource of a job that always runs torch (a training, a detector pass)."""
+    return 1 if GPU else None
+
+
+def rollout_gpu(wildcards):
+    return gpu_ask([wildcards.controller], CFG.perception)
+
+
+def ablation_rollout_gpu(wildcards):
+    return gpu_ask([wildcards.controller], wildcards.perception)
 
 
 def _yolo_scale():
@@ -54,11 +92,22 @@ def _frame_pixels():
     return CFG.camera.width * CFG.camera.height / (640 * 360)
 
 
+def _detect_s():
+    """One detection in the loop of the configured detector, on the CPU or the GPU."""
+    cpu = DETECT_S * _yolo_scale()[0]
+    return max(cpu / GPU_SPEEDUP, GPU_DETECT_S) if GPU else cpu
+
+
 def _perception_step_s(perception):
     """One closed-loop step's perception: a render, plus YOLO and BoT-SORT for yolo (yolo_raw,
     without BoT-SORT, is given the same: a bound, BoT-SORT being a fraction of DETECT_S)."""
-    detect = DETECT_S * _yolo_scale()[0] if perception in DETECTOR_PERCEPTIONS else 0.0
+    detect = _detect_s() if perception in DETECTOR_PERCEPTIONS else 0.0
     return RENDER_S * _frame_pixels() + detect
+
+
+def _gpu_pace(seconds):
+    """A detector training or pass of `seconds` on the reference CPU, on the configured device."""
+    return seconds / GPU_SPEEDUP if GPU else seconds
 
 
 def _minutes(seconds, attempt):
@@ -75,7 +124,7 @@ def dataset_runtime(wildcards, attempt):
 
 def detector_runtime(wildcards, attempt):
     epochs = CFG.detector.epochs * CFG.dataset.images * TRAIN_IMAGE_S * _yolo_scale()[0]
-    return _minutes(epochs, attempt)
+    return _minutes(_gpu_pace(epochs), attempt)
 
 
 def detector_mem_mb(wildcards, attempt):
@@ -84,12 +133,13 @@ def detector_mem_mb(wildcards, attempt):
 
 def detection_runtime(wildcards, attempt):
     """A pass of the trained detector over the dataset (box noise, Fig. 9)."""
-    return _minutes(CFG.dataset.images * DETECT_S * _yolo_scale()[0], attempt)
+    return _minutes(_gpu_pace(CFG.dataset.images * DETECT_S * _yolo_scale()[0]), attempt)
 
 
 def td3_runtime(wildcards, attempt):
     td3 = CFG.td3
-    step = PHYSICS_S + GRADIENT_S * td3.gradient_steps / td3.train_freq
+    gradient = GPU_GRADIENT_S if GPU else GRADIENT_S
+    step = PHYSICS_S + gradient * td3.gradient_steps / td3.train_freq
     if CFG.env.box == "perception":
         step += _perception_step_s(CFG.perception)
     return _minutes(td3.total_steps * step, attempt)

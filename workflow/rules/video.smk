@@ -17,6 +17,7 @@ rule video:
     resources:
         mem_mb=job_mem_mb,
         runtime=lambda wildcards, attempt: video_runtime(wildcards, attempt, runs=1),
+        gpu=rollout_gpu,
     conda:
         "../envs/vtd3.yaml"
     params:
@@ -44,6 +45,7 @@ rule comparison_video:
     resources:
         mem_mb=job_mem_mb,
         runtime=lambda wildcards, attempt: video_runtime(wildcards, attempt, runs=len(COMPARED)),
+        gpu=lambda wildcards: gpu_ask(COMPARED, CFG.perception),
     conda:
         "../envs/vtd3.yaml"
     params:

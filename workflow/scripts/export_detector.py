@@ -1,5 +1,6 @@
 """Snakemake job: best.pt -> the detector.runtime's model and export_metrics.json (its val
-metrics beside the torch model's, within detector export's tolerance)."""
+metrics beside the torch model's, within detector export's tolerance). OpenVINO and ONNX Runtime
+are CPU runtimes: the export and its validation run on the CPU whatever the config's device."""
 
 import json
 import logging
@@ -8,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from vtd3.config import load_config
+from vtd3.device import use_cores
 from vtd3.jobs import Provenance, job_log, write_json
 from vtd3.perception.detector import import_ultralytics
 from vtd3.perception.export import export_and_validate
@@ -17,6 +19,7 @@ with job_log(sm.log[0]) as log:
     import_ultralytics()  # configures its logger, which must then pass records on to the job log
     logging.getLogger("ultralytics").propagate = True
     cfg = load_config(sm.config)
+    use_cores(sm.threads)
     det = cfg.detector
     with Provenance(sm.output.provenance, cfg.raw, det.seed):
         result = export_and_validate(

@@ -6,12 +6,16 @@ import pandas as pd
 
 from vtd3.analysis.figures.perception import fig09_detections
 from vtd3.config import load_config
+from vtd3.device import torch_device, use_cores
 from vtd3.jobs import job_log
-from vtd3.perception.detector import load_detector
+from vtd3.perception.detector import load_detector, set_threads
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
     cfg = load_config(sm.config)
-    fig09_detections(load_detector(sm.input.weights), pd.read_csv(sm.input.index),
-                     Path(sm.input.index).parent, cfg.detector.imgsz, sm.output.png,
-                     sm.output.pdf)
+    device = torch_device(cfg.device)
+    model = load_detector(sm.input.weights)
+    model.add_callback("on_predict_start", set_threads(sm.threads))
+    use_cores(sm.threads)
+    fig09_detections(model, pd.read_csv(sm.input.index), Path(sm.input.index).parent,
+                     cfg.detector.imgsz, sm.output.png, sm.output.pdf, device=device)

@@ -15,6 +15,7 @@ with job_log(sm.log[0]) as log:
         raise ValueError(f"point {index} is not on the {cfg.pd_front.grid} x "
                          f"{cfg.pd_front.grid} grid of pd_front.grid (points 0 to {len(grid) - 1})")
     point = front_point(cfg, grid[index], list(sm.params.trajectories),
-                        make_perception(cfg, sm.params.perception, sm.input), sm.params.seed)
+                        make_perception(cfg, sm.params.perception, sm.input, cfg.device,
+                                        sm.threads), sm.params.seed)
     write_json(sm.output.json, point)
     log.info("%s", point)

@@ -9,6 +9,7 @@ same trajectory and seed (vtd3.loop.evaluation.hand_pd_log) and says so in its l
 import shutil
 
 from vtd3.config import load_config
+from vtd3.device import use_cores
 from vtd3.jobs import Provenance, atomic_path, job_log
 from vtd3.loop.evaluation import hand_pd_log, make_controller, make_perception
 from vtd3.loop.rollout import run_rollout
@@ -27,9 +28,12 @@ with job_log(sm.log[0]) as log:
             with atomic_path(sm.output.log_csv) as tmp:
                 shutil.copyfile(copied, tmp)
         else:
-            controller = make_controller(cfg, name, sm.input)
-            table = run_rollout(cfg, sm.wildcards.trajectory, controller,
-                                make_perception(cfg, sm.params.perception, sm.input), seed)
+            controller = make_controller(cfg, name, sm.input, cfg.device)
+            perception = make_perception(cfg, sm.params.perception, sm.input, cfg.device,
+                                         sm.threads)
+            # After the models: importing ultralytics resets OpenCV's threads.
+            use_cores(sm.threads)
+            table = run_rollout(cfg, sm.wildcards.trajectory, controller, perception, seed)
             with atomic_path(sm.output.log_csv) as tmp:
                 table.to_csv(tmp, index=False)
             log.info("%d rows, detected in %.1f %% of them", len(table),

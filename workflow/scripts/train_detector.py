@@ -15,6 +15,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 import pandas as pd  # noqa: E402
 
 from vtd3.config import load_config  # noqa: E402
+from vtd3.device import torch_device, use_cores  # noqa: E402
 from vtd3.jobs import Provenance, job_log, write_json  # noqa: E402
 from vtd3.perception.detector import (  # noqa: E402
     evaluate_detector,
@@ -27,11 +28,14 @@ with job_log(sm.log[0]) as log:
     import_ultralytics()  # configures its logger, which must then pass records on to the job log
     logging.getLogger("ultralytics").propagate = True
     cfg = load_config(sm.config)
+    device = torch_device(cfg.device)
+    use_cores(sm.threads)
     det = cfg.detector
     dataset, index = Path(sm.input.data_yaml).parent, pd.read_csv(sm.input.index)
-    with Provenance(sm.output.provenance, cfg.raw, det.seed):
-        training = train_detector(det, dataset, index, Path(sm.output.weights).parents[1])
+    with Provenance(sm.output.provenance, cfg.raw, det.seed, device=device):
+        training = train_detector(det, dataset, index, Path(sm.output.weights).parents[1],
+                                  threads=sm.threads, device=device)
         metrics = evaluate_detector(sm.output.weights, index, dataset, det.imgsz, det.batch,
-                                    det.threads)
+                                    sm.threads, device=device)
         write_json(sm.output.metrics, {**metrics, "training": training})
     log.info("val: %s; training: %s", metrics["overall"], training)

@@ -55,7 +55,9 @@ class CapsTD3(TD3):
         keep = 1.0 - dones.view(-1)
         step = th.linalg.vector_norm(actions - self.actor(next_observations), dim=1)
         temporal = (step * keep).sum() / keep.sum().clamp(min=1.0)
-        noisy = observations + th.randn_like(observations) * self.caps_noise_std
+        # The std stays a CPU tensor, so that a model saved from a GPU loads on any host.
+        std = self.caps_noise_std.to(observations.device)
+        noisy = observations + th.randn_like(observations) * std
         spatial = th.linalg.vector_norm(actions - self.actor(noisy), dim=1).mean()
         return temporal, spatial
 

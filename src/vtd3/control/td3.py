@@ -83,13 +83,14 @@ def action_for_command(command: np.ndarray, previous: np.ndarray, max_speed: flo
     return np.clip(u, -1.0, 1.0)
 
 
-def load_model(path: str | os.PathLike[str]) -> TD3:
-    """Load a saved TD3 policy on the CPU; a missing or unreadable file raises ModelFileError."""
+def load_model(path: str | os.PathLike[str], device: str = "cpu") -> TD3:
+    """Load a saved TD3 policy onto torch `device`; a missing or unreadable file raises
+    ModelFileError."""
     path = Path(path)
     if not path.is_file():
         raise ModelFileError(f"TD3 model file {path} does not exist")
     try:
-        return TD3.load(path, device="cpu")
+        return TD3.load(path, device=device)
     except Exception as err:  # zipfile, pickle and torch each raise their own kind
         raise ModelFileError(
             f"TD3 model file {path} is not a readable stable-baselines3 model: {err}"
@@ -105,16 +106,18 @@ class TD3Controller:
     an episode start, since training ends an episode there. When perception reports no target,
     `lost_target` decides as for the PD baseline: `hover` commands zero velocity, `hold` keeps
     the last command. With td3.action residual the actor corrects `base`, the PD baseline
-    (`env.residual_base`), which sees every state the actor sees, as in training.
+    (`env.residual_base`), which sees every state the actor sees, as in training. The actor
+    runs on torch `device`.
     """
 
     def __init__(self, model_path: str | os.PathLike[str], max_speed: float,
-                 params: TD3Params, base: PDController | None = None) -> None:
+                 params: TD3Params, base: PDController | None = None,
+                 device: str = "cpu") -> None:
         if params.action == "residual" and base is None:
             raise ValueError("td3.action residual corrects the PD baseline's command: pass "
                              "base=env.residual_base(cfg)")
         self.base = base
-        self.model = load_model(model_path)
+        self.model = load_model(model_path, device)
         self.max_speed = max_speed
         self.params = params
         self.lost_target = params.lost_target

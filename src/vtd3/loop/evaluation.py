@@ -3,6 +3,10 @@
 The one place that maps the config's names (`pd`, `pd_tuned`, `td3`; `oracle`, `yolo`,
 `yolo_raw`; the training's `env.box`) to objects, so the jobs, the benchmarks and the tests pick
 them the same way.
+
+`device` is a torch device or the config's device name (auto, cpu, cuda, cuda:N): it is resolved
+here (vtd3.device.torch_device), and only for a controller or perception that runs torch, so
+that PD and oracle runs never import torch; `threads` is the job's cores, for the detector.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import numpy as np
 
 from vtd3.config import Config
 from vtd3.control.pd import PDController, read_gains
+from vtd3.device import torch_device
 from vtd3.loop.rollout import Controller
 from vtd3.perception.base import PerceptionFactory
 from vtd3.perception.box_noise import BoxNoise, load_box_noise
@@ -21,7 +26,8 @@ from vtd3.perception.oracle import OraclePerception
 from vtd3.perception.projected import ProjectedPerception
 
 
-def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Controller:
+def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
+                    device: str = "cpu") -> Controller:
     if name == "pd":
         return PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name == "pd_tuned":
@@ -38,7 +44,8 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Contro
         model = inputs.get("model")  # .get: works on dicts and on Snakemake's input list
         if model is None:
             raise ValueError("controller 'td3' needs inputs['model'], the trained model.zip")
-        return TD3Controller(model, cfg.sim.max_speed, cfg.td3, residual_base(cfg)).act
+        return TD3Controller(model, cfg.sim.max_speed, cfg.td3, residual_base(cfg),
+                             torch_device(device)).act
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, td3")
 
 
@@ -58,9 +65,11 @@ def hand_pd_log(cfg: Config, name: str, inputs: Mapping[str, Any]) -> str | None
     return str(inputs.get("pd_log")) if same else None
 
 
-def _detector(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Any:
-    """The trained YOLOv8 as the configured detector.runtime runs it (best.pt in torch, else its
-    export), at the tracker's confidence floor: one model per job, shared by its flights."""
+def _detector(cfg: Config, name: str, inputs: Mapping[str, Any], device: str,
+              threads: int | None) -> Any:
+    """The trained YOLOv8 as the configured detector.runtime runs it (best.pt in torch on
+    `device`, else its export, on the CPU), at the tracker's confidence floor: one model per job,
+    shared by its flights."""
     # Imported here so that oracle runs never import ultralytics.
     from vtd3.perception.detector import load_detector
     from vtd3.perception.export import ExportedDetector
@@ -72,23 +81,24 @@ def _detector(cfg: Config, name: str, inputs: Mapping[str, Any]) -> Any:
                          "(best.pt, or its export for detector.runtime openvino or onnx)")
     if cfg.detector.runtime == "torch":
         return YoloDetector(load_detector(weights), cfg.detector.imgsz,
-                            cfg.tracker.track_low_thresh)
-    return ExportedDetector(weights, cfg.detector.imgsz, cfg.tracker.track_low_thresh)
+                            cfg.tracker.track_low_thresh, threads, torch_device(device))
+    return ExportedDetector(weights, cfg.detector.imgsz, cfg.tracker.track_low_thresh, threads)
 
 
-def make_perception(cfg: Config, name: str, inputs: Mapping[str, Any]) -> PerceptionFactory:
+def make_perception(cfg: Config, name: str, inputs: Mapping[str, Any], device: str = "cpu",
+                    threads: int | None = None) -> PerceptionFactory:
     if name == "oracle":
         return lambda flight: OraclePerception(flight.uid)
     if name == "yolo":
         from vtd3.perception.tracker import YoloPerception
 
-        detector = _detector(cfg, name, inputs)
+        detector = _detector(cfg, name, inputs, device, threads)
         # A fresh tracker (and target lock) per flight.
         return lambda flight: YoloPerception(detector, cfg.tracker)
     if name == "yolo_raw":
         from vtd3.perception.raw import RawYoloPerception
 
-        detector = _detector(cfg, name, inputs)
+        detector = _detector(cfg, name, inputs, device, threads)
         # BoT-SORT's first-association score, so that only the tracker differs from yolo.
         return lambda flight: RawYoloPerception(detector, cfg.tracker.track_high_thresh)
     raise ValueError(f"unknown perception {name!r}; expected one of: oracle, yolo, yolo_raw")
@@ -105,13 +115,14 @@ def training_box_noise(cfg: Config, inputs: Mapping[str, Any]) -> BoxNoise | Non
     return load_box_noise(path)
 
 
-def make_training_perception(cfg: Config, inputs: Mapping[str, Any],
-                             seed: int) -> PerceptionFactory:
+def make_training_perception(cfg: Config, inputs: Mapping[str, Any], seed: int,
+                             device: str = "cpu", threads: int | None = None,
+                             ) -> PerceptionFactory:
     """What the TD3 training env sees: the configured perception on rendered frames, or with
     env.box: projected the projected box, perturbed by the detector's noise drawn from a
     generator of `seed`'s own."""
     if cfg.env.box == "perception":
-        return make_perception(cfg, cfg.perception, inputs)
+        return make_perception(cfg, cfg.perception, inputs, device, threads)
     noise = training_box_noise(cfg, inputs)
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
     return lambda flight: ProjectedPerception(flight, noise, rng)

@@ -268,10 +268,12 @@ def write_video(cfg: Config, trajectory: str, runs: Sequence[Run], perception: P
 
 def rollout_video(cfg: Config, trajectory: str, seed: int, logs: Mapping[str, str | os.PathLike],
                   perception: str, inputs: Mapping[str, object], out: str | os.PathLike[str],
-                  threads: int = 1) -> int:
+                  threads: int = 1, device: str = "cpu") -> int:
     """The video job: replay the controllers named in `logs` (name -> its rollout CSV, in the
-    order they are shown) with the configured perception, their models in `inputs`."""
-    runs = [Run(LABELS[name], make_controller(cfg, name, inputs), Path(path))
+    order they are shown) with the configured perception, their models in `inputs`, on torch
+    `device` (the rollouts'; vtd3.loop.evaluation resolves it)."""
+    runs = [Run(LABELS[name], make_controller(cfg, name, inputs, device), Path(path))
             for name, path in logs.items()]
-    return write_video(cfg, trajectory, runs, make_perception(cfg, perception, inputs), seed, out,
+    return write_video(cfg, trajectory, runs,
+                       make_perception(cfg, perception, inputs, device, threads), seed, out,
                        threads)

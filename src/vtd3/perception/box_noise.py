@@ -182,21 +182,25 @@ def full_view_validation(index: pd.DataFrame) -> pd.DataFrame:
 
 def detect_validation(weights: str | os.PathLike[str], index: pd.DataFrame,
                       dataset_dir: str | os.PathLike[str], imgsz: int,
-                      conf: float) -> pd.DataFrame:
-    """Run the detector on every full-view validation image and tabulate its box errors,
-    beside each image's distance."""
+                      conf: float, device: str = "cpu",
+                      threads: int | None = None) -> pd.DataFrame:
+    """Run the detector on every full-view validation image, on torch `device` with `threads`
+    CPU threads (by default ultralytics' own choice), and tabulate its box errors, beside each
+    image's distance."""
     import cv2
 
-    from vtd3.perception.detector import load_detector
+    from vtd3.perception.detector import load_detector, set_threads
 
     model = load_detector(weights)
+    if threads is not None:
+        model.add_callback("on_predict_start", set_threads(threads))
     rows = full_view_validation(index)
     truths, found = [], []
     for _, row in rows.iterrows():
         image = cv2.imread(str(Path(dataset_dir) / row["image"]))
         if image is None:
             raise BoxNoiseError(f"validation image {row['image']} cannot be read")
-        result = model.predict(image, imgsz=imgsz, conf=conf, device="cpu", verbose=False)[0]
+        result = model.predict(image, imgsz=imgsz, conf=conf, device=device, verbose=False)[0]
         truths.append(row[["bbox_x1", "bbox_y1", "bbox_x2", "bbox_y2"]].to_numpy(float))
         found.append(list(result.boxes.xyxy.cpu().numpy()))
     table = box_errors(truths, found)

@@ -13,17 +13,26 @@ weights names them in ``detector.weights``; their matching layers initialise the
 
 On a CPU ultralytics sets torch to cpu_count - 1 threads (one on a 2-core machine) when it picks
 the device; callbacks on ``on_pretrain_routine_start`` and ``on_val_start``, which run right after
-each device pick, set the configured number instead (see benchmarks/bench_detector_threads.py).
+each device pick, set the job's number instead (see benchmarks/bench_detector_threads.py).
+
+Training and validation run on the job's torch device (vtd3.device): "cpu" in fp32, or a CUDA GPU
+with ultralytics' automatic mixed precision (amp), its default there. Ultralytics checks AMP by
+comparing the predictions of a downloaded yolo26n.pt in fp32 and fp16; offline it would try the
+download anyway (a network timeout on a compute node without one) and then go on with AMP on, so
+the training skips that check (`_no_amp_download`) and goes straight to where ultralytics' offline
+path ends (its list of GPUs known to fail AMP, GTX 16xx and a few others, is skipped with it). A
+GPU run was not measured: no GPU was available to this project.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -116,9 +125,10 @@ def set_threads(threads: int) -> Callable[[object], None]:
     return callback
 
 
-def build_model(params: DetectorParams) -> Any:
+def build_model(params: DetectorParams, threads: int | None = None) -> Any:
     """The YOLO model of `params.model`, built from its yaml, optionally initialised from
-    `params.weights`, with the thread callbacks attached."""
+    `params.weights`, with the callbacks that keep torch on `threads` CPU threads (the job's
+    cores; by default `params.threads`, the detector rule's ask)."""
     import_ultralytics()
     from ultralytics import YOLO
 
@@ -133,14 +143,14 @@ def build_model(params: DetectorParams) -> Any:
             raise WeightsError(f"detector.weights {weights} cannot be loaded: "
                                f"{type(err).__name__}: {err}") from err
     for event in ("on_pretrain_routine_start", "on_val_start"):
-        model.add_callback(event, set_threads(params.threads))
+        model.add_callback(event, set_threads(params.threads if threads is None else threads))
     return model
 
 
-def train_args(params: DetectorParams) -> dict[str, Any]:
+def train_args(params: DetectorParams, device: str = "cpu") -> dict[str, Any]:
     """Ultralytics train arguments: the paper's settings from the config, and the fixed choices
-    that keep the run offline, on the CPU and free of ultralytics' own plots (Figs. 8 and 9
-    are drawn by vtd3.analysis.figures.perception)."""
+    that keep the run offline, on `device` (mixed precision on a GPU, fp32 on the CPU) and free
+    of ultralytics' own plots (Figs. 8 and 9 are drawn by vtd3.analysis.figures.perception)."""
     return dict(
         epochs=params.epochs, batch=params.batch, nbs=params.nbs, imgsz=params.imgsz,
         optimizer=params.optimizer,
@@ -148,8 +158,22 @@ def train_args(params: DetectorParams) -> dict[str, Any]:
         weight_decay=params.weight_decay, warmup_epochs=params.warmup_epochs,
         fliplr=params.fliplr, scale=params.scale, mosaic=params.mosaic,
         close_mosaic=params.close_mosaic, seed=params.seed,
-        device="cpu", workers=0, amp=False, plots=False, exist_ok=True,
+        device=device, workers=0, amp=device != "cpu", plots=False, exist_ok=True,
     )
+
+
+@contextlib.contextmanager
+def _no_amp_download() -> Iterator[None]:
+    """Ultralytics' trainer without its AMP check, which fetches yolo26n.pt: AMP stays as
+    asked (see the module docstring). Only a GPU training calls the check."""
+    from ultralytics.engine import trainer
+
+    check = trainer.check_amp
+    trainer.check_amp = lambda model: True
+    try:
+        yield
+    finally:
+        trainer.check_amp = check
 
 
 def dataset_view(dataset_dir: str | os.PathLike[str], splits: Mapping[str, Iterable[str]],
@@ -184,26 +208,30 @@ def _by_split(index: pd.DataFrame) -> dict[str, list[str]]:
 def train_detector(params: DetectorParams, dataset_dir: str | os.PathLike[str],
                    index: pd.DataFrame, out_dir: str | os.PathLike[str],
                    callbacks: Mapping[str, Callable[[object], None]] | None = None,
-                   ) -> dict[str, Any]:
+                   threads: int | None = None, device: str = "cpu") -> dict[str, Any]:
     """Train on the dataset's train split, validating on its val split every epoch; write
     `out_dir/weights/best.pt` and `out_dir/results.csv`.
 
     Ultralytics' own run folder is `out_dir/train` (args.yaml, last.pt); best.pt and
     results.csv are copied out of it only after the run and its final validation succeed.
-    `callbacks` adds ultralytics callbacks by event (progress hooks, instrumentation).
-    Returns a summary: wall time, epochs, seconds per epoch, threads.
+    `callbacks` adds ultralytics callbacks by event (progress hooks, instrumentation). It trains
+    on torch `device` with `threads` CPU threads (by default `params.threads`).
+    Returns a summary: wall time, epochs, seconds per epoch, threads, device.
 
     On a CPU shared with other jobs, start the process with OMP_WAIT_POLICY=PASSIVE, as the
     train_detector job does (workflow/scripts/train_detector.py says why).
     """
     out = Path(out_dir).resolve()
-    model = build_model(params)
+    threads = params.threads if threads is None else threads
+    model = build_model(params, threads)
     for event, callback in (callbacks or {}).items():
         model.add_callback(event, callback)
     with tempfile.TemporaryDirectory(prefix="vtd3_train_") as tmp:
         data = dataset_view(dataset_dir, _by_split(index), tmp)
         start = time.perf_counter()
-        model.train(data=str(data), project=str(out), name="train", **train_args(params))
+        with _no_amp_download():
+            model.train(data=str(data), project=str(out), name="train",
+                        **train_args(params, device))
         seconds = time.perf_counter() - start
     run = out / "train"
     (out / "weights").mkdir(parents=True, exist_ok=True)
@@ -212,15 +240,17 @@ def train_detector(params: DetectorParams, dataset_dir: str | os.PathLike[str],
     with atomic_path(out / "results.csv") as tmp:
         shutil.copyfile(run / "results.csv", tmp)
     return {"train_seconds": round(seconds, 1), "epochs": params.epochs,
-            "seconds_per_epoch": round(seconds / params.epochs, 1), "threads": params.threads}
+            "seconds_per_epoch": round(seconds / params.epochs, 1), "threads": threads,
+            "device": device}
 
 
 def evaluate_detector(weights: str | os.PathLike[str], index: pd.DataFrame,
                       dataset_dir: str | os.PathLike[str], imgsz: int, batch: int,
-                      threads: int, per_scenario: bool = True) -> dict[str, Any]:
+                      threads: int, per_scenario: bool = True,
+                      device: str = "cpu") -> dict[str, Any]:
     """Precision, recall, mAP50 and mAP50-95 on the validation split, overall (every val image,
     the car-free ones included) and per scenario (that scenario's val images only) unless
-    `per_scenario` is False."""
+    `per_scenario` is False, computed in fp32 on torch `device`."""
     model = load_detector(weights)
     model.add_callback("on_val_start", set_threads(threads))
     val = index[index["split"] == "val"]
@@ -233,7 +263,7 @@ def evaluate_detector(weights: str | os.PathLike[str], index: pd.DataFrame,
             images = list(rows["image"])
             data = dataset_view(dataset_dir, {"train": images, "val": images},
                                 Path(tmp) / name)
-            m = model.val(data=str(data), split="val", imgsz=imgsz, batch=batch, device="cpu",
+            m = model.val(data=str(data), split="val", imgsz=imgsz, batch=batch, device=device,
                           workers=0, plots=False, verbose=False, project=tmp, name=f"{name}_run")
             out[name] = {"precision": float(m.box.mp), "recall": float(m.box.mr),
                          "mAP50": float(m.box.map50), "mAP50-95": float(m.box.map),

@@ -26,6 +26,13 @@ precision is the runtime's default for the file, exactly what ultralytics' valid
 for `metrics.json`: OpenVINO computes an fp32 or fp16 file in bf16 on a CPU with bf16 units
 (AVX-512 BF16 or AMX) and in fp32 on one without.
 
+Both runtimes run on the CPU, whatever the config's `device` (vtd3.device): the export is made
+and validated on the CPU, and `ExportedDetector` runs OpenVINO's CPU plugin or ONNX Runtime's CPU
+provider. On a GPU the detector runs best.pt in torch instead: the config check refuses device
+cuda with runtime openvino or onnx (vtd3.config.checks.check_device), and device auto on a host
+with a GPU trains there but still runs the exported detector on the CPU, as configured. A GPU
+export (TensorRT, ONNX Runtime's CUDA provider) was not measured: no GPU was available.
+
 Only `model_path` is needed to plan the workflow, so this module imports nothing heavy at the top
 (the Snakefile imports it).
 """

@@ -70,22 +70,24 @@ def boxes(rows: np.ndarray, shape: tuple[int, int]) -> Any:
 
 
 class YoloDetector:
-    """The trained YOLOv8 as a `Detector`: one `predict` per frame at the training size.
+    """The trained YOLOv8 as a `Detector`: one `predict` per frame at the training size, in fp32
+    on torch `device` (vtd3.device; a GPU run was not measured).
 
     The predictor's device setup caps torch at cpu_count - 1 threads; an `on_predict_start`
     callback puts back `threads` (by default what the process had when this was built, which
     Snakemake sets from the job's `threads:`).
     """
 
-    def __init__(self, model: Any, imgsz: int, conf: float, threads: int | None = None) -> None:
+    def __init__(self, model: Any, imgsz: int, conf: float, threads: int | None = None,
+                 device: str = "cpu") -> None:
         import torch
 
-        self.model, self.imgsz, self.conf = model, imgsz, conf
+        self.model, self.imgsz, self.conf, self.device = model, imgsz, conf, device
         model.add_callback("on_predict_start", set_threads(threads or torch.get_num_threads()))
 
     def __call__(self, frame: Frame) -> Any:
         bgr = np.ascontiguousarray(frame.rgb[..., ::-1])  # ultralytics takes OpenCV's BGR
-        result = self.model.predict(bgr, imgsz=self.imgsz, conf=self.conf, device="cpu",
+        result = self.model.predict(bgr, imgsz=self.imgsz, conf=self.conf, device=self.device,
                                     verbose=False)[0]
         return result.boxes.cpu().numpy()
 

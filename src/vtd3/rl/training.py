@@ -21,6 +21,14 @@ What the actor and the critics see is the paper's state (s1, s2), optionally wit
 command appended (`PreviousCommand`, td3.observe_command) and the last few of those stacked
 (SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds the same vector in rollouts.
 
+SB3's logger records each update round's actor and critic losses (`Training.progress`,
+progress.csv beside training.csv); its progress bar (tqdm and rich) shows the steps.
+
+Training runs on the job's torch device (vtd3.device). The networks are 2 x 64 MLPs with
+minibatches of 64, where a GPU spends more time launching kernels and copying each batch from the
+replay buffer (kept in host memory) than computing: SB3 on a GPU is usually slower than on a CPU
+for networks this small. Not measured: no GPU was available to this project.
+
 `vtd3.control.td3.TD3Controller` flies a saved policy deterministically in rollouts.
 """
 
@@ -36,10 +44,9 @@ import pandas as pd
 import torch
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import Logger
+from stable_baselines3.common.logger import KVWriter, Logger, filter_excluded_keys
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, VecFrameStack
-from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
@@ -175,27 +182,57 @@ class TrainingLog(BaseCallback):
         return pd.DataFrame(self.rows, columns=LOG_COLUMNS)
 
 
-class _Progress(BaseCallback):
-    """A tqdm bar over the training steps (SB3's own bar needs rich, which is not installed)."""
+class _Rows(KVWriter):
+    """An SB3 logger output that keeps every dump as a row, for progress.csv: what SB3's CSV
+    output writes, kept in memory so that the job writes the file atomically with the rest."""
 
-    def __init__(self, total: int, enabled: bool) -> None:
+    def __init__(self) -> None:
+        self.rows: list[dict[str, Any]] = []
+
+    def write(self, key_values: dict[str, Any], key_excluded: dict[str, tuple[str, ...]],
+              step: int = 0) -> None:
+        self.rows.append(dict(filter_excluded_keys(key_values, key_excluded, "csv")))
+
+    def table(self) -> pd.DataFrame:
+        table = pd.DataFrame(self.rows)
+        return table[sorted(table.columns)]
+
+
+class _DumpUpdates(BaseCallback):
+    """Dump SB3's logger once after every update round (`train_freq` steps, `gradient_steps`
+    minibatches), with the step and episode it came after: a row of that round's mean actor
+    and critic losses. SB3 dumps at episode ends only (`log_interval`), where a row would hold
+    the last of several rounds, or none. It reads the model and writes the logger, and touches
+    no random stream."""
+
+    def __init__(self) -> None:
         super().__init__()
-        self.bar = tqdm(total=total, desc="train td3", disable=not enabled, leave=False)
+        self.updates = 0
+
+    def _dump(self) -> None:
+        if self.model._n_updates == self.updates:
+            return
+        self.updates = self.model._n_updates
+        self.logger.record("time/total_timesteps", self.num_timesteps)
+        self.logger.record("time/episodes", self.model._episode_num)
+        self.logger.dump(self.num_timesteps)
+
+    def _on_rollout_start(self) -> None:
+        self._dump()
 
     def _on_step(self) -> bool:
-        self.bar.update(1)
         return True
 
     def _on_training_end(self) -> None:
-        self.bar.close()
+        self._dump()
 
 
 def build_model(cfg: Config, env: VecEnv, seed: int,
-                caps_sigma: tuple[float, float] | None = None) -> TD3:
-    """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing);
-    `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise on (s1, s2);
-    either with the PD baseline in the behaviour policy where td3.warmup is pd or td3.pd_share
-    is set."""
+                caps_sigma: tuple[float, float] | None = None, device: str = "cpu") -> TD3:
+    """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing) on
+    torch `device`; `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise
+    on (s1, s2); either with the PD baseline in the behaviour policy where td3.warmup is pd or
+    td3.pd_share is set."""
     p = cfg.td3
     noise_seed, share_seed = np.random.SeedSequence(seed).spawn(2)
     noise_rng = np.random.default_rng(noise_seed)
@@ -226,7 +263,7 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
         policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU,
                        "optimizer_kwargs": {"fused": True}},
         seed=seed,
-        device="cpu",
+        device=device,
         **caps,
     )
     if guided:
@@ -236,17 +273,24 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
 
 @dataclass(frozen=True)
 class Training:
-    """A trained model and its per-step log (`LOG_COLUMNS`)."""
+    """A trained model, its per-step log (`LOG_COLUMNS`) and SB3's log of its update rounds
+    (`progress`: SB3's keys, time/total_timesteps and time/episodes where the round came, and
+    train/actor_loss, train/critic_loss, train/learning_rate, train/n_updates)."""
 
     model: TD3
     log: pd.DataFrame
+    progress: pd.DataFrame
 
-    def save(self, model_path: str | os.PathLike[str], csv_path: str | os.PathLike[str]) -> None:
-        """Write model.zip and training.csv, each atomically."""
+    def save(self, model_path: str | os.PathLike[str], csv_path: str | os.PathLike[str],
+             progress_path: str | os.PathLike[str] | None = None) -> None:
+        """Write model.zip, training.csv and, given its path, progress.csv, each atomically."""
         with atomic_path(model_path) as tmp:
             self.model.save(tmp)
         with atomic_path(csv_path) as tmp:
             self.log.to_csv(tmp, index=False)
+        if progress_path is not None:
+            with atomic_path(progress_path) as tmp:
+                self.progress.to_csv(tmp, index=False)
 
     def summary(self, window: int = QUALITY_WINDOW) -> dict[str, float]:
         """The issue's quality numbers: mean |s1| and |s2| over the last `window` steps (steps
@@ -269,21 +313,24 @@ def training_summary(log: pd.DataFrame, window: int = QUALITY_WINDOW) -> dict[st
 
 
 def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: int = 1,
-              progress: bool = True, caps_sigma: tuple[float, float] | None = None) -> Training:
-    """Train TD3 for the three stages of `cfg.td3` with one seed; returns the model and the
-    per-step training log. `caps_sigma` is the std of the spatial CAPS noise on (s1, s2) where
-    td3.caps_sigma leaves it to the box-noise model. Raises NonFiniteTrainingError on a NaN or
-    inf from the env."""
+              progress: bool = True, caps_sigma: tuple[float, float] | None = None,
+              device: str = "cpu") -> Training:
+    """Train TD3 for the three stages of `cfg.td3` with one seed on torch `device` and `threads`
+    CPU threads, with SB3's progress bar where `progress`; returns the model, the per-step
+    training log and SB3's log of the update rounds. `caps_sigma` is the std of the spatial CAPS
+    noise on (s1, s2) where td3.caps_sigma leaves it to the box-noise model. Raises
+    NonFiniteTrainingError on a NaN or inf from the env."""
     torch.set_num_threads(threads)
     env = make_training_env(cfg, perception)
-    model = build_model(cfg, env, seed, cfg.td3.caps_sigma or caps_sigma)
-    # A logger with no outputs: SB3's default makes an empty /tmp/SB3-<date> folder every run.
-    model.set_logger(Logger(folder=None, output_formats=[]))
+    model = build_model(cfg, env, seed, cfg.td3.caps_sigma or caps_sigma, device)
+    # SB3's default logger would make a /tmp/SB3-<date> folder every run; this one keeps rows.
+    rows = _Rows()
+    model.set_logger(Logger(folder=None, output_formats=[rows]))
     log = TrainingLog(cfg.td3)
     total = cfg.td3.total_steps
     try:
-        model.learn(total_timesteps=total, callback=[log, _Progress(total, progress)],
-                    log_interval=None)
+        model.learn(total_timesteps=total, callback=[log, _DumpUpdates()], log_interval=None,
+                    progress_bar=progress)
     except ValueError as err:
         if "found nan" not in str(err) and "found inf" not in str(err):
             raise
@@ -293,4 +340,4 @@ def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: in
         ) from err
     finally:
         env.close()
-    return Training(model, log.table())
+    return Training(model, log.table(), rows.table())

@@ -159,9 +159,10 @@ def fig08_detector_training(results_csv: str | os.PathLike[str], png: str | os.P
 
 def fig09_detections(model: object, index: pd.DataFrame, dataset_dir: str | os.PathLike[str],
                      imgsz: int, png: str | os.PathLike[str], pdf: str | os.PathLike[str],
-                     conf: float = 0.25) -> None:
+                     conf: float = 0.25, device: str = "cpu") -> None:
     """Paper Fig. 9: detections (red, with confidence) and labels (yellow) on validation images
-    of each scenario; `model` is an ultralytics YOLO (vtd3.perception.detector.load_detector)."""
+    of each scenario; `model` is an ultralytics YOLO (vtd3.perception.detector.load_detector),
+    run on torch `device`."""
     root = Path(dataset_dir)
     quantiles = DISTANCE_QUANTILES[:3]
     fig, axes = plt.subplots(len(SCENARIOS), len(quantiles),
@@ -176,11 +177,11 @@ def fig09_detections(model: object, index: pd.DataFrame, dataset_dir: str | os.P
             row = picks.iloc[c]
             rgb = _image(root, row["image"])
             result = model.predict(np.ascontiguousarray(rgb[..., ::-1]), imgsz=imgsz, conf=conf,
-                                   device="cpu", verbose=False)[0]
+                                   device=device, verbose=False)[0]
             label = _label_box(row)
             boxes = [(label, "yellow", "")]
-            scores = result.boxes.conf.numpy()
-            xyxys = result.boxes.xyxy.numpy()
+            found = result.boxes.cpu().numpy()
+            scores, xyxys = found.conf, found.xyxy
             for k in np.argsort(scores):  # the best last, so that its label is drawn on top
                 boxes.append((tuple(float(v) for v in xyxys[k]), "red", f"car {scores[k]:.2f}"))
             best = f"best conf {scores.max():.2f}" if len(scores) else "no detection"
