@@ -224,6 +224,22 @@ def check_readable_file(path: Sequence[object], value: str) -> None:
         raise _err(path, f"file {value!r} cannot be read: {err}") from err
 
 
+# ----------------------------------------------------------------------------- device
+
+
+def check_device(cfg: Mapping[str, Any]) -> None:
+    """An explicit GPU (device: cuda or cuda:N) runs the loop's detector in torch: openvino and
+    onnx are CPU runtimes (vtd3.perception.export), so with them the GPU would hold only the
+    training while every rollout's detection stayed on the CPU. device: auto is left alone: it
+    is resolved on the host of each job, which the config cannot know (vtd3.device)."""
+    device, runtime = cfg["device"], cfg["detector"]["runtime"]
+    if device.startswith("cuda") and runtime != "torch":
+        raise _err(("detector", "runtime"),
+                   f"{runtime!r} is a CPU runtime, and device is {device!r}: on a GPU the "
+                   "detector runs best.pt in torch (set detector.runtime: torch and "
+                   "detector.precision: fp32, or device: cpu)")
+
+
 # ----------------------------------------------------------------------------- entry point
 
 
@@ -339,3 +355,4 @@ def check_cross_references(cfg: Mapping[str, Any]) -> None:
             "fitted detector box noise, which needs env.box: projected and env.box_noise: "
             "detector; give the std of s1 and s2 as a pair instead"
         )
+    check_device(cfg)
