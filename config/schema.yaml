@@ -311,7 +311,7 @@ properties:
       weights: {type: [string, "null"], default: null, description: "Optional .pt file you own whose matching layers initialise the model (e.g. COCO weights); nothing is ever downloaded."}
       epochs: {type: integer, minimum: 1, default: 22, description: "Training epochs; paper: 300. 22 meet the quality bar (README) within 30 min on the 2-core CPU."}
       batch: {type: integer, minimum: 1, default: 16, description: "Batch size; paper: 4."}
-      nbs: {type: integer, minimum: 1, default: 16, description: "Nominal batch size: ultralytics accumulates the gradients of nbs / batch batches into one optimizer step. Its default, 64, would make 6 steps an epoch of 360 images; 16 makes one a batch. Not given by the paper."}
+      nbs: {type: integer, minimum: 1, default: 16, description: "Nominal batch size: ultralytics accumulates the gradients of nbs / batch batches into one optimizer step. Its default, 64, would make 6 steps an epoch of 360 images; 16 makes one a batch. Not given by the paper. At least `batch`."}
       imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 416, description: "Training and inference size (px, longest side); paper: 640. 416 keeps a 40 m car 16 px wide and one detection at 30 ms on one core."}
       optimizer: {type: string, enum: [SGD, Adam, AdamW], default: SGD, description: "Optimiser; paper: SGD."}
       lr0: {type: number, exclusiveMinimum: 0, default: 0.01, description: "Initial learning rate; paper: 0.01."}
@@ -319,11 +319,11 @@ properties:
       cos_lr: {type: boolean, default: true, description: "Cosine learning-rate decay from lr0 to lr0 x lrf; paper: cosine annealing."}
       momentum: {type: number, minimum: 0, maximum: 1, default: 0.937, description: "SGD momentum; paper: 0.937."}
       weight_decay: {type: number, minimum: 0, default: 0.0005, description: "Weight decay; paper: 0.0005."}
-      warmup_epochs: {type: number, minimum: 0, default: 3.0, description: "Linear warm-up epochs (ultralytics default; not given by the paper)."}
+      warmup_epochs: {type: number, minimum: 0, default: 3.0, description: "Linear warm-up epochs (ultralytics default; not given by the paper); at most epochs - 1, as ultralytics leaves the last epoch to regular training."}
       fliplr: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "Probability of a horizontal flip; paper: random horizontal flips."}
       scale: {type: number, minimum: 0, maximum: 1, default: 0.5, description: "Random scale gain (+-); paper: scale transformations."}
       mosaic: {type: number, minimum: 0, maximum: 1, default: 1.0, description: "Probability of mosaic augmentation (ultralytics default; not named by the paper)."}
-      close_mosaic: {type: integer, minimum: 0, default: 10, description: "Last epochs trained without mosaic (ultralytics default)."}
+      close_mosaic: {type: integer, minimum: 0, default: 10, description: "Last epochs trained without mosaic (ultralytics default); at or above `epochs`, every epoch is (the smoke run's one)."}
       threads: {type: integer, minimum: 1, maximum: 256, default: 2, description: "CPU threads for training; ultralytics alone would cap them at cpu_count - 1."}
       seed: {type: integer, minimum: 0, default: 0, description: "Training seed."}
       runtime: {type: string, enum: [openvino, onnx, torch], default: openvino, description: "What runs the trained detector in the rollouts and the TD3 training: openvino or onnx run the model the export_detector job makes of best.pt (ultralytics export; OpenVINO measured fastest on this CPU, docs/performance.md), torch runs best.pt itself. Paper: PyTorch (on a GPU)."}

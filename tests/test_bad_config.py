@@ -44,6 +44,49 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
     ("range-imgsz-not-multiple-of-32", "detector: {imgsz: 400}", "detector/imgsz"),
     ("range-reversed-pair", "dataset: {distance_m: [80, 10]}", "dataset/distance_m"),
     ("range-accel-fills-segment", "vehicle: {accel_s: 9}", "vehicle/accel_s"),
+    # Every [low, high] pair of the schema (vtd3.config.checks.RANGES) reversed.
+    ("range-reversed-altitude", "dataset: {altitude_m: [10, 2]}", "dataset/altitude_m"),
+    ("range-reversed-visible", "dataset: {occluded_visible: [0.75, 0.25]}",
+     "dataset/occluded_visible"),
+    ("range-reversed-placement", "env: {distance_range: [80, 30]}", "env/distance_range"),
+    ("range-reversed-legs", "env: {legs: [3, 1]}", "env/legs"),
+    ("range-reversed-env-leg", "env: {leg_length: [60, 20]}", "env/leg_length"),
+    ("range-reversed-pause", "env: {pause_range: [4, 0.5]}", "env/pause_range"),
+    ("range-reversed-tuning-leg", "pd_search: {leg_length: [60, 40]}", "pd_search/leg_length"),
+    ("range-reversed-heading", "pd_search: {heading_deg: [90, 0]}", "pd_search/heading_deg"),
+    ("range-reversed-kp", "pd_search: {kp_range: [80, 4]}", "pd_search/kp_range"),
+    ("range-reversed-kd", "pd_search: {kd_range: [10, 0]}", "pd_search/kd_range"),
+    ("tuning-range-misses-hand-gain", "pd_search: {kp_range: [30, 80]}", "pd_search/kp_range"),
+    # Clocks that do not nest.
+    ("control-period-not-whole-steps", "sim: {control_period_s: 0.301}", "sim/control_period_s"),
+    ("log-period-not-whole-steps", "sim: {log_period_s: 0.11}", "sim/log_period_s"),
+    ("control-period-not-whole-logs", "sim: {log_period_s: 0.125}", "sim/control_period_s"),
+    ("pos-rate-not-dividing-physics", "px4: {pos_rate_hz: 50}", "px4/pos_rate_hz"),
+    # What the camera cannot see.
+    ("camera-near-beyond-far", "camera: {near: 400}", "camera/near"),
+    ("follow-distance-beyond-far", "camera: {far: 35}", "sim/desired_distance"),
+    ("placement-beyond-far", "camera: {far: 60}", "env/distance_range/1"),
+    ("dataset-beyond-far", "{camera: {far: 100}, dataset: {distance_m: [10, 120]}}",
+     "dataset/distance_m/1"),
+    # PX4 limits out of order.
+    ("hover-below-min-thrust", "px4: {MPC_THR_MIN: 0.6}", "px4/MPC_THR_HOVER"),
+    ("hover-above-max-thrust", "px4: {MPC_THR_MAX: 0.4}", "px4/MPC_THR_HOVER"),
+    ("xy-margin-leaves-no-hover", "px4: {MPC_THR_MAX: 0.7, MPC_THR_XY_MARG: 0.5}",
+     "px4/MPC_THR_XY_MARG"),
+    ("speed-above-px4-limit", "px4: {MPC_XY_VEL_MAX: 5}", "sim/max_speed"),
+    # Detector, tracker and TD3 settings that do not fit one another.
+    ("no-training-image", "dataset: {val_fraction: 0.999}", "dataset/val_fraction"),
+    ("warmup-fills-training", "detector: {epochs: 3}", "detector/warmup_epochs"),
+    ("batch-above-nominal-batch", "detector: {batch: 32}", "detector/batch"),
+    ("torch-runtime-int8", "detector: {runtime: torch}", "detector/precision"),
+    ("tracker-low-above-high", "tracker: {track_low_thresh: 0.5}", "tracker/track_low_thresh"),
+    ("new-track-below-high", "tracker: {new_track_thresh: 0.1}", "tracker/new_track_thresh"),
+    ("td3-no-steps", "td3: {random_steps: 0, noise_steps: 0, policy_steps: 0}", "td3"),
+    ("td3-batch-above-buffer", "td3: {buffer_size: 32}", "td3/batch_size"),
+    ("increment-without-command", "td3: {action: increment, observe_command: false}",
+     "td3/action"),
+    ("near-beyond-far-state", "reward: {near_s1: 2.0}", "reward/near_s1"),
+    ("losing-the-car-pays", "reward: {lost_target: -100}", "reward/lost_target"),
     ("unknown-key-px4-typo", "px4: {MPC_XY_VEL_P: 1.0}", "px4/MPC_XY_VEL_P"),
     ("unknown-key-top-level", "trajectorys: {}", "trajectorys"),
     ("unknown-key-in-wall", "trajectories: {square_wave: {walls: [{x: 55, y: 95, widht: 8}]}}",
@@ -139,7 +182,16 @@ LOAD_CONFIG_ONLY = {
     "leg-too-long-for-drone", "car-overhangs-ground-edge", "wall-grazes-car", "wall-without-y",
     "weights-is-a-folder", "range-negative-duration", "one-waypoint", "unknown-trajectory-heldout",
     "confidence-of-one", "unknown-bootstrap-method", "too-few-resamples",
-    "video-not-evaluated",
+    "video-not-evaluated", "range-reversed-altitude", "range-reversed-visible",
+    "range-reversed-placement", "range-reversed-legs", "range-reversed-env-leg",
+    "range-reversed-pause", "range-reversed-tuning-leg", "range-reversed-heading",
+    "range-reversed-kp", "range-reversed-kd", "tuning-range-misses-hand-gain",
+    "control-period-not-whole-steps", "log-period-not-whole-steps",
+    "pos-rate-not-dividing-physics", "follow-distance-beyond-far", "placement-beyond-far",
+    "dataset-beyond-far", "hover-above-max-thrust", "xy-margin-leaves-no-hover",
+    "speed-above-px4-limit", "warmup-fills-training", "batch-above-nominal-batch",
+    "torch-runtime-int8", "new-track-below-high", "td3-no-steps", "td3-batch-above-buffer",
+    "increment-without-command", "near-beyond-far-state", "losing-the-car-pays",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 
@@ -186,6 +238,11 @@ def dry_runs(repo_copy) -> dict[str, tuple[int, str, set[str]]]:
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         return dict(pool.map(dry_run, DRY_RUN_ROWS))
+
+
+def test_every_range_of_the_schema_has_a_reversed_row():
+    keys = {key for name, _, key in BAD_CONFIGS if name.startswith("range-reversed")}
+    assert keys >= {f"{section}/{key}" for section, key in config_checks.RANGES}
 
 
 def test_most_rows_go_through_snakemake():

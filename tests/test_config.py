@@ -1,16 +1,31 @@
-"""Config validation: defaults from the schema, and bad values stop the run naming the key."""
+"""Config validation: defaults from the schema, the typed objects made from that same schema,
+and bad values stop the run naming the key."""
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 from conftest import ROOT, config_with
 
-from vtd3.config import ConfigError, load_config, read_yaml
+import vtd3.config
+from vtd3.config import (
+    Config,
+    ConfigError,
+    TD3Params,
+    Trajectory,
+    Wall,
+    checks,
+    load_config,
+    model,
+    read_yaml,
+)
+from vtd3.perception.dataset import scenario_plan
 
 
 def test_defaults_come_from_the_schema(cfg):
@@ -109,3 +124,110 @@ def test_the_paper_overlay_puts_the_papers_td3_back():
     assert (cfg.td3.observe_command, cfg.td3.frame_stack, cfg.td3.action) == (False, 1, "absolute")
     assert cfg.td3.caps_temporal == cfg.td3.caps_spatial == 0.0
     assert cfg.reward.form == "paper"
+
+
+# ----------------------------------------------------------------------------- the typed objects
+
+# Fields that are no property of their schema object: a trajectory's key, the validated mapping.
+NOT_IN_SCHEMA = {Trajectory: {"name"}, Config: {"raw"}}
+
+
+def schema_objects() -> dict[str, dict]:
+    """Every schema object with properties, by pointer: the top level, its sections, the
+    definitions."""
+    found = {"#": model.SCHEMA}
+    for where in ("properties", "definitions"):
+        for key, node in model.SCHEMA[where].items():
+            if "properties" in node:
+                found[f"#/{where}/{key}"] = node
+    return found
+
+
+def test_every_schema_object_has_its_class_and_every_class_is_public():
+    assert set(model.CLASSES) == set(schema_objects())
+    public = {getattr(vtd3.config, name) for name in vtd3.config.__all__}
+    assert set(model.CLASSES.values()) <= public
+
+
+@pytest.mark.parametrize("pointer", list(schema_objects()))
+def test_every_schema_key_is_a_field_and_every_field_a_key(pointer):
+    cls = model.CLASSES[pointer]
+    fields = [f.name for f in dataclasses.fields(cls)]
+    keys = list(schema_objects()[pointer]["properties"])
+    assert set(fields) - NOT_IN_SCHEMA.get(cls, set()) == set(keys)
+    assert [f for f in fields if f in keys] == keys  # in the schema's order
+    assert cls.__doc__ == " ".join(schema_objects()[pointer]["description"].split())
+    assert cls.__dataclass_params__.frozen
+
+
+def test_field_types_follow_the_json_types():
+    types = {f.name: f.type for f in dataclasses.fields(TD3Params)}
+    assert types["net_arch"] == tuple[int, ...]
+    assert types["learning_rate"] is float
+    assert types["observe_command"] is bool
+    assert types["action"] is str
+    assert types["caps_sigma"] == tuple[float, float] | None
+    trajectory = {f.name: f.type for f in dataclasses.fields(Trajectory)}
+    assert trajectory["waypoints"] == tuple[tuple[float, float], ...]
+    assert trajectory["walls"] == tuple[Wall, ...]
+
+
+def test_values_are_frozen_into_tuples_and_objects(cfg):
+    assert cfg.td3.net_arch == (64, 64) and isinstance(cfg.td3.net_arch, tuple)
+    assert cfg.pd.kp == (20.0, 20.0) and isinstance(cfg.pd.kp, tuple)
+    assert cfg.seeds == (0, 1, 2, 3, 4)
+    wave = cfg.trajectories["square_wave"]
+    assert wave.name == "square_wave"
+    assert wave.waypoints[:2] == ((30.0, 100.0), (80.0, 100.0))
+    assert all(type(v) is float for w in wave.waypoints for v in w)
+    assert wave.walls[0] == Wall(x=55, y=95, width=8.0, height=5.0, thickness=0.3)
+    assert cfg.td3.caps_sigma is None and cfg.report.videos is None
+    assert cfg.td3.total_steps == 10000
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.td3.gamma = 0.5
+
+
+# ----------------------------------------------------------------------------- cross-key rules
+
+
+def test_every_pair_of_the_schema_is_a_range_or_one_value_per_axis():
+    """A two-number array added to the schema must be sorted into one of these lists, so that a
+    new [low, high] range is never left unchecked."""
+    per_axis = {("pd", "kp"), ("pd", "kd"), ("td3", "caps_sigma"), ("reward", "dense_weights")}
+    pairs = set()
+    for section, node in model.SCHEMA["properties"].items():
+        for key in node.get("properties", {}):
+            pointer, sub = model.deref(f"#/properties/{section}/properties/{key}")
+            for option in [pointer, *model.alternatives(pointer, sub)]:
+                _, found = model.deref(option)
+                if found.get("minItems") == found.get("maxItems") == 2:
+                    pairs.add((section, key))
+    assert pairs == set(checks.RANGES) | per_axis
+    assert not set(checks.RANGES) & per_axis
+
+
+@pytest.mark.parametrize(("images", "empty", "val"),
+                         [(400, 0.04, 0.1), (24, 0.04, 0.1), (16, 0.0, 0.2), (10, 0.5, 0.1),
+                          (11, 0.1, 0.9), (400, 0.04, 0.999), (30, 0.0, 0.5)])
+def test_dataset_split_counts_those_the_dataset_draws(cfg, images, empty, val):
+    params = dataclasses.replace(cfg.dataset, images=images, empty_fraction=empty,
+                                 val_fraction=val)
+    _, splits = scenario_plan(params, np.random.default_rng(0))
+    expected = (splits.count("train"), splits.count("val"))
+    assert checks.dataset_split(dataclasses.asdict(params)) == expected
+
+
+def test_the_study_clocks_nest(cfg):
+    # 0.3 s control = 3 logs of 0.1 s = 72 physics steps at 240 Hz; PX4's position loop every 5.
+    assert cfg.physics_steps_per_control == 3 * cfg.physics_steps_per_log == 72
+    assert cfg.sim.physics_hz / cfg.px4.pos_rate_hz == 5
+
+
+def test_close_mosaic_over_epochs_is_allowed():
+    """Ultralytics closes mosaic once epoch >= epochs - close_mosaic, so a close_mosaic at or
+    above epochs trains every epoch without it (the smoke run's one epoch): no rule refuses it."""
+    assert config_with(detector={"epochs": 1, "warmup_epochs": 0}).detector.close_mosaic == 10
+
+
+def test_equal_range_ends_are_a_fixed_value():
+    assert config_with(env={"distance_range": [40.0, 40.0]}).env.distance_range == (40.0, 40.0)

@@ -1,5 +1,7 @@
-"""Config checks that a JSON Schema cannot express: finite numbers, trajectories that a car can
-drive and a drone can follow, and the files a config names.
+"""Config checks that a JSON Schema cannot express: finite numbers, the rules between keys
+(names that must exist, ranges in order, clocks that nest, settings that need one another),
+trajectories that a car can drive and a drone can follow, and the files a config names. Every
+rule between keys lives here; each has a row in the bad-config table of tests/test_bad_config.py.
 
 `vtd3.config.validate` calls `check_finite` right after the schema (so that no later check ever
 computes with a NaN) and `check_config` after its own cross-references. Every failure raises
@@ -254,78 +256,237 @@ def check_config(cfg: Mapping[str, Any]) -> None:
         check_readable_file(("detector", "weights"), weights)
 
 
+RANGES: tuple[tuple[str, str], ...] = (
+    ("dataset", "distance_m"), ("dataset", "altitude_m"), ("dataset", "occluded_visible"),
+    ("env", "distance_range"), ("env", "legs"), ("env", "leg_length"), ("env", "pause_range"),
+    ("pd_search", "leg_length"), ("pd_search", "heading_deg"), ("pd_search", "kp_range"),
+    ("pd_search", "kd_range"),
+)
+"""The schema's [low, high] pairs, each drawn from or searched over. Its other pairs are one
+value per axis (pd.kp, pd.kd, td3.caps_sigma) or two weights (reward.dense_weights);
+tests/test_config.py fails on a pair that is in neither list."""
+
+
 def check_cross_references(cfg: Mapping[str, Any]) -> None:
     """The rules between keys: names that must exist, ranges that must be ordered, settings
-    that need one another."""
+    that need one another. Each group below names the key it refuses and the values."""
+    check_names(cfg)
+    check_ranges(cfg)
+    check_clocks(cfg)
+    check_vehicle(cfg["vehicle"])
+    check_camera_reach(cfg)
+    check_px4(cfg)
+    check_dataset_split(cfg["dataset"])
+    check_detector(cfg["detector"])
+    check_tracker(cfg["tracker"])
+    check_pd_search(cfg)
+    check_td3(cfg)
+    check_reward(cfg)
+    check_device(cfg)
+
+
+def check_names(cfg: Mapping[str, Any]) -> None:
+    """Trajectories, videos and perceptions named by one key must be those of another."""
     for key in ("evaluate", "heldout"):
         for i, name in enumerate(cfg[key]):
             if name not in cfg["trajectories"]:
                 known = ", ".join(sorted(cfg["trajectories"]))
-                raise ConfigError(
-                    f"invalid config at '{key}/{i}': unknown trajectory {name!r} (known: {known})"
-                )
+                raise _err((key, i), f"unknown trajectory {name!r} (known: {known})")
     for i, name in enumerate(cfg["report"]["videos"] or ()):
         if name not in cfg["evaluate"]:
-            raise ConfigError(
-                f"invalid config at 'report/videos/{i}': {name!r} is not in 'evaluate'; a video "
-                "replays the rollouts of an evaluated trajectory"
-            )
+            raise _err(("report", "videos", i),
+                       f"{name!r} is not in 'evaluate'; a video replays the rollouts of an "
+                       "evaluated trajectory")
     for i, name in enumerate(cfg["heldout"]):
         if name in cfg["evaluate"]:
-            raise ConfigError(
-                f"invalid config at 'heldout/{i}': {name!r} is also in 'evaluate'; a held-out "
-                "trajectory is one nothing was tuned or evaluated on"
-            )
+            raise _err(("heldout", i),
+                       f"{name!r} is also in 'evaluate'; a held-out trajectory is one nothing "
+                       "was tuned or evaluated on")
     if set(cfg["ablation"]["perceptions"]) <= {cfg["perception"]}:
-        raise ConfigError(
-            f"invalid config at 'ablation/perceptions': {cfg['ablation']['perceptions']} holds "
-            f"no perception but the study's own ({cfg['perception']!r}), so the ablation would "
-            "compare it with nothing; add another of oracle, yolo, yolo_raw"
-        )
-    veh = cfg["vehicle"]
+        raise _err(("ablation", "perceptions"),
+                   f"{cfg['ablation']['perceptions']} holds no perception but the study's own "
+                   f"({cfg['perception']!r}), so the ablation would compare it with nothing; "
+                   "add another of oracle, yolo, yolo_raw")
+
+
+def check_ranges(cfg: Mapping[str, Any]) -> None:
+    """Every [low, high] pair of `RANGES` ordered (equal ends: a fixed value)."""
+    for section, key in RANGES:
+        low, high = cfg[section][key]
+        if low > high:
+            raise _err((section, key), f"[{low}, {high}] is not a [low, high] range "
+                                       f"({low} > {high})")
+
+
+def check_clocks(cfg: Mapping[str, Any]) -> None:
+    """The loop's clocks nest: a control period is a whole number of log periods, each a whole
+    number of physics steps (the flight logs every `physics_steps_per_log` steps and acts every
+    `physics_steps_per_control`), and PX4's position loop runs every whole number of steps."""
+    sim = cfg["sim"]
+    hz = sim["physics_hz"]
+    for key in ("control_period_s", "log_period_s"):
+        steps = sim[key] * hz
+        if not math.isclose(steps, round(steps), abs_tol=1e-9):
+            raise _err(("sim", key), f"{sim[key]} s is not a whole number of physics steps at "
+                                     f"{hz} Hz ({steps:.4g} steps)")
+    control, log = round(sim["control_period_s"] * hz), round(sim["log_period_s"] * hz)
+    if control % log:
+        raise _err(("sim", "control_period_s"),
+                   f"{sim['control_period_s']} s is not a whole number of log periods "
+                   f"(sim/log_period_s {sim['log_period_s']} s): {control} physics steps against "
+                   f"{log}")
+    pos_rate = cfg["px4"]["pos_rate_hz"]
+    decimation = hz / pos_rate
+    if not math.isclose(decimation, round(decimation), abs_tol=1e-9):
+        raise _err(("px4", "pos_rate_hz"), f"{pos_rate} Hz does not divide the physics rate "
+                                           f"(sim/physics_hz {hz} Hz)")
+
+
+def check_vehicle(veh: Mapping[str, Any]) -> None:
+    """A segment accelerates, cruises and brakes: the two ramps must leave time to cruise."""
     if 2 * veh["accel_s"] >= veh["segment_s"]:
-        raise ConfigError(
-            f"invalid config at 'vehicle/accel_s': {veh['accel_s']} leaves no constant-speed "
-            f"phase in a {veh['segment_s']} s segment (needs 2*accel_s < segment_s)"
-        )
-    det = cfg["detector"]
+        raise _err(("vehicle", "accel_s"),
+                   f"{veh['accel_s']} leaves no constant-speed phase in a {veh['segment_s']} s "
+                   "segment (needs 2*accel_s < segment_s)")
+
+
+def check_camera_reach(cfg: Mapping[str, Any]) -> None:
+    """The camera's clip planes in order, and every distance at which a car is followed, placed
+    or photographed nearer than the far plane: beyond it the car is not drawn at all."""
+    cam = cfg["camera"]
+    if cam["near"] >= cam["far"]:
+        raise _err(("camera", "near"), f"{cam['near']} m is not nearer than camera/far "
+                                       f"({cam['far']} m)")
+    reaches = {("sim", "desired_distance"): cfg["sim"]["desired_distance"],
+               ("env", "distance_range", 1): cfg["env"]["distance_range"][1],
+               ("dataset", "distance_m", 1): cfg["dataset"]["distance_m"][1]}
+    for path, distance in reaches.items():
+        if distance >= cam["far"]:
+            raise _err(path, f"a car {distance} m away is beyond the camera's far plane "
+                             f"(camera/far {cam['far']} m), so it is never drawn")
+
+
+def check_px4(cfg: Mapping[str, Any]) -> None:
+    """PX4's thrust limits in order, with hover thrust left under the horizontal margin, and a
+    velocity limit the speed command never exceeds."""
+    px4 = cfg["px4"]
+    low, hover, high = px4["MPC_THR_MIN"], px4["MPC_THR_HOVER"], px4["MPC_THR_MAX"]
+    if not low <= hover <= high:
+        raise _err(("px4", "MPC_THR_HOVER"),
+                   f"{hover} is not within [MPC_THR_MIN, MPC_THR_MAX] = [{low}, {high}]")
+    margin = px4["MPC_THR_XY_MARG"]
+    ceiling = math.sqrt(max(high**2 - margin**2, 0.0))
+    if ceiling < hover:
+        raise _err(("px4", "MPC_THR_XY_MARG"),
+                   f"{margin} kept for horizontal control caps the vertical thrust at "
+                   f"sqrt(MPC_THR_MAX^2 - MPC_THR_XY_MARG^2) = {ceiling:.3g}, below "
+                   f"MPC_THR_HOVER ({hover}): the drone could not hold its altitude")
+    if cfg["sim"]["max_speed"] > px4["MPC_XY_VEL_MAX"]:
+        raise _err(("sim", "max_speed"),
+                   f"{cfg['sim']['max_speed']} m/s is above px4/MPC_XY_VEL_MAX "
+                   f"({px4['MPC_XY_VEL_MAX']} m/s), where the cascade clips every setpoint")
+
+
+def dataset_split(params: Mapping[str, Any]) -> tuple[int, int]:
+    """(train, val) image counts of the dataset, by the arithmetic of
+    `vtd3.perception.dataset.scenario_plan` (tests/test_config.py compares the two): three car
+    scenarios in equal shares and the empty frames, each split on its own, at least one of each
+    scenario of two or more images into val."""
+    images = params["images"]
+    n_empty = round(params["empty_fraction"] * images)
+    n_car = images - n_empty
+    counts = [n_car // 3 + (i < n_car % 3) for i in range(3)] + [n_empty]
+    val = sum(max(1, round(params["val_fraction"] * n)) if n > 1 else 0 for n in counts)
+    return images - val, val
+
+
+def check_dataset_split(params: Mapping[str, Any]) -> None:
+    """The detector needs an image to train on and one to validate on."""
+    train, val = dataset_split(params)
+    if min(train, val) < 1:
+        raise _err(("dataset", "val_fraction"),
+                   f"{params['val_fraction']} of {params['images']} images leaves {train} to "
+                   f"train on and {val} to validate on; each split needs one at least")
+
+
+def check_detector(det: Mapping[str, Any]) -> None:
+    """Settings ultralytics would silently change: a warm-up it cuts, a batch above the nominal
+    batch (it then scales the weight decay up by batch / nbs), and fp32 as torch's only
+    precision. (A close_mosaic at or above epochs is honoured: no epoch uses mosaic.)"""
     if det["runtime"] == "torch" and det["precision"] != "fp32":
-        raise ConfigError(
-            f"invalid config at 'detector/precision': {det['precision']!r} needs an exported "
-            "model; detector.runtime torch runs best.pt in fp32 on the CPU (use openvino or onnx)"
-        )
-    period, hz = cfg["sim"]["control_period_s"], cfg["sim"]["physics_hz"]
-    if not math.isclose(period * hz, round(period * hz), abs_tol=1e-9):
-        raise ConfigError(
-            f"invalid config at 'sim/control_period_s': {period} s is not a whole number "
-            f"of physics steps at {hz} Hz"
-        )
-    for key in ("distance_m", "altitude_m", "occluded_visible"):
-        low, high = cfg["dataset"][key]
-        if low > high:
-            raise ConfigError(f"invalid config at 'dataset/{key}': {low} > {high}")
-    for key in ("distance_range", "legs", "leg_length", "pause_range"):
-        low, high = cfg["env"][key]
-        if low > high:
-            raise ConfigError(f"invalid config at 'env/{key}': {low} > {high}")
+        raise _err(("detector", "precision"),
+                   f"{det['precision']!r} needs an exported model; detector.runtime torch runs "
+                   "best.pt in fp32 on the CPU (use openvino or onnx)")
+    if det["warmup_epochs"] > det["epochs"] - 1:
+        raise _err(("detector", "warmup_epochs"),
+                   f"{det['warmup_epochs']} with detector/epochs {det['epochs']}: ultralytics "
+                   f"warms up for at most epochs - 1 ({det['epochs'] - 1}), leaving the last "
+                   "epoch to regular training")
+    if det["batch"] > det["nbs"]:
+        raise _err(("detector", "batch"),
+                   f"{det['batch']} is above detector/nbs ({det['nbs']}): ultralytics would take "
+                   f"one step a batch and scale the weight decay by batch / nbs "
+                   f"({det['batch'] / det['nbs']:.3g})")
+
+
+def check_tracker(trk: Mapping[str, Any]) -> None:
+    """BoT-SORT's thresholds in order: its second association takes the scores between the low
+    and the high threshold, and it starts new tracks only from first-association (high)
+    detections, so a new-track threshold below the high one would do nothing."""
+    low, high = trk["track_low_thresh"], trk["track_high_thresh"]
+    if low > high:
+        raise _err(("tracker", "track_low_thresh"),
+                   f"{low} is above tracker/track_high_thresh ({high})")
+    if trk["new_track_thresh"] < high:
+        raise _err(("tracker", "new_track_thresh"),
+                   f"{trk['new_track_thresh']} is below tracker/track_high_thresh ({high}), "
+                   "under which no detection can start a track")
+
+
+def check_pd_search(cfg: Mapping[str, Any]) -> None:
+    """The search's ranges hold the hand gains, which it tries first so that it never returns
+    worse gains than them."""
     search = cfg["pd_search"]
-    for key in ("leg_length", "heading_deg", "kp_range", "kd_range"):
-        low, high = search[key]
-        if low > high:
-            raise ConfigError(f"invalid config at 'pd_search/{key}': {low} > {high}")
     for axis, name in enumerate(("x", "y")):
         for gain in ("kp", "kd"):
             low, high = search[f"{gain}_range"]
             hand = cfg["pd"][gain][axis]
             if not low <= hand <= high:
-                raise ConfigError(
-                    f"invalid config at 'pd_search/{gain}_range': [{low}, {high}] leaves out "
-                    f"the hand {gain} of axis {name} ({hand}, pd/{gain}), which the search "
-                    "tries first so that it never returns worse gains than the hand ones")
+                raise _err(("pd_search", f"{gain}_range"),
+                           f"[{low}, {high}] leaves out the hand {gain} of axis {name} ({hand}, "
+                           f"pd/{gain}), which the search tries first so that it never returns "
+                           "worse gains than the hand ones")
+
+
+def check_td3(cfg: Mapping[str, Any]) -> None:
+    """A training with steps, a minibatch the replay buffer can hold, an actor that sees the
+    command it changes, and a spatial CAPS noise that can be found."""
     td3 = cfg["td3"]
     if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
-        raise ConfigError("invalid config at 'td3': the three training stages add up to 0 steps")
-    rew = cfg["reward"]
+        raise _err(("td3",), "the three training stages add up to 0 steps")
+    if td3["batch_size"] > td3["buffer_size"]:
+        raise _err(("td3", "batch_size"), f"{td3['batch_size']} is above td3/buffer_size "
+                                          f"({td3['buffer_size']}), the most the minibatch "
+                                          "could draw from")
+    if td3["action"] == "increment" and not td3["observe_command"]:
+        raise _err(("td3", "action"), "increment changes the last command, so the actor must "
+                                      "see it: set td3.observe_command: true")
+    if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
+            cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):
+        raise _err(("td3", "caps_sigma"),
+                   "null takes the spatial CAPS noise from the fitted detector box noise, which "
+                   "needs env.box: projected and env.box_noise: detector; give the std of s1 "
+                   "and s2 as a pair instead")
+
+
+def check_reward(cfg: Mapping[str, Any]) -> None:
+    """On target is nearer than far off, and losing the car never pays."""
+    rew, td3 = cfg["reward"], cfg["td3"]
+    for key in ("near_s1", "near_s2"):
+        if rew[key] >= rew["far_state"]:
+            raise _err(("reward", key), f"{rew[key]} is not below reward/far_state "
+                                        f"({rew['far_state']}): an axis would be on target and "
+                                        "far off at once")
     if rew["form"] == "dense":
         # Rchange's floor: -1 when the command may jump across its range, -c^2 / 4 when it
         # moves at most c = max_increment Max a step on each axis (td3.action: increment).
@@ -339,20 +500,6 @@ def check_cross_references(cfg: Mapping[str, Any]) -> None:
         worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
         bound = "-(W2 + W3) v / (1 - gamma)"
     if rew["lost_target"] >= worst:
-        raise ConfigError(
-            f"invalid config at 'reward/lost_target': {rew['lost_target']} must be below "
-            f"{bound} = {worst:.4g} for reward.form {rew['form']}, or losing the car would pay"
-        )
-    if td3["action"] == "increment" and not td3["observe_command"]:
-        raise ConfigError(
-            "invalid config at 'td3/action': increment changes the last command, so the actor "
-            "must see it: set td3.observe_command: true"
-        )
-    if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
-            cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):
-        raise ConfigError(
-            "invalid config at 'td3/caps_sigma': null takes the spatial CAPS noise from the "
-            "fitted detector box noise, which needs env.box: projected and env.box_noise: "
-            "detector; give the std of s1 and s2 as a pair instead"
-        )
-    check_device(cfg)
+        raise _err(("reward", "lost_target"),
+                   f"{rew['lost_target']} must be below {bound} = {worst:.4g} for reward.form "
+                   f"{rew['form']}, or losing the car would pay")

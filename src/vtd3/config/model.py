@@ -36,7 +36,9 @@ from vtd3.config import checks
 from vtd3.config.errors import ConfigError
 
 SCHEMA_PATH = Path(__file__).resolve().parents[3] / "config" / "schema.yaml"
-SCHEMA: Mapping[str, Any] = yaml.safe_load(SCHEMA_PATH.read_text())
+# libyaml's parser where PyYAML has it: a tenth of the pure-Python one's time, at every import.
+SCHEMA: Mapping[str, Any] = yaml.load(SCHEMA_PATH.read_text(),
+                                      Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 JSON_TYPES: Mapping[str, Any] = {"integer": int, "number": float, "boolean": bool, "string": str,
                                  "null": None}
@@ -76,15 +78,15 @@ def json_types(node: Mapping[str, Any]) -> list[str]:
 
 # ----------------------------------------------------------------------------- the classes
 
-_CLASSES: dict[str, type] = {}
+CLASSES: dict[str, type] = {}
 """Class of each schema object that has one, by the object's pointer."""
 
 
 def annotation(pointer: str) -> Any:
     """The Python type of the values the schema node at `pointer` allows."""
     pointer, node = deref(pointer)
-    if pointer in _CLASSES:
-        return _CLASSES[pointer]
+    if pointer in CLASSES:
+        return CLASSES[pointer]
     options = alternatives(pointer, node)
     if options:
         return functools.reduce(operator.or_, map(annotation, options))
@@ -99,7 +101,7 @@ def _single(json_type: str, pointer: str, node: Mapping[str, Any]) -> Any:
         return tuple[(item,) * n] if fixed else tuple[item, ...]
     if json_type == "object":
         if "properties" in node:
-            raise TypeError(f"schema object {pointer} has no class in {__name__}")
+            raise TypeError(f"schema object {pointer} has no class: give it a section() here")
         return Mapping[str, annotation(f"{pointer}/additionalProperties")]
     return JSON_TYPES[json_type]
 
@@ -115,7 +117,7 @@ def section(pointer: str, name: str, *bases: type,
     cls = dataclasses.make_dataclass(name, fields, bases=bases, frozen=True)
     cls.__doc__ = " ".join(node["description"].split())
     cls.__module__ = __name__
-    _CLASSES[pointer] = cls
+    CLASSES[pointer] = cls
     return cls
 
 
@@ -181,8 +183,8 @@ def freeze(value: Any, pointer: str) -> Any:
     """A validated value as its typed object: an object with a class built from its keys, lists
     as tuples (nested ones as tuples of tuples), every other value as it is."""
     pointer, node = deref(pointer)
-    if pointer in _CLASSES:
-        return build(_CLASSES[pointer], pointer, value)
+    if pointer in CLASSES:
+        return build(CLASSES[pointer], pointer, value)
     if isinstance(value, list):
         items = [p for p in (pointer, *alternatives(pointer, node)) if "items" in deref(p)[1]]
         pointer = deref(items[0])[0]
