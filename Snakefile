@@ -1,15 +1,27 @@
 # VTD3 reproduction: the only entry point. `snakemake --cores 2` builds everything in `rule all`;
 # `snakemake --cores 2 --configfile config/smoke.yaml` overlays the tiny CI config.
-from snakemake.utils import min_version, validate
+import sys
+from pathlib import Path
+
+from snakemake.utils import min_version, update_config
 
 min_version("9.0")
+
+# This checkout's package first, before any installed one (as workflow/rules/common.smk does).
+sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+
+from vtd3.config import validate_schema  # noqa: E402
+from vtd3.config.overrides import coerce  # noqa: E402
 
 
 configfile: "config/config.yaml"
 
 
-# Defaults are filled from the schema and the whole config is checked before any job runs.
-validate(config, "config/schema.yaml")
+# `--config` hands the scalars of a list or a mapping over as strings (seeds=[0,1] arrives as
+# ['0', '1']): read them again by the schema's types and lay them over the config once more.
+# Then defaults are filled from the schema and the whole config is checked before any job runs.
+update_config(config, coerce(workflow.config_settings.config))
+validate_schema(config)
 
 
 include: "workflow/rules/common.smk"
@@ -22,6 +34,8 @@ include: "workflow/rules/report.smk"
 include: "workflow/rules/video.smk"
 # Targets of their own, not in rule all: `snakemake --cores 2 ablation_perception`.
 include: "workflow/rules/ablation.smk"
+# Last: the figures and tables of paper/results/ redrawn under results/redraw/ by the rules above.
+include: "workflow/rules/redraw.smk"
 
 
 rule all:

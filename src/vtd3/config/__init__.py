@@ -1,5 +1,6 @@
 """The typed config: validated against `config/schema.yaml`, cross-checked (checks.py), frozen
-into the dataclasses that library code takes (model.py)."""
+into the dataclasses that model.py makes from that same schema; `--config` strings read again by
+its types (overrides.py)."""
 
 from vtd3.config.errors import ConfigError
 from vtd3.config.model import (
@@ -27,6 +28,7 @@ from vtd3.config.model import (
     merge,
     read_yaml,
     validate,
+    validate_schema,
 )
 
 __all__ = [
@@ -34,5 +36,5 @@ __all__ = [
     "DetectorParams", "DroneParams", "EnvParams", "load_config", "merge", "PDFrontParams",
     "PDParams", "PDSearchParams", "PX4Params", "read_yaml", "ReportParams", "RewardParams",
     "SCHEMA_PATH", "SimParams", "TD3Params", "TrackerParams", "Trajectory", "validate",
-    "VehicleParams", "Wall",
+    "validate_schema", "VehicleParams", "Wall",
 ]
