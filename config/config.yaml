@@ -11,8 +11,8 @@ heldout: [circle, polyline]
 # (the schema's default; the paper's 1280 x 720) to 416 x 234 before it reads it, so the larger
 # frame costs TinyRenderer about twice the time for pixels nobody reads. PD with YOLO flies the
 # same at both sizes (README, "Choices for a 2-core CPU"); the dataset renders at this size too.
-# 320 x 180 with a 320 px detector was tried and not kept: PD held the distance worse (the
-# triangle's Ydif +51 %, over the tests' 25 %; docs/performance.md).
+# Not smaller: at 320 x 180 with a 320 px detector PD holds the distance worse (the triangle's
+# Ydif 51 % up; docs/performance.md).
 camera:
   width: 416
   height: 234
@@ -25,17 +25,16 @@ detector:
 # The paper's pipeline in the loop of every TD3 training and every rollout: YOLOv8 + BoT-SORT
 # (the schema's default, oracle, is the ground-truth box the tests use).
 perception: yolo
-# TD3 as variant Q of research/td3_variants.yaml (docs/td3.md): trained
-# without rendering (projected boxes with the detector's fitted box error), cars driving in
-# half the episodes, the dense reward, the actor's output a correction to the hand PD's command
-# for the same state (td3.action residual, at most half of Max), smoothed by CAPS (temporal
-# 0.1, spatial 1.0); one observation with the previous command; 10000 steps with four gradient
-# steps per step collected. Of the variants kept on seeds 0-4 with one detector it meets the
-# most checks of the bar (13 of 16, with R: all but JvX on three trajectories; docs/td3.md, the
-# kept table). The residual makes the TD3 compared
-# PD with a learnt correction, not the paper's end-to-end policy, and the report says so
-# first. Every change from the paper is listed in the report (paper/departures.yaml);
-# config/paper.yaml puts the paper's recipe back.
+# TD3 as the study trains it (docs/td3.md measures each ingredient against the paper's recipe and
+# tells how this one was chosen). Boxes projected, not rendered, with the detector's fitted box
+# error: a training step costs its physics alone. Cars driving in half the episodes, as the
+# evaluation's cars drive (the paper's are parked). The dense reward, paid on every step for the
+# error and the change of command. The actor's output a correction of at most half of Max to the
+# hand PD's command for the same state (td3.action residual), so a zero output flies PD; smoothed by
+# CAPS (temporal 0.1, spatial 1.0); the previous command observed. 10000 steps, four gradient steps
+# per step collected. The residual makes it PD with a learnt correction, not the paper's end-to-end
+# policy, and the report says so first; it lists every change from the paper
+# (paper/departures.yaml), and config/paper.yaml puts the paper's recipe back.
 env:
   box: projected
   box_noise: detector
