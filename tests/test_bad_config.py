@@ -87,6 +87,7 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
      "td3/action"),
     ("near-beyond-far-state", "reward: {near_s1: 2.0}", "reward/near_s1"),
     ("losing-the-car-pays", "reward: {lost_target: -100}", "reward/lost_target"),
+    ("gpu-with-cpu-runtime", "device: cuda", "detector/runtime"),
     ("unknown-key-px4-typo", "px4: {MPC_XY_VEL_P: 1.0}", "px4/MPC_XY_VEL_P"),
     ("unknown-key-top-level", "trajectorys: {}", "trajectorys"),
     ("unknown-key-in-wall", "trajectories: {square_wave: {walls: [{x: 55, y: 95, widht: 8}]}}",
@@ -192,6 +193,7 @@ LOAD_CONFIG_ONLY = {
     "speed-above-px4-limit", "warmup-fills-training", "batch-above-nominal-batch",
     "torch-runtime-int8", "new-track-below-high", "td3-no-steps", "td3-batch-above-buffer",
     "increment-without-command", "near-beyond-far-state", "losing-the-car-pays",
+    "gpu-with-cpu-runtime",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 
