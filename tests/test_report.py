@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import re
 from pathlib import Path
 
 import pandas as pd
@@ -22,7 +21,6 @@ from vtd3.analysis.report import (
     comparison,
     figure_title,
     load_departures,
-    publish,
     summarize_provenance,
     write_report,
 )
@@ -355,13 +353,3 @@ def test_provenance_summary_lists_what_differs(tmp_path):
     assert summary["git_commit"] == "aaa, bbb"
     assert summary["wall_time_s"] == pytest.approx(3.25)
     assert summary["packages"] == {"numpy": "2.4.6"}
-
-
-def test_publish_copies_into_the_same_layout(tmp_path):
-    src = tmp_path / "results" / "figures" / "f.png"
-    src.parent.mkdir(parents=True)
-    src.write_bytes(b"png")
-    dst = tmp_path / "paper" / "results" / "figures" / "f.png"
-    publish([(src, dst)])
-    assert dst.read_bytes() == b"png"
-    assert not [p for p in dst.parent.iterdir() if re.search(r"tmp", p.name)]

@@ -1,6 +1,6 @@
 # The comparison written up (paper Section 4.3): tables, Figures 11 to 16, the claims check, the
-# reproduction report, and its copy under paper/results/. Include after the other stages: the
-# report shows their figures and provenance where their rules exist.
+# reproduction report, and the copy of the study's run under paper/results/. Include after the
+# other stages: the report shows their figures and provenance where their rules exist.
 include: "report_common.smk"
 
 
@@ -218,21 +218,25 @@ rule report:
         "../scripts/report.py"
 
 
+# `snakemake --cores 2 publish`, on purpose only (no target needs it): the study's run, copied
+# under paper/results/. Refused before any job runs where the config is not config/config.yaml
+# as committed (src/vtd3/analysis/publish.py). No output files: each request copies again, and
+# paper/results/ is no rule's output, so the redraw rules (redraw.smk) read it as it is. No
+# benchmark either: Snakemake takes it for an output.
 rule publish:
     input:
-        files=published_sources(),
-    output:
-        files=published_targets(),
+        unpack(publish_inputs),
     log:
         f"{RESULTS}/logs/report/publish.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/report/publish.tsv"
     threads: 1
     resources:
         mem_mb=job_mem_mb,
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        results=RESULTS,
+        published=PUBLISHED,
     script:
         "../scripts/publish.py"
 

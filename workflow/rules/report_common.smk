@@ -1,10 +1,12 @@
 # Helpers of workflow/rules/report.smk: the comparison's target lists and what the report reads.
 from vtd3.analysis.figures.comparison import bar_figure_name  # noqa: E402
+from vtd3.analysis.publish import check_study_config, published_path  # noqa: E402
 
 # One bar figure per evaluated trajectory, named after the paper's figure (fig13_triangular ...).
 BAR_FIGURES = {bar_figure_name(t): t for t in TRAJECTORIES}
 # Fig. 12 shows the rollouts of one seed, the first configured.
 TRACKING_SEED = SEEDS[0]
+# The tracked copy of the study's run (rule publish); its layout is results/'s.
 PUBLISHED = "paper/results"
 
 
@@ -138,10 +140,15 @@ def training_inputs(wildcards):
     if "td3" in CONTROLLERS and rules.has("train_td3"):
         inputs["td3_training"] = expand(rules.train_td3.output.training_csv, seed=SEEDS)
         inputs["td3_provenance"] = expand(rules.train_td3.output.provenance, seed=SEEDS)
-        if CFG.env.box == "projected" and CFG.env.box_noise == "detector":
+        if trained_with_box_noise():
             inputs["box_noise"] = rules.fit_box_noise.output.json
             inputs["box_errors"] = rules.fit_box_noise.output.errors
     return inputs
+
+
+def trained_with_box_noise():
+    """Whether TD3 runs and trained on the fast path with the detector's fitted box noise."""
+    return "td3" in CONTROLLERS and CFG.env.box == "projected" and CFG.env.box_noise == "detector"
 
 
 def job_cost_inputs(wildcards):
@@ -162,7 +169,7 @@ def job_cost_inputs(wildcards):
         single += ["export_detector"] if CFG.detector.runtime != "torch" else []
     if "td3" in CONTROLLERS:
         costs["train_td3"] = expand(rules.train_td3.benchmark, seed=SEEDS)
-        if CFG.env.box == "projected" and CFG.env.box_noise == "detector":
+        if trained_with_box_noise():
             single.append("fit_box_noise")
     if "pd_tuned" in CONTROLLERS:
         single.append("tune_pd")
@@ -203,8 +210,14 @@ def report_figures():
 
 
 def published_sources():
-    """What paper/results/ holds: the report, every figure it shows (PNG and PDF) and the tables."""
-    return [
+    """What paper/results/ holds: the report, every figure it shows (PNG and PDF), the tables,
+    and the small files that figures and tables are drawn from, so that each can be redrawn
+    from there without flying anything (redraw.smk): every rollout log and its metrics, the
+    detector's training log and metrics where the rollouts ran it, each seed's TD3 training
+    log and policy, the PD search's gains and trials, the detector box noise TD3 trained with,
+    and, once built, Fig. 18's points and the perception ablation's metrics. Not the dataset's
+    images, the detector's weights or the videos."""
+    files = [
         f"{RESULTS}/report/reproduction.md",
         *report_figures(),
         *upstream_figures("pdf"),
@@ -218,13 +231,36 @@ def published_sources():
         f"{RESULTS}/tables/claims.csv",
         *[f for md in built_optional_tables().values()
           for f in (md, md.removesuffix(".md") + ".csv")],
+        *all_rollouts(),
+        *all_metrics(),
     ]
+    if CFG.perception in DETECTOR_PERCEPTIONS:  # as Figs. 7 to 9 (Fig. 8 drawn from results_csv)
+        files += [rules.train_detector.output.results_csv, rules.train_detector.output.metrics,
+                  *export_targets()]
+    if "td3" in CONTROLLERS:
+        files += expand([rules.train_td3.output.training_csv, rules.train_td3.output.model],
+                        seed=SEEDS)
+    if trained_with_box_noise():
+        files += [rules.fit_box_noise.output.json, rules.fit_box_noise.output.errors]
+    if "pd_tuned" in CONTROLLERS:
+        files += [rules.tune_pd.output.gains, rules.tune_pd.output.trials]
+    if built_optional_figures():
+        files += front_points()
+    if "ablation_perception" in built_optional_tables():
+        files += ablation_metrics_files()  # the study's own among them, listed once below
+    return list(dict.fromkeys(files))
 
 
-def published_targets():
-    return [
-        f"{PUBLISHED}/{Path(p).relative_to(RESULTS).as_posix()}" for p in published_sources()
-    ]
+def publish_inputs(wildcards):
+    """What rule publish copies, once this run is shown to be the study's."""
+    check_study_config(CFG.raw, workflow.basedir)
+    return {"files": published_sources()}
+
+
+def published(path):
+    """Where a file (or a pattern) under results/ is published: the same path below
+    paper/results/."""
+    return published_path(path, RESULTS, PUBLISHED).as_posix()
 
 
 def report_targets():

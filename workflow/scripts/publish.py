@@ -1,9 +1,10 @@
-"""Snakemake job: copy the report, its figures and the tables under paper/results/"""
+"""Snakemake job: the study's run, copied to the same paths below paper/results/ (the report, its
+figures and tables, and the small files they are drawn from)"""
 
-from vtd3.analysis.report import publish
+from vtd3.analysis.publish import publish
 from vtd3.jobs import job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    publish(list(zip(sm.input.files, sm.output.files, strict=True)))
-    log.info("published %d files", len(sm.output.files))
+    publish(sm.input.files, sm.params.results, sm.params.published)
+    log.info("published %d files under %s", len(sm.input.files), sm.params.published)

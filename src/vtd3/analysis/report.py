@@ -2,15 +2,13 @@
 
 The prose lives in paper/report_template.md (Jinja2); everything this module hands it comes from
 the config, the tables (metrics.csv, summary.csv and .md, claims.csv), paper/departures.yaml
-and the provenance json files, so no number in the report is typed by hand. `publish` copies a
-finished report with its figures and tables under paper/results/.
+and the provenance json files, so no number in the report is typed by hand.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -439,10 +437,3 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
     with atomic_path(out) as tmp:
         tmp.write_text(render(inputs.template, context))
 
-
-def publish(pairs: Sequence[tuple[str | Path, str | Path]]) -> None:
-    """Copy each (source, destination), atomically, keeping the relative layout the report's
-    links rely on."""
-    for src, dst in pairs:
-        with atomic_path(dst) as tmp:
-            shutil.copyfile(src, tmp)

@@ -1,0 +1,125 @@
+# Redraw a figure or table of the published run from paper/results/ alone, in seconds and without
+# flying anything: `snakemake --cores 1 results/redraw/figures/fig14_square.png`, or every one the
+# published files allow with `snakemake --cores 1 redraw`. Each rule below is the study's own
+# (its script, params and config) with its inputs read from paper/results/ and everything it
+# writes, logs and benchmarks included, under results/redraw/; paper/results/ is no rule's
+# output (rule publish declares none), so a redraw plans its own job alone. Figs. 7 and 9 are not
+# redrawn: they read the dataset's images and the detector's weights, which are not published.
+# Include after every stage: the rules reused are theirs.
+include: "redraw_common.smk"
+
+
+use rule fig08_detector_training as redraw_fig08_detector_training with:
+    input:
+        results_csv=published(rules.fig08_detector_training.input.results_csv),
+    output:
+        **redrawn_outputs(rules.fig08_detector_training),
+    log:
+        redrawn(rules.fig08_detector_training.log[0]),
+    benchmark:
+        redrawn(rules.fig08_detector_training.benchmark)
+
+
+use rule fig10_td3_training as redraw_fig10_td3_training with:
+    input:
+        training_csv=[published(p) for p in rules.fig10_td3_training.input.training_csv],
+    output:
+        **redrawn_outputs(rules.fig10_td3_training),
+    log:
+        redrawn(rules.fig10_td3_training.log[0]),
+    benchmark:
+        redrawn(rules.fig10_td3_training.benchmark)
+
+
+use rule fig11_trajectories as redraw_fig11_trajectories with:
+    output:
+        **redrawn_outputs(rules.fig11_trajectories),
+    log:
+        redrawn(rules.fig11_trajectories.log[0]),
+    benchmark:
+        redrawn(rules.fig11_trajectories.benchmark)
+
+
+use rule fig12_tracking as redraw_fig12_tracking with:
+    input:
+        rollouts=[published(p) for p in rules.fig12_tracking.input.rollouts],
+    output:
+        **redrawn_outputs(rules.fig12_tracking),
+    log:
+        redrawn(rules.fig12_tracking.log[0]),
+    benchmark:
+        redrawn(rules.fig12_tracking.benchmark)
+
+
+use rule fig_bars as redraw_fig_bars with:
+    input:
+        metrics_csv=published(rules.fig_bars.input.metrics_csv),
+    output:
+        **redrawn_outputs(rules.fig_bars),
+    log:
+        redrawn(rules.fig_bars.log[0]),
+    benchmark:
+        redrawn(rules.fig_bars.benchmark)
+
+
+use rule fig17_policy_map as redraw_fig17_policy_map with:
+    input:
+        models=[published(p) for p in rules.fig17_policy_map.input.models],
+    output:
+        **redrawn_outputs(rules.fig17_policy_map),
+    log:
+        redrawn(rules.fig17_policy_map.log[0]),
+    benchmark:
+        redrawn(rules.fig17_policy_map.benchmark)
+
+
+use rule fig18_pd_front as redraw_fig18_pd_front with:
+    input:
+        metrics=[published(p) for p in front_inputs(None)["metrics"]],
+        points=[published(p) for p in front_points()],
+    output:
+        **redrawn_outputs(rules.fig18_pd_front),
+    log:
+        redrawn(rules.fig18_pd_front.log[0]),
+    benchmark:
+        redrawn(rules.fig18_pd_front.benchmark)
+
+
+use rule tables as redraw_tables with:
+    input:
+        metrics=[published(p) for p in rules.tables.input.metrics],
+        claims=rules.tables.input.claims,
+    output:
+        **redrawn_outputs(rules.tables),
+    log:
+        redrawn(rules.tables.log[0]),
+    benchmark:
+        redrawn(rules.tables.benchmark)
+
+
+use rule claims_check as redraw_claims_check with:
+    input:
+        metrics_csv=published(rules.claims_check.input.metrics_csv),
+        claims=rules.claims_check.input.claims,
+    output:
+        **redrawn_outputs(rules.claims_check),
+    log:
+        redrawn(rules.claims_check.log[0]),
+    benchmark:
+        redrawn(rules.claims_check.benchmark)
+
+
+use rule ablation_perception as redraw_ablation_perception with:
+    input:
+        metrics=[published(p) for p in rules.ablation_perception.input.metrics],
+    output:
+        **redrawn_outputs(rules.ablation_perception),
+    log:
+        redrawn(rules.ablation_perception.log[0]),
+    benchmark:
+        redrawn(rules.ablation_perception.benchmark)
+
+
+rule redraw:
+    input:
+        redrawable,
