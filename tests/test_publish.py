@@ -95,18 +95,28 @@ def test_outside_a_git_repository_nothing_is_published(tmp_path):
         check_study_config(validate(read_yaml(ROOT / STUDY_CONFIG)), tmp_path)
 
 
-def test_publish_copies_into_the_same_layout(tmp_path):
+def test_publish_copies_into_the_same_layout_and_removes_an_earlier_runs_files(tmp_path):
     results, published = tmp_path / "results", tmp_path / "paper" / "results"
     sources = [results / "figures" / "f.png", results / "rollouts" / "square" / "pd" / "seed0.csv"]
     for i, src in enumerate(sources):
         src.parent.mkdir(parents=True, exist_ok=True)
         src.write_bytes(b"file %d" % i)
-    publish(sources, results, published)
+    earlier = [published / "figures" / "f.png", published / "figures" / "fig18.png",
+               published / "pd_front" / "point0.json"]
+    for path in earlier:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"an earlier run's")
+    removed = publish(sources, results, published)
     for i, src in enumerate(sources):
         dst = published_path(src, results, published)
         assert dst == published / src.relative_to(results)
         assert dst.read_bytes() == b"file %d" % i
-        assert not [p for p in dst.parent.iterdir() if re.search(r"tmp", p.name)]
+    # The earlier run's files this one did not build are gone, their emptied folder with them.
+    assert removed == earlier[1:]
+    assert sorted(p.relative_to(published).as_posix() for p in published.rglob("*")) == [
+        "figures", "figures/f.png", "rollouts", "rollouts/square", "rollouts/square/pd",
+        "rollouts/square/pd/seed0.csv"]
+    assert not [p for p in published.rglob("*") if re.search(r"tmp", p.name)]
 
 
 # --- rule publish on the smoke DAG, dry runs in a copy whose committed study config is the smoke

@@ -219,10 +219,10 @@ rule report:
 
 
 # `snakemake --cores 2 publish`, on purpose only (no target needs it): the study's run, copied
-# under paper/results/. Refused before any job runs where the config is not config/config.yaml
-# as committed (src/vtd3/analysis/publish.py). No output files: each request copies again, and
-# paper/results/ is no rule's output, so the redraw rules (redraw.smk) read it as it is. No
-# benchmark either: Snakemake takes it for an output.
+# under paper/results/, whose files of an earlier run go. Refused before any job runs where the
+# config is not config/config.yaml as committed (src/vtd3/analysis/publish.py). No output files:
+# each request copies again, and paper/results/ is no rule's output, so the redraw rules
+# (redraw.smk) read it as it is. No benchmark either: Snakemake takes it for an output.
 rule publish:
     input:
         unpack(publish_inputs),

@@ -6,5 +6,7 @@ from vtd3.jobs import job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    publish(sm.input.files, sm.params.results, sm.params.published)
+    stale = publish(sm.input.files, sm.params.results, sm.params.published)
     log.info("published %d files under %s", len(sm.input.files), sm.params.published)
+    for path in stale:
+        log.info("removed %s: not among this run's files", path)

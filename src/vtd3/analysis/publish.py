@@ -5,7 +5,7 @@ The folder stands for the study, config/config.yaml as committed. A run with an 
 published would sit under the study's name; `check_study_config` refuses such a run before a
 file is copied, naming every key that differs. `publish` then copies each file to the same path
 below paper/results/ as below results/, so the report's links and the redraw rules
-(workflow/rules/redraw.smk) find them there.
+(workflow/rules/redraw.smk) find them there, and removes the files an earlier run left.
 """
 
 from __future__ import annotations
@@ -79,8 +79,21 @@ def published_path(path: str | Path, results: str | Path, published: str | Path)
     return Path(published) / Path(path).relative_to(results)
 
 
-def publish(sources: Sequence[str | Path], results: str | Path, published: str | Path) -> None:
-    """Copy each file under `results` to its published_path, atomically."""
+def publish(sources: Sequence[str | Path], results: str | Path,
+            published: str | Path) -> list[Path]:
+    """Copy each file under `results` to its published_path, atomically, then remove every
+    other file below `published` (returned): what a run did not build, an earlier run's Fig. 18
+    say, is not this run's, and paper/results/ holds one run."""
+    kept = set()
     for src in sources:
-        with atomic_path(published_path(src, results, published)) as tmp:
+        dst = published_path(src, results, published)
+        with atomic_path(dst) as tmp:
             shutil.copyfile(src, tmp)
+        kept.add(dst)
+    stale = [p for p in sorted(Path(published).rglob("*")) if p.is_file() and p not in kept]
+    for path in stale:
+        path.unlink()
+    for folder in sorted(Path(published).rglob("*"), reverse=True):  # the deepest first
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
+    return stale
