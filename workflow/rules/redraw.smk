@@ -4,8 +4,10 @@
 # (its script, params and config) with its inputs read from paper/results/ and everything it
 # writes, logs and benchmarks included, under results/redraw/; paper/results/ is no rule's
 # output (rule publish declares none), so a redraw plans its own job alone. Figs. 7 and 9 are not
-# redrawn: they read the dataset's images and the detector's weights, which are not published.
-# Include after every stage: the rules reused are theirs.
+# redrawn: they read the dataset's images and the detector's weights, which are not published;
+# nor is the report, which reads every job's provenance and benchmark. The config is the
+# study's, config/config.yaml, as the published run's is (rule publish). Include after every
+# stage: the rules reused are theirs.
 include: "redraw_common.smk"
 
 
