@@ -65,7 +65,10 @@ def use_cores(threads: int) -> None:
     """Size this job's thread pools to the `threads` cores it was granted: OpenCV's, and torch's
     intra-op pool where the job has imported torch. A job that imports torch later starts it at
     OMP_NUM_THREADS, which Snakemake sets to the same number for every job; the detectors put
-    the number back after ultralytics changes it (vtd3.perception.detector.set_threads)."""
+    the number back after ultralytics changes it (vtd3.perception.detector.set_threads). An
+    import of ultralytics after this call turns OpenCV's pool off (ultralytics/utils), which
+    stays within the job's cores; the OpenCV operations of the loop (BoT-SORT's motion
+    compensation, the letterbox) give the same numbers on any count."""
     import cv2
 
     cv2.setNumThreads(threads)

@@ -17,6 +17,7 @@ from vtd3.loop.rollout import run_rollout
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
     cfg = load_config(sm.config)
+    use_cores(sm.threads)
     seed = int(sm.wildcards.seed)
     name = sm.wildcards.controller
     copied = hand_pd_log(cfg, name, sm.input)
@@ -31,8 +32,6 @@ with job_log(sm.log[0]) as log:
             controller = make_controller(cfg, name, sm.input, cfg.device)
             perception = make_perception(cfg, sm.params.perception, sm.input, cfg.device,
                                          sm.threads)
-            # After the models: importing ultralytics resets OpenCV's threads.
-            use_cores(sm.threads)
             table = run_rollout(cfg, sm.wildcards.trajectory, controller, perception, seed)
             with atomic_path(sm.output.log_csv) as tmp:
                 table.to_csv(tmp, index=False)
