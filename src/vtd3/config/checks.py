@@ -416,7 +416,7 @@ def check_detector(det: Mapping[str, Any]) -> None:
     if det["runtime"] == "torch" and det["precision"] != "fp32":
         raise _err(("detector", "precision"),
                    f"{det['precision']!r} needs an exported model; detector.runtime torch runs "
-                   "best.pt in fp32 on the CPU (use openvino or onnx)")
+                   "best.pt in fp32 on the configured device (use openvino or onnx on a CPU)")
     if det["warmup_epochs"] > det["epochs"] - 1:
         raise _err(("detector", "warmup_epochs"),
                    f"{det['warmup_epochs']} with detector/epochs {det['epochs']}: ultralytics "
