@@ -10,7 +10,7 @@ heldout: [circle, polyline]
 # Frames at the detector's input size (detector.imgsz 416): YOLO letterboxes a 640 x 360 frame
 # (the schema's default; the paper's 1280 x 720) to 416 x 234 before it reads it, so the larger
 # frame costs TinyRenderer about twice the time for pixels nobody reads. PD with YOLO flies the
-# same at both sizes (README, "Choices for a 2-core CPU"); the dataset renders at this size too.
+# same at both sizes (docs/study.md, "Choices for a 2-core CPU"); the dataset renders at this size too.
 # Not smaller: at 320 x 180 with a 320 px detector PD holds the distance worse (the triangle's
 # Ydif 51 % up; docs/performance.md).
 camera:

@@ -1,4 +1,4 @@
-# Overlay with the paper's own recipe and sizes, for a GPU or a cluster (README, "Run it on a
+# Overlay with the paper's own recipe and sizes, for a GPU or a cluster (README, "On a
 # cluster"): merged on config/config.yaml, it puts back every choice the study made for a 2-core
 # CPU where the paper states its own.
 #   snakemake --cores 8 --configfile config/paper.yaml

@@ -100,7 +100,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "Ablations (ours, not in rule all; README, Targets). `snakemake --cores 2 ablation_perception` flies every controller on the evaluation trajectories and seeds under each perception below and writes results/tables/ablation_perception.csv and .md, which the report shows once built."
+    description: "Ablations (ours, not in rule all; docs/study.md, Targets). `snakemake --cores 2 ablation_perception` flies every controller on the evaluation trajectories and seeds under each perception below and writes results/tables/ablation_perception.csv and .md, which the report shows once built."
     properties:
       perceptions:
         type: array
@@ -285,7 +285,7 @@ properties:
       bootstrap_resamples: {type: integer, minimum: 100, maximum: 1000000, default: 9999, description: "Resamples of the seeds per interval (scipy.stats.bootstrap, paired by seed); with bootstrap_seed fixed, the same runs give byte-identical tables."}
       bootstrap_seed: {type: integer, minimum: 0, default: 0, description: "Seed of the bootstrap's resampling; each interval starts from it afresh, so adding a trajectory or a controller leaves the other intervals unchanged."}
       bootstrap_method: {type: string, enum: [BCa, percentile, basic], default: BCa, description: "scipy.stats.bootstrap's interval method. BCa (scipy's default) corrects the percentile interval for the bias and skew of the ratio statistic."}
-      videos: {type: [array, "null"], items: {type: string}, uniqueItems: true, default: null, description: "Evaluated trajectories (names in `evaluate`) whose PD | TD3 video of the first seed `rule all` builds and the HTML report embeds, where both controllers run; null: every evaluated one. Each video replays two rollouts, so the smoke run makes one (README, Rollout videos)."}
+      videos: {type: [array, "null"], items: {type: string}, uniqueItems: true, default: null, description: "Evaluated trajectories (names in `evaluate`) whose PD | TD3 video of the first seed `rule all` builds and the HTML report embeds, where both controllers run; null: every evaluated one. Each video replays two rollouts, so the smoke run makes one (docs/study.md, Rollout videos)."}
 
   dataset:
     type: object
@@ -309,7 +309,7 @@ properties:
     properties:
       model: {type: string, pattern: "\\.ya?ml$", default: yolov8n.yaml, description: "Ultralytics model yaml, built from scratch; paper: YOLOv8l with COCO weights (config/paper.yaml)."}
       weights: {type: [string, "null"], default: null, description: "Optional .pt file you own whose matching layers initialise the model (e.g. COCO weights); nothing is ever downloaded."}
-      epochs: {type: integer, minimum: 1, default: 22, description: "Training epochs; paper: 300. 22 meet the quality bar (README) within 30 min on the 2-core CPU."}
+      epochs: {type: integer, minimum: 1, default: 22, description: "Training epochs; paper: 300. 22 meet the quality bar (docs/study.md) within 30 min on the 2-core CPU."}
       batch: {type: integer, minimum: 1, default: 16, description: "Batch size; paper: 4."}
       nbs: {type: integer, minimum: 1, default: 16, description: "Nominal batch size: ultralytics accumulates the gradients of nbs / batch batches into one optimizer step. Its default, 64, would make 6 steps an epoch of 360 images; 16 makes one a batch. Not given by the paper. At least `batch`."}
       imgsz: {type: integer, minimum: 64, maximum: 1920, multipleOf: 32, default: 416, description: "Training and inference size (px, longest side); paper: 640. 416 keeps a 40 m car 16 px wide and one detection at 30 ms on one core."}

@@ -16,7 +16,7 @@ detector:
 # A one-epoch detector sees no car, so the smoke loop uses the ground-truth box; YOLO + BoT-SORT
 # in the loop is tested in tests/test_tracker.py and used by the full config.
 perception: oracle
-# One PD | TD3 video, of the shortest trajectory: each replays two rollouts (README, Rollout
+# One PD | TD3 video, of the shortest trajectory: each replays two rollouts (docs/study.md, Rollout
 # videos).
 report:
   videos: [triangular]

@@ -45,7 +45,7 @@
     YOLO letterboxes a larger frame to 416 x 234 before it reads it, so rendering more pixels
     only costs TinyRenderer time (about twice as much at 640 x 360). PD with YOLO + BoT-SORT
     flew the four trajectories on seeds 0-4 with the same Xdif, Ydif, JvX and JvY at 416 x 234
-    as at 640 x 360 (README, "Choices for a 2-core CPU").
+    as at 640 x 360 (docs/study.md, "Choices for a 2-core CPU").
   when: {camera.width: 416}
 - topic: Trajectory geometry
   paper: >-

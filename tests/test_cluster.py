@@ -140,7 +140,7 @@ def test_detector_td3_and_rollout_resources(paper_jobs):
     [detector] = by_rule(paper_jobs, "train_detector")
     assert detector.threads == cfg.detector.threads == 2
     # Measured on the reference machine with the study's detector (YOLOv8n, 416 px, batch 16):
-    # 2.5 GB resident and 11.3 min for 22 epochs of 360 images (README).
+    # 2.5 GB resident and 11.3 min for 22 epochs of 360 images (docs/study.md).
     assert int(detector.resources["mem_mb"]) >= 2500
     assert int(detector.resources["runtime"]) >= 11.3 * cfg.detector.epochs / 22
 

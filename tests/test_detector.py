@@ -2,7 +2,7 @@
 weights that load and predict, and weights files that are missing or corrupt named in the error.
 
 One epoch from scratch detects nothing yet, so these tests check loading and predicting, not
-accuracy; the quality bar is measured by the train_detector job (see the README)."""
+accuracy; the quality bar is measured by the train_detector job (docs/study.md)."""
 
 from __future__ import annotations
 

@@ -16,7 +16,7 @@ from vtd3.loop.rollout import COLUMNS, run_rollout
 # 640 x 360 frames. A change of the physics, the cascade, the camera or the PD that moves a
 # metric by more than 25 % fails here. The study renders smaller frames (config.yaml, YOLO's
 # input size), where the mask box is coarser (at 416 x 234 the oracle's JrmsY was 16-32 % higher;
-# README).
+# docs/study.md).
 CAMERA = {"width": 640, "height": 360}
 REFERENCE = {
     "triangular": dict(Xdif=2.567, Ydif=2.409, Zdif=0.010, JvX=0.054, JvY=0.176, JrmsX=0.542,

@@ -3,7 +3,7 @@ or when the detector finds nothing, and the documented target-lock rule.
 
 The id tests feed BoT-SORT the car's true boxes (from the segmentation mask) on real rendered
 frames, so they exercise ultralytics' tracker, its motion compensation and our lock without a
-trained detector; the trained detector in the loop is measured by the rollouts (README)."""
+trained detector; the trained detector in the loop is measured by the rollouts (docs/study.md)."""
 
 from __future__ import annotations
 

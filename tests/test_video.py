@@ -106,7 +106,7 @@ def test_the_video_has_a_frame_per_control_step_at_the_control_rate(cfg, video, 
     assert len(decoded) == n_steps
     # The camera view (320 x 180) above the plan view of the same size.
     assert {f.shape for f in decoded} == {(2 * cfg.camera.height, cfg.camera.width, 3)}
-    # Small: H.264 at crf 28 (README); a frame is well under its 173 kB of raw pixels.
+    # Small: H.264 at crf 28 (docs/study.md); a frame is well under its 173 kB of raw pixels.
     assert path.stat().st_size / n_steps < 20_000
 
 

@@ -9,7 +9,7 @@ The replay is the rollout's own loop (`control_steps` in src/vtd3/loop/rollout.p
 seed: its log must equal the rollout's CSV, or the video would show another flight than the one the
 metrics were computed on; a difference raises ReplayError. Frames are drawn with OpenCV (about a
 millisecond a frame, no font file: the Hershey fonts are built in) and encoded to H.264 by the
-ffmpeg that imageio-ffmpeg bundles, so nothing is downloaded (README, "Rollout videos").
+ffmpeg that imageio-ffmpeg bundles, so nothing is downloaded (docs/study.md, "Rollout videos").
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ MARGIN_M = 5.0
 # H.264 at constant quality, yuv420p (plays in every browser: the HTML report embeds the
 # side-by-side videos). The ground's noisy texture is what costs bits: crf 28 keeps the box,
 # the lines and the text sharp at about 6 kB a 320 x 360 frame (crf 18: 15 kB), and x264's
-# veryfast preset encodes it in a quarter of the default's time at the same size (README).
+# veryfast preset encodes it in a quarter of the default's time at the same size (docs/study.md).
 CRF = 28
 PRESET = "veryfast"
 
