@@ -124,7 +124,8 @@ def test_projected_tuning_rollout_scores_like_the_rendered_mask_box(cfg):
     """The cheap boxes of the search give the metrics of the rendered ones: the hand PD on the
     first tuning path, within 5 % (measured: Xdif 2.54 against 2.52, JvY 0.160 both), at the
     schema's 640 x 360 frames. In the study's smaller frames the mask box is coarser than the
-    projection (at 416 x 234 the oracle's JvY was 12 % higher: 0.177 against 0.158; docs/study.md)."""
+    projection (at 416 x 234 the oracle's JvY was 12 % higher: 0.177 against 0.158;
+    docs/study.md)."""
     short = config_with(camera={"width": 640, "height": 360}, pd_search={"legs": 2})
     path = tuning_paths(short)[:1]
     projected = rollout_score(short, HAND, path, tuning_perception("projected"))
