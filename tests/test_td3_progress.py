@@ -1,4 +1,4 @@
-"""SB3's logger and progress bar in the TD3 training: a row of losses per update round
+"""SB3's logger and the progress bar in the TD3 training: a row of losses per update round
 (progress.csv), and neither the log nor the bar changes the training by a single bit."""
 
 from __future__ import annotations
@@ -15,9 +15,6 @@ from vtd3.rl import training
 # 30 random steps, then an update of 4 minibatches every 10 steps: rounds after steps 40 to 80.
 TD3 = {"random_steps": 30, "noise_steps": 30, "policy_steps": 20, "train_freq": 10,
        "gradient_steps": 4, "batch_size": 8, "caps_sigma": EXACT_BOXES_CAPS_SIGMA}
-# SB3 silences tqdm's notice that its rich bar is experimental when it is imported; pytest's own
-# warning filters bring it back.
-pytestmark = pytest.mark.filterwarnings("ignore:rich is experimental")
 COLUMNS = ["time/episodes", "time/total_timesteps", "train/actor_loss", "train/critic_loss",
            "train/learning_rate", "train/n_updates"]
 

@@ -22,7 +22,9 @@ command appended (`PreviousCommand`, td3.observe_command) and the last few of th
 (SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds the same vector in rollouts.
 
 SB3's logger records each update round's actor and critic losses (`Training.progress`,
-progress.csv beside training.csv); its progress bar (tqdm and rich) shows the steps.
+progress.csv beside training.csv). A tqdm bar over the steps (`StepBar`) shows the training's
+progress in the job's log: SB3's own bar is rich's, which draws only its last state into a file
+that is not a terminal, so `tail -f` of a job's log would show nothing until the end.
 
 Training runs on the job's torch device (vtd3.device). The networks are 2 x 64 MLPs with
 minibatches of 64, where a GPU spends more time launching kernels and copying each batch from the
@@ -47,6 +49,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import KVWriter, Logger, filter_excluded_keys
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, VecFrameStack
+from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
@@ -312,11 +315,26 @@ def training_summary(log: pd.DataFrame, window: int = QUALITY_WINDOW) -> dict[st
     return out
 
 
+class StepBar(BaseCallback):
+    """tqdm's bar over the training steps, refreshed into the job's log as it goes."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        super().__init__()
+        self.bar = tqdm(total=total, desc="train td3", disable=not enabled, leave=False)
+
+    def _on_step(self) -> bool:
+        self.bar.update(1)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.bar.close()
+
+
 def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: int = 1,
               progress: bool = True, caps_sigma: tuple[float, float] | None = None,
               device: str = "cpu") -> Training:
     """Train TD3 for the three stages of `cfg.td3` with one seed on torch `device` and `threads`
-    CPU threads, with SB3's progress bar where `progress`; returns the model, the per-step
+    CPU threads, with a progress bar where `progress`; returns the model, the per-step
     training log and SB3's log of the update rounds. `caps_sigma` is the std of the spatial CAPS
     noise on (s1, s2) where td3.caps_sigma leaves it to the box-noise model. Raises
     NonFiniteTrainingError on a NaN or inf from the env."""
@@ -329,8 +347,8 @@ def train_td3(cfg: Config, perception: PerceptionFactory, seed: int, threads: in
     log = TrainingLog(cfg.td3)
     total = cfg.td3.total_steps
     try:
-        model.learn(total_timesteps=total, callback=[log, _DumpUpdates()], log_interval=None,
-                    progress_bar=progress)
+        model.learn(total_timesteps=total, callback=[log, _DumpUpdates(), StepBar(total, progress)],
+                    log_interval=None)
     except ValueError as err:
         if "found nan" not in str(err) and "found inf" not in str(err):
             raise
