@@ -68,9 +68,10 @@ class Timed:
         return out
 
 
-def ms(values) -> str:
-    values = 1e3 * np.asarray(values)
-    return f"{np.median(values):8.1f} {np.percentile(values, 90):7.1f}"
+def ms(values, scale: float = 1e3) -> str:
+    """Median and 90th percentile, in ms (seconds times `scale`; 1 for a ratio)."""
+    values = scale * np.asarray(values)
+    return f"{np.median(values):8.2f} {np.percentile(values, 90):7.2f}"
 
 
 def closed_loop_frames(cfg, trajectory: str, frames: int) -> tuple[list[Frame], dict]:
@@ -149,6 +150,18 @@ def make_detectors(args, cfg, tmp: Path) -> dict[str, object]:
 def run_perception(detector, params, frames: list[Frame], reference, pd_) -> dict:
     """Detect, track (GMC apart) and act on `frames`; the times of each part and the ids."""
     timed = Timed(detector)
+    # The bare network: the runtime's own call on the letterbox of an exported detector (its
+    # session is compiled on the first frame, so the wrap goes round what _compile returns).
+    network = Timed(None)
+    if hasattr(detector, "_compile"):
+        compile_ = detector._compile
+        detector._shape = None
+
+        def timed_compile(shape):
+            network.fn = compile_(shape)
+            return network
+
+        detector._compile = timed_compile
     perception = YoloPerception(timed, params)
     gmc = Timed(perception.tracker.gmc.apply)
     perception.tracker.gmc.apply = gmc
@@ -163,11 +176,17 @@ def run_perception(detector, params, frames: list[Frame], reference, pd_) -> dic
         act.append(t2 - t1)
         if detection is not None:
             ids.add(detection.track_id)
+    if hasattr(detector, "_compile"):
+        detector._compile = compile_
     detect, g = np.array(timed.seconds[WARM:]), np.array(gmc.seconds[WARM:])
     track = np.array(observe[WARM:]) - detect
-    return {"detect": detect, "track": track, "gmc": g, "track without gmc": track - g,
-            "act": np.array(act[WARM:]), "detection to action": detect + track + act[WARM:],
-            "ids": len(ids), "id_changes": perception.id_changes}
+    to_action = detect + track + act[WARM:]
+    parts = {"detect": detect, "track": track, "gmc": g, "track without gmc": track - g,
+             "act": np.array(act[WARM:]), "detection to action": to_action}
+    if network.seconds:
+        net = np.array(network.seconds[WARM:])
+        parts.update({"network": net, "detection to action / network": to_action / net})
+    return {**parts, "ids": len(ids), "id_changes": perception.id_changes}
 
 
 def main() -> None:
@@ -204,7 +223,7 @@ def main() -> None:
         rows = [(name, det, cfg.tracker.gmc_downscale) for name, det in detectors.items()]
         first = next(iter(detectors))
         rows += [(first, detectors[first], g) for g in args.gmc]
-        print(f"\n{'detector':<16} {'gmc':>3} {'part':<22} {'median ms':>9} {'p90 ms':>7}")
+        print(f"\n{'detector':<16} {'gmc':>3} {'part':<30} {'median ms':>9} {'p90 ms':>7}")
         for name, det, downscale in rows:
             params = cfg.tracker.__class__(**{**cfg.tracker.__dict__, "gmc_downscale": downscale})
             parts = run_perception(det, params, frames, reference, pd_)
@@ -213,8 +232,9 @@ def main() -> None:
                             if isinstance(v, np.ndarray)}
             for part, values in parts.items():
                 if isinstance(values, np.ndarray):
-                    print(f"{name:<16} {downscale:>3} {part:<22} {ms(values)}")
-            print(f"{name:<16} {downscale:>3} {'target ids / id changes':<22} "
+                    scale = 1.0 if "/" in part else 1e3
+                    print(f"{name:<16} {downscale:>3} {part:<30} {ms(values, scale)}")
+            print(f"{name:<16} {downscale:>3} {'target ids / id changes':<30} "
                   f"{parts['ids']:>9} {parts['id_changes']:>7}")
     if args.metrics:
         print(f"\n{'detector':<16} {'val mAP50':>9} {'mAP50-95':>9} (torch: same run)")

@@ -214,6 +214,7 @@ properties:
       forward_offset: {type: number, minimum: 0, default: 0.3, description: Camera ahead of the body centre (m), clear of the propellers.}
       near: {type: number, exclusiveMinimum: 0, default: 0.1, description: Near clip plane (m).}
       far: {type: number, exclusiveMinimum: 0, default: 300.0, description: Far clip plane (m).}
+      shadows: {type: boolean, default: false, description: "TinyRenderer's shadow pass, for the dataset and the closed loop alike (the detector sees the scene it was trained on). Off: the paper names no shadows, and this pybullet build draws none unasked (the same pixels with shadow=0 as without the argument); on, the pass costs about a quarter of a frame (docs/performance.md)."}
 
   vehicle:
     type: object
@@ -325,6 +326,8 @@ properties:
       mosaic: {type: number, minimum: 0, maximum: 1, default: 1.0, description: "Probability of mosaic augmentation (ultralytics default; not named by the paper)."}
       close_mosaic: {type: integer, minimum: 0, default: 10, description: "Last epochs trained without mosaic (ultralytics default); at or above `epochs`, every epoch is (the smoke run's one)."}
       threads: {type: integer, minimum: 1, maximum: 256, default: 2, description: "CPU threads for training; ultralytics alone would cap them at cpu_count - 1."}
+      workers: {type: integer, minimum: 0, maximum: 64, default: 0, description: "Data loader processes that decode and augment the training batches beside the training thread (ultralytics' workers, which it caps at the CPU count); 0: in the training thread."}
+      cache: {type: boolean, default: false, description: "Ultralytics' image cache (cache=ram): every training image decoded and resized once and kept in memory (a few MB for this dataset) instead of read from its file each time it is drawn."}
       seed: {type: integer, minimum: 0, default: 0, description: "Training seed."}
       runtime: {type: string, enum: [openvino, onnx, torch], default: openvino, description: "What runs the trained detector in the rollouts and the TD3 training: openvino or onnx run the model the export_detector job makes of best.pt (ultralytics export; OpenVINO measured fastest on this CPU, docs/performance.md), torch runs best.pt itself. Paper: PyTorch (on a GPU)."}
       precision: {type: string, enum: [fp32, fp16, int8], default: fp32, description: "Weights of the exported model: fp32, fp16 (half the file, computed at the runtime's default precision) or int8 (static quantisation calibrated on the train split). torch runs fp32 only. ONNX Runtime's int8 lost 0.04-0.06 mAP50-95 here, over the 0.01 the export job allows; OpenVINO's (nncf, calibrated at the loop's letterbox with full bias correction) stayed within 0.003 at 60 % of fp32's detection time (docs/performance.md)."}

@@ -79,3 +79,21 @@ def test_reference_area_does_not_depend_on_the_start_jitter(cfg, seed):
     assert area == pytest.approx((4.5 * focal / 40) * (1.5 * focal / 40), rel=0.25)
     np.testing.assert_array_equal(before.position, after.position)
     np.testing.assert_array_equal(before.velocity, after.velocity)
+
+
+def test_shadows_are_off_unless_asked_and_darken_the_ground_when_on(cfg):
+    """camera.shadows reaches TinyRenderer: on, the car's shadow darkens pixels of the ground
+    beside it; off (the default) the frame is the one the study renders."""
+    state = level_state(np.array([30.0, 80.0, 4.0]), math.pi / 2)
+    frames = {}
+    for shadows in (False, True):
+        f = Flight(config_with(camera={"shadows": shadows}))
+        try:
+            f.world.vehicle.place(CarPose(30.0, 100.0, 0.0, 0.0))
+            frames[shadows] = f.world.camera.render(state).rgb.astype(int)
+        finally:
+            f.close()
+    assert cfg.camera.shadows is False
+    darker = frames[False].sum(axis=2) - frames[True].sum(axis=2)
+    assert (darker > 30).sum() > 50  # a car-sized patch of shade
+    assert (darker < -30).sum() == 0  # a shadow never brightens

@@ -12,6 +12,7 @@ import socket
 import numpy as np
 import pytest
 import torch
+from conftest import config_with
 
 from vtd3.perception.dataset import render_dataset
 from vtd3.perception.detector import (
@@ -113,6 +114,14 @@ def test_paper_training_settings(cfg):
     assert args["fliplr"] > 0 and args["scale"] > 0
     assert args["plots"] is False and args["device"] == "cpu"
     assert args["nbs"] == args["batch"]  # one optimizer step per batch, no accumulation
+    # The study decodes and augments in the training thread, with no image cache.
+    assert args["workers"] == 0 and args["cache"] is False
+
+
+def test_loader_settings_reach_ultralytics():
+    cfg = config_with(detector={"workers": 1, "cache": True})
+    args = train_args(cfg.detector)
+    assert args["workers"] == 1 and args["cache"] == "ram"
 
 
 def test_built_from_yaml_offline(cfg, no_network):

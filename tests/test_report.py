@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 from pathlib import Path
 
 import pandas as pd
@@ -274,8 +275,13 @@ def test_report_states_what_each_rule_cost_from_its_benchmark_files(tmp_path, re
 
     costs = {"tables": [bench("tables", 3.0, "NA", "NA")],
              "rollout": [bench("r0", 60.0, "400.5", "57.0"), bench("r1", 120.0, "512.25", "111.0")]}
+    # Both rollouts start at t = 0 and the tables once both ended: 123 s on two cores, of which
+    # the jobs held 183 core-seconds.
+    for path, end in ((costs["rollout"][0], 60.0), (costs["rollout"][1], 120.0),
+                      (costs["tables"][0], 123.0)):
+        os.utime(path, (end, end))
     inputs = dataclasses.replace(build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5}),
-                                 job_costs=costs)
+                                 job_costs=costs, cores=2)
     out = tmp_path / "reproduction.md"
     write_report(report_cfg, inputs, out)
     text = out.read_text()
@@ -283,6 +289,10 @@ def test_report_states_what_each_rule_cost_from_its_benchmark_files(tmp_path, re
     rows = [line for line in text.splitlines() if line.startswith(("| rollout", "| tables"))]
     assert rows == ["| rollout | 2 | 3.00 | 2.00 | 2.80 | 512 |",
                     "| tables | 1 | 0.05 | 0.05 | - | - |"]
+    # 2 x 123 - 183 = 63 core-seconds idle, all of them in the first 10 min.
+    flat = " ".join(text.split())
+    assert ("its jobs spanned 2.0 min on 2 cores and held 3.0 core-minutes of them, leaving "
+            "**1.1 idle core-minutes**, 1.1 of them in the first 10.0 min.") in flat
 
 
 def test_report_without_td3_says_so(tmp_path):

@@ -214,6 +214,10 @@ rule report:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        # The timeline's: what each job held (every other rule asks for one) of the run's cores.
+        job_threads={"train_detector": CFG.detector.threads},
+        cores=run_cores(),
     script:
         "../scripts/report.py"
 

@@ -1,4 +1,6 @@
 # Helpers of workflow/rules/report.smk: the comparison's target lists and what the report reads.
+from snakemake.exceptions import WorkflowError
+
 from vtd3.analysis.figures.comparison import bar_figure_name  # noqa: E402
 from vtd3.analysis.publish import check_study_config, published_path  # noqa: E402
 
@@ -185,6 +187,17 @@ def job_cost_inputs(wildcards):
                 perception=p, trajectory=t, controller=c, seed=s) for p, t, c, s in flown]
     costs.update({name: [getattr(rules, name).benchmark] for name in single})
     return {f"cost_{name}": paths for name, paths in costs.items()}
+
+
+def run_cores():
+    """The --cores of a local run, for the report's timeline; None where jobs run elsewhere
+    (a cluster executor) or no core count was given."""
+    if not workflow.local_exec:
+        return None
+    try:
+        return workflow.cores
+    except WorkflowError:
+        return None
 
 
 # Figures of targets outside `rule all` that the report shows once they are built.

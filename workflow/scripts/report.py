@@ -26,6 +26,8 @@ with job_log(sm.log[0]):
             # keys(): iterating a Namedlist gives its files, not its names.
             job_costs={key.removeprefix("cost_"): [Path(p) for p in sm.input[key]]
                        for key in sm.input.keys() if key.startswith("cost_")},  # noqa: SIM118
+            job_threads=sm.params.job_threads,
+            cores=sm.params.cores,
             ablation_perception=Path(ablation) if ablation else None,
         )
         write_report(cfg, inputs, sm.output.md)

@@ -18,6 +18,7 @@ import jinja2
 import pandas as pd
 import yaml
 
+from vtd3.analysis import timeline
 from vtd3.analysis.claims import (
     FAILS,
     HOLDS,
@@ -347,10 +348,13 @@ def box_noise_summary(model_json: Path, errors_csv: Path) -> dict[str, Any]:
             "bias": bias, "table": markdown_table(pd.DataFrame(rows))}
 
 
-def job_costs(benchmarks: Mapping[str, Sequence[Path]]) -> dict[str, Any]:
+def job_costs(benchmarks: Mapping[str, Sequence[Path]], threads: Mapping[str, int],
+              cores: int | None) -> dict[str, Any]:
     """Per rule, what its jobs cost, from their Snakemake benchmark files (a TSV row per job,
     wall time `s`, `cpu_time` in s and `max_rss` in MB): jobs, summed and largest wall time,
-    summed CPU time and the largest resident memory, the costliest rule first."""
+    summed CPU time and the largest resident memory, the costliest rule first. And the run's
+    timeline on `cores` (vtd3.analysis.timeline), each rule's jobs holding `threads[rule]`,
+    where `cores` is known."""
     rows = []
     for rule, paths in benchmarks.items():
         runs = pd.concat([pd.read_csv(path, sep="\t") for path in paths], ignore_index=True)
@@ -362,8 +366,11 @@ def job_costs(benchmarks: Mapping[str, Sequence[Path]]) -> dict[str, Any]:
     table = pd.DataFrame(rows).sort_values("wall (min)", ascending=False, kind="stable")
     minutes = {c: (lambda x: "-" if pd.isna(x) else f"{float(x):.2f}")
                for c in ("wall (min)", "largest job (min)", "CPU (min)")}
+    span = ({} if cores is None else
+            timeline.summary(timeline.jobs_from_benchmarks(benchmarks, threads), cores))
     return {"jobs": int(table["jobs"].sum()), "wall_min": f"{table['wall (min)'].sum():.1f}",
-            "table": markdown_table(table, {**minutes, "peak memory (MB)": num})}
+            "table": markdown_table(table, {**minutes, "peak memory (MB)": num}),
+            "cores": cores, **{key: f"{value:.1f}" for key, value in span.items()}}
 
 
 def _section(markdown: str) -> str:
@@ -397,6 +404,8 @@ class ReportInputs:
     box_errors: Path | None = None  # and the validation errors it was fitted on
     # Each rule's Snakemake benchmark files (one per job), the jobs behind the report.
     job_costs: Mapping[str, Sequence[Path]] = field(default_factory=dict)
+    job_threads: Mapping[str, int] = field(default_factory=dict)  # rules asking for more than 1
+    cores: int | None = None  # the run's --cores; None: no timeline (jobs ran elsewhere)
     # Tables of targets outside rule all, once built: the perception ablation's markdown.
     ablation_perception: Path | None = None
 
@@ -430,7 +439,8 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
                 if inputs.td3_training else None),
         "box_noise": (box_noise_summary(inputs.box_noise, inputs.box_errors)
                       if inputs.box_noise else None),
-        "job_costs": job_costs(inputs.job_costs) if inputs.job_costs else None,
+        "job_costs": (job_costs(inputs.job_costs, inputs.job_threads, inputs.cores)
+                      if inputs.job_costs else None),
         "ablation_perception": (_section(inputs.ablation_perception.read_text())
                                 if inputs.ablation_perception else None),
     }

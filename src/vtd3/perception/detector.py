@@ -157,8 +157,9 @@ def train_args(params: DetectorParams, device: str = "cpu") -> dict[str, Any]:
         lr0=params.lr0, lrf=params.lrf, cos_lr=params.cos_lr, momentum=params.momentum,
         weight_decay=params.weight_decay, warmup_epochs=params.warmup_epochs,
         fliplr=params.fliplr, scale=params.scale, mosaic=params.mosaic,
-        close_mosaic=params.close_mosaic, seed=params.seed,
-        device=device, workers=0, amp=device != "cpu", plots=False, exist_ok=True,
+        close_mosaic=params.close_mosaic, seed=params.seed, workers=params.workers,
+        cache="ram" if params.cache else False,
+        device=device, amp=device != "cpu", plots=False, exist_ok=True,
     )
 
 

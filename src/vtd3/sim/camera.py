@@ -154,6 +154,7 @@ class Camera:
             lightAmbientCoeff=light.ambient,
             lightDiffuseCoeff=light.diffuse,
             lightSpecularCoeff=light.specular,
+            shadow=int(self.params.shadows),
             renderer=p.ER_TINY_RENDERER,
             flags=0 if segmentation or segmentation_only else p.ER_NO_SEGMENTATION_MASK,
             physicsClientId=self.client,
