@@ -12,6 +12,10 @@ with another checkout's code (its config/config.yaml), in a child process, and p
 the same numbers of that code from the same run. Each variant trains `--epochs` epochs, the last
 without mosaic (as the study's last `close_mosaic` epochs), and reports each epoch apart. Needs
 the rendered dataset.
+
+A shared virtual machine's speed drifts by 10-30 % within minutes, which a list of variants run
+one after the other reads as differences between them: `--rounds 2` or more runs the whole list
+again in reversed order every other round, so that each variant's rounds bracket the others'.
 """
 
 from __future__ import annotations
@@ -114,6 +118,7 @@ def main() -> None:
     parser.add_argument("--variant", nargs="+", action="append", default=[],
                         metavar=("LABEL", "KEY=VALUE"))
     parser.add_argument("--baseline-src", type=Path)
+    parser.add_argument("--rounds", type=int, default=1)
     parser.add_argument("--only-study", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--json", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -125,24 +130,29 @@ def main() -> None:
         if bad:
             parser.error(f"--variant {label}: {bad[0]!r} is not KEY=VALUE")
         variants[label] = {k: value(v) for k, v in (p.split("=", 1) for p in pairs)}
-    results = {}
+    runs = [(label, overrides) for label, overrides in variants.items()]
     if args.baseline_src:
-        results[f"study at {args.baseline_src.parent.name}"] = baseline(
-            args.baseline_src.resolve(), args.epochs, args.dataset.resolve())
-    for label, overrides in variants.items():
-        results[label] = run_variant(args.config, overrides, args.epochs, args.dataset)
+        runs.insert(0, (f"study at {args.baseline_src.parent.name}", None))
+    results = {}
+    for r in range(args.rounds):
+        for label, overrides in runs if r % 2 == 0 else runs[::-1]:
+            key = label if args.rounds == 1 else f"{label} (round {r + 1})"
+            results[key] = (baseline(args.baseline_src.resolve(), args.epochs,
+                                     args.dataset.resolve())
+                            if overrides is None else
+                            run_variant(args.config, overrides, args.epochs, args.dataset))
     if args.json:
         args.json.write_text(json.dumps(results))
         return
     print(f"\nseconds per epoch (mosaic epochs, then the last without), load average "
           f"{os.getloadavg()[0]:.1f}")
-    print(f"  {'variant':22s} {'epoch':>4s} {'loader':>8s} {'batches':>8s} {'val':>6s} "
+    print(f"  {'variant':32s} {'epoch':>4s} {'loader':>8s} {'batches':>8s} {'val':>6s} "
           f"{'epoch':>7s} {'mAP50':>6s} {'mAP50-95':>8s}")
     for label, result in results.items():
         for n, e in enumerate(result["epochs"], 1):
             maps = (f" {result['mAP50']:6.3f} {result['mAP50-95']:8.3f}"
                     if n == len(result["epochs"]) else "")
-            print(f"  {label:22s} {n:4d} {e['loader']:8.1f} {e['batches']:8.1f} {e['val']:6.1f} "
+            print(f"  {label:32s} {n:4d} {e['loader']:8.1f} {e['batches']:8.1f} {e['val']:6.1f} "
                   f"{e['epoch']:7.1f}{maps}")
 
 
