@@ -245,6 +245,13 @@ properties:
       kp: {$ref: "#/definitions/nonneg_pair", default: [20.0, 20.0], description: "Proportional gains (m/s per unit of s1, s2): about 0.9 and 1.0 m/s per metre of error at 40 m."}
       kd: {$ref: "#/definitions/nonneg_pair", default: [2.0, 2.0], description: Derivative gains (m/s per unit of s per second).}
       lost_target: {type: string, enum: [hover, hold], default: hover, description: "When no target is seen: hover (zero velocity) or hold (keep the last command)."}
+      beta:
+        type: array
+        items: {type: number, minimum: 0, exclusiveMaximum: 1}
+        minItems: 2
+        maxItems: 2
+        default: [0.0, 0.0]
+        description: "First-order low-pass on the command of each axis (x, y): a_t = beta a_t-1 + (1 - beta) PD(s_t), what a control engineer tries first against a noisy box; 0 (the default, and the paper's PD) passes PD's command through. Not in the paper."
 
   pd_search:
     type: object

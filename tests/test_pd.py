@@ -18,8 +18,8 @@ def test_state_is_normalised_offset_and_area():
     assert s2 == pytest.approx(-0.5)
 
 
-def pd(kp=(20.0, 20.0), kd=(0.0, 0.0), lost="hover"):
-    return PDController(PDParams(kp=kp, kd=kd, lost_target=lost), 0.3, 6.0)
+def pd(kp=(20.0, 20.0), kd=(0.0, 0.0), lost="hover", beta=(0.0, 0.0)):
+    return PDController(PDParams(kp=kp, kd=kd, lost_target=lost, beta=beta), 0.3, 6.0)
 
 
 def test_pd_moves_toward_the_car_and_saturates():
@@ -46,3 +46,15 @@ def test_no_target_behaviour(lost, expected):
     c2.act((0.0, 0.0))
     c2.act(None)
     assert c2.act((0.5, 0.5)) == pytest.approx([0.0, 0.0])
+
+
+def test_low_pass_blends_the_last_command_into_pds_per_axis():
+    """beta (0.5, 0): x flies half the last command and half PD's, y PD's own."""
+    c = pd(beta=(0.5, 0.0))
+    assert c.act((0.1, -0.1)) == pytest.approx([1.0, 2.0])  # from rest: 0.5 x 0 + 0.5 x 2
+    assert c.act((0.1, -0.1)) == pytest.approx([1.5, 2.0])  # 0.5 x 1 + 0.5 x 2
+    assert c.act((0.1, -0.1)) == pytest.approx([1.75, 2.0])
+    # A loss hovers, and the filter goes on from the hover.
+    assert c.act(None) == pytest.approx([0.0, 0.0])
+    assert c.act((0.1, -0.1)) == pytest.approx([1.0, 2.0])
+

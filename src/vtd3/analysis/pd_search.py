@@ -112,7 +112,7 @@ def rollout_score(cfg: Config, gains: Gains, paths: list[Trajectory],
     seed pd_search.seed + i (the drone's start jitter), whatever the gains."""
     scores = []
     for i, path in enumerate(paths):
-        pd_ = PDController(gains.params(cfg.pd.lost_target), cfg.sim.control_period_s,
+        pd_ = PDController(gains.params(cfg.pd), cfg.sim.control_period_s,
                            cfg.sim.max_speed)
         log = run_rollout(cfg, path, pd_.act, perception, cfg.pd_search.seed + i,
                           progress=False)
@@ -232,7 +232,7 @@ def front_point(cfg: Config, gains: Gains, trajectories: list[str],
     them, Zdif and the jerk included)."""
     metrics = {}
     for name in trajectories:
-        pd_ = PDController(gains.params(cfg.pd.lost_target), cfg.sim.control_period_s,
+        pd_ = PDController(gains.params(cfg.pd), cfg.sim.control_period_s,
                            cfg.sim.max_speed)
         log = run_rollout(cfg, name, pd_.act, perception, seed, progress=False)
         metrics[name] = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)

@@ -4,16 +4,20 @@
     vy = -kp_y s2 - kd_y ds2/dt          (box too small -> car too far -> move +y)
 
 The derivative is the backward difference over one control period. Both outputs are clipped
-to the max speed. When perception reports no target, `lost_target` decides: `hover` commands
-zero velocity (the drone stops and waits for the car to reappear), `hold` keeps the last command.
-The derivative restarts after a loss instead of differencing across the gap.
+to the max speed. `beta` (per axis, default 0) low-passes the command flown,
+a_t = beta a_t-1 + (1 - beta) PD(s_t): the box's size is noisy, and the derivative passes that
+noise straight into the y command. When perception reports no target, `lost_target` decides:
+`hover` commands zero velocity (the drone stops and waits for the car to reappear), `hold` keeps
+the last command; either way the filter goes on from the command flown. The derivative restarts
+after a loss instead of differencing across the gap.
 
 `Gains` are a PD's four numbers as the gain search writes them (`gains.json`, read back by
-`read_gains` for controller pd_tuned).
+`read_gains` for controller pd_tuned); the rest of the controller is the config's.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -32,6 +36,7 @@ class PDController:
         self.kp = np.array(params.kp) * np.array([1.0, -1.0])
         self.kd = np.array(params.kd) * np.array([1.0, -1.0])
         self.lost_target = params.lost_target
+        self.beta = np.array(params.beta, dtype=float)
         self.period = period_s
         self.max_speed = max_speed
         self.reset()
@@ -49,7 +54,10 @@ class PDController:
         s = np.asarray(state, dtype=float)
         ds = np.zeros(2) if self._prev is None else (s - self._prev) / self.period
         self._prev = s
-        self._last = np.clip(self.kp * s + self.kd * ds, -self.max_speed, self.max_speed)
+        command = np.clip(self.kp * s + self.kd * ds, -self.max_speed, self.max_speed)
+        if self.beta.any():  # exactly PD's command where there is no filter
+            command = self.beta * self._last + (1.0 - self.beta) * command
+        self._last = command
         return self._last.copy()
 
 
@@ -64,8 +72,9 @@ class Gains:
     kp: tuple[float, float]
     kd: tuple[float, float]
 
-    def params(self, lost_target: str) -> PDParams:
-        return PDParams(kp=self.kp, kd=self.kd, lost_target=lost_target)
+    def params(self, base: PDParams) -> PDParams:
+        """The controller `base` (the config's `pd`) with these gains."""
+        return dataclasses.replace(base, kp=self.kp, kd=self.kd)
 
     def as_dict(self) -> dict[str, list[float]]:
         return {"kp": list(self.kp), "kd": list(self.kd)}

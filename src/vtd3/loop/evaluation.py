@@ -35,7 +35,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
         if gains is None:
             raise ValueError("controller 'pd_tuned' needs inputs['gains'], the searched "
                              "gains.json (rule tune_pd)")
-        params = read_gains(gains).params(cfg.pd.lost_target)
+        params = read_gains(gains).params(cfg.pd)
         return PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name == "td3":
         # Imported here so that pd runs never import torch and stable-baselines3.
@@ -61,7 +61,7 @@ def hand_pd_log(cfg: Config, name: str, inputs: Mapping[str, Any]) -> str | None
     if gains is None:
         raise ValueError("controller 'pd_tuned' needs inputs['gains'], the searched gains.json "
                          "(rule tune_pd)")
-    same = read_gains(gains).params(cfg.pd.lost_target) == cfg.pd
+    same = read_gains(gains).params(cfg.pd) == cfg.pd
     return str(inputs.get("pd_log")) if same else None
 
 
