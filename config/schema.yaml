@@ -60,7 +60,7 @@ properties:
   controllers:
     type: array
     description: Tracking controllers to evaluate.
-    items: {type: string, enum: [pd, pd_tuned, td3]}
+    items: {type: string, enum: [pd, pd_tuned, td3, td3_paper]}
     minItems: 1
     uniqueItems: true
     default: [pd]
@@ -278,9 +278,29 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "Fig. 18 (ours, target results/figures/fig18_pd_front.png, not in rule all): PD over a grid of gains on the evaluation trajectories, in the plane (Xdif + Ydif, JvX + JvY)."
+    description: "PD's accuracy-smoothness front on each axis (src/vtd3/analysis/front.py; in rule all): a family of PDs, every combination of kp, kd and beta below, the same on both axes, each flown with the study's perception on every evaluation trajectory at the first seed (one job per member). Its points are results/pd_front/point{i}.json and results/tables/front.csv; each TD3 is compared with it at equal smoothness (results/tables/matched.csv) and drawn on it (Fig. 18). Not in the paper, which gives no PD gains."
     properties:
-      grid: {type: integer, minimum: 2, maximum: 20, default: 5, description: "Gains per side of the grid: grid x grid PD gain sets, kp spaced geometrically over pd_search.kp_range and kd evenly over pd_search.kd_range, the same on both axes. Each is one job of rollouts on every evaluation trajectory with the study's perception, at the first seed."}
+      kp:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [10.0, 14.0, 20.0, 28.0, 40.0]
+        description: "Proportional gains of the family (m/s per unit of s1, s2); they span the jitter of the TD3 seeds with the hand kp (20) among them."
+      kd:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [2.0]
+        description: "Derivative gains of the family (m/s per unit of s per second)."
+      beta:
+        type: array
+        items: {type: number, minimum: 0, exclusiveMaximum: 1}
+        minItems: 1
+        uniqueItems: true
+        default: [0.0, 0.6]
+        description: "Low-pass factors of the family (pd.beta: a_t = beta a_t-1 + (1 - beta) PD(s_t)); 0 is PD's command unfiltered."
 
   report:
     type: object
@@ -396,6 +416,14 @@ properties:
       form: {type: string, enum: [paper, dense], default: paper, description: "paper: Eqs. (9)-(12) with `weights`. dense: We Rerror + Wc Rchange with `dense_weights`, a penalty on |s1| and |s2| on every step and on the change of command (not in the paper; src/vtd3/rl/reward.py)."}
       dense_weights: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [1.0, 1.0], description: "We, Wc of the dense form: the tracking error (mean of |s1| and min(|s2|, 1)) and the squared change of command (in units of Max, over 8); each term lies in [-1, 0]."}
       lost_target: {type: number, maximum: 0, default: -50.0, description: "Reward of the step on which perception loses the car; the episode ends there. Not in the paper. Below the worst return of going on, -(W2 + W3) v / (1 - gamma) for the paper form and -(We + Wc) / (1 - gamma) for the dense one, so that losing the car never pays."}
+
+  td3_paper:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "Controller td3_paper: TD3 trained as the paper writes it, beside the study's td3 on the same seeds, loop and detector (src/vtd3/config/recipes.py)."
+    properties:
+      recipe: {type: string, default: config/paper.yaml, description: "The config file (relative to the workflow's directory) whose td3, reward and env sections, and only those, over this schema's defaults, train and fly td3_paper: config/paper.yaml, the paper's own values (absolute action, Eqs. 9-12, Table 2, YOLOv8 + BoT-SORT on rendered frames)."}
 
   td3:
     type: object

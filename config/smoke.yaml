@@ -33,6 +33,9 @@ td3:
   policy_steps: 50
   gradient_steps: 50
   caps_sigma: [0.01, 0.03]
+# The paper's TD3 on its own rendered frames as config/paper.yaml trains it, in 200 steps.
+td3_paper:
+  recipe: config/smoke_td3_paper.yaml
 # The PD search in 3 trials on one single-leg tuning path (seconds), and one held-out
 # trajectory, the short one with a wall: the smoke DAG covers tune_pd, pd_tuned and heldout.
 pd_search:
@@ -40,6 +43,7 @@ pd_search:
   paths: 1
   legs: 1
 heldout: [polyline]
-# Fig. 18 (not in rule all) on a 2 x 2 grid.
+# PD's front of two members: the hand gains and a stiffer PD.
 pd_front:
-  grid: 2
+  kp: [20.0, 40.0]
+  beta: [0.0]

@@ -131,11 +131,11 @@ def count(jobs: list[Job]) -> dict[str, int]:
 
 
 def test_smoke_dag_of_the_ablation_target(repo):
-    """Smoke config (perception oracle, one seed, three controllers, four trajectories): the
-    study's 12 oracle runs are reused, yolo and yolo_raw fly 12 each, with the detector."""
+    """Smoke config (perception oracle, one seed, four controllers, four trajectories): the
+    study's 16 oracle runs are reused, yolo and yolo_raw fly 16 each, with the detector."""
     cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
     runs = len(cfg.evaluate) * len(cfg.controllers) * len(cfg.seeds)
-    assert (cfg.perception, runs) == ("oracle", 12)
+    assert (cfg.perception, runs) == ("oracle", 16)
     jobs = dry_run(repo, "ablation_perception")
     counts = count(jobs)
     assert counts["ablation_rollout"] == counts["ablation_metrics"] == 2 * runs

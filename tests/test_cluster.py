@@ -23,7 +23,7 @@ import yaml
 from conftest import ROOT
 from test_workflow import copy_repo
 
-from vtd3.config import Config, load_config, read_yaml
+from vtd3.config import TD3_CONTROLLERS, Config, load_config, read_yaml
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 PROFILE = "profiles/slurm"
@@ -172,9 +172,9 @@ def test_detector_td3_and_rollout_resources(paper_jobs):
 
 
 # The jobs that run torch: the detector's training and Fig. 9 (and its box noise on the fast
-# path), the TD3 trainings, and the rollouts and videos that fly TD3 or the detector.
+# path), the TD3 trainings, and the rollouts, PD's front and videos that fly TD3 or the detector.
 TORCH_RULES = {"train_detector", "fit_box_noise", "fig09_detections", "train_td3", "rollout",
-               "comparison_video"}
+               "pd_front_point", "comparison_video"}
 
 
 def test_a_cuda_study_asks_a_gpu_for_its_torch_jobs_and_no_other(repo, paper_jobs):
@@ -194,18 +194,19 @@ def test_a_cuda_study_asks_a_gpu_for_its_torch_jobs_and_no_other(repo, paper_job
 
 
 def test_on_a_gpu_a_rollout_asks_for_one_only_where_it_runs_torch(repo, tmp_path):
-    """With the oracle's boxes, a PD rollout runs no torch and asks for no GPU; TD3's does, as
-    do the trainings and the detector's jobs, which the study still builds."""
+    """With the oracle's boxes, a PD rollout runs no torch and asks for no GPU (nor does PD's
+    front); TD3's does, as do the trainings and the detector's jobs, which the study still
+    builds."""
     overlay = tmp_path / "cuda_oracle.yaml"
     overlay.write_text("device: cuda\nperception: oracle\n"
                        "detector: {runtime: torch, precision: fp32}\n")
     jobs = slurm_dry_run(repo, "config/config.yaml", str(overlay))
     rollouts = by_rule(jobs, "rollout")
     for job in rollouts:
-        assert ("gpu" in job.resources) == (job.wildcards["controller"] == "td3"), job
-    assert {"pd", "pd_tuned", "td3"} == {j.wildcards["controller"] for j in rollouts}
+        assert ("gpu" in job.resources) == job.wildcards["controller"].startswith("td3"), job
+    assert {"pd", "pd_tuned", "td3", "td3_paper"} == {j.wildcards["controller"] for j in rollouts}
     asked = {j.rule for j in jobs if "gpu" in j.resources}
-    assert asked == TORCH_RULES
+    assert asked == TORCH_RULES - {"pd_front_point"}
     for job in by_rule(jobs, "comparison_video"):  # PD | TD3: TD3 runs torch
         assert job.resources["gpu"] == "1"
 
@@ -226,8 +227,8 @@ def test_the_papers_camera_asks_for_more_time_than_the_study(paper_jobs, study_j
 
 
 def test_pd_search_heldout_and_front_resources(repo, study_jobs):
-    """The study's PD search, its held-out rollouts and Fig. 18's points (a target outside
-    rule all) declare threads, memory and a time limit that follow the config."""
+    """The study's PD search, its held-out rollouts and PD's front declare threads, memory and a
+    time limit that follow the config."""
     cfg = study()
     [search] = by_rule(study_jobs, "tune_pd")
     assert search.threads == 1 and int(search.resources["mem_mb"]) >= 1500
@@ -236,7 +237,8 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
     assert cfg.pd_search.trials * cfg.pd_search.paths == 80
     assert int(search.resources["runtime"]) == math.ceil((600 + 3 * 80 * 247 * 0.009) / 60)
     rollouts = by_rule(study_jobs, "rollout")
-    assert len(rollouts) == (len(cfg.evaluate) + len(cfg.heldout)) * 3 * len(cfg.seeds)
+    assert len(rollouts) == ((len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.controllers)
+                             * len(cfg.seeds))
     limit = {j.wildcards["trajectory"]: int(j.resources["runtime"]) for j in rollouts}
     # The circle's ten legs are the longest rollout (183 s of car motion).
     assert limit["circle"] == max(limit.values()) > limit["polyline"]
@@ -247,11 +249,10 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
     assert all(f"results/rollouts/{j.wildcards['trajectory']}/pd/seed{j.wildcards['seed']}.csv"
                in j.inputs for j in tuned)
 
-    front = slurm_dry_run_target(repo, "results/figures/fig18_pd_front.png")
-    points = by_rule(front, "pd_front_point")
-    assert len(points) == cfg.pd_front.grid ** 2 == 25
-    [figure] = by_rule(front, "fig18_pd_front")
-    for job in (*points, figure):
+    points = by_rule(study_jobs, "pd_front_point")
+    assert len(points) == len(cfg.pd_front.kp) * len(cfg.pd_front.beta) == 10
+    for job in (*points, *by_rule(study_jobs, "pd_front"), *by_rule(study_jobs, "matched"),
+                *by_rule(study_jobs, "fig18_pd_front")):
         assert job.threads == 1 and int(job.resources["mem_mb"]) >= 1500
     # A point flies all four evaluation trajectories: more time than one rollout of any.
     evaluated = max(v for t, v in limit.items() if t in cfg.evaluate)
@@ -260,12 +261,15 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
 
 def expected_jobs(cfg: Config) -> int:
     """The job count of a fresh clone's `rule all`, from the rules: a rollout and its metrics per
-    (trajectory, controller, seed), held-out trajectories included, a TD3 training per seed, the
-    PD search where pd_tuned runs, and a fixed number of the rest."""
+    (trajectory, controller, seed), held-out trajectories included, a training per TD3
+    controller and seed, the
+    PD search where pd_tuned runs, a job per member of PD's front, and a fixed number of the
+    rest."""
     runs = (len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.controllers) * len(cfg.seeds)
     td3 = "td3" in cfg.controllers
     yolo = cfg.perception == "yolo"
-    per_seed = len(cfg.seeds) if td3 else 0  # train_td3
+    trained = [c for c in cfg.controllers if c in TD3_CONTROLLERS]
+    per_seed = len(cfg.seeds) * len(trained)  # train_td3 of each TD3 controller
     # render_dataset, train_detector, fig07, fig08, fig09 (+ fit_box_noise on the fast path,
     # + export_detector unless the detector runs in torch)
     fast_path_noise = cfg.env.box == "projected" and cfg.env.box_noise == "detector"
@@ -275,11 +279,15 @@ def expected_jobs(cfg: Config) -> int:
     # fig11, fig12, one bar figure per trajectory, tables, claims_check, report, all
     comparison = 2 + len(cfg.evaluate) + 3 + 1
     search = "pd_tuned" in cfg.controllers  # tune_pd
+    # pd_front_point per member, pd_front, fig18_pd_front, and matched where a TD3 runs
+    front = (len(cfg.pd_front.kp) * len(cfg.pd_front.kd) * len(cfg.pd_front.beta) + 2
+             + bool(trained))
     # One PD | TD3 video per trajectory of report.videos (default: every evaluated one), where
     # both controllers run.
     shown = cfg.evaluate if cfg.report.videos is None else cfg.report.videos
     videos = len(shown) if {"pd", "td3"} <= set(cfg.controllers) else 0
-    return 2 * runs + per_seed + perception + td3_figures + comparison + search + videos
+    return (2 * runs + per_seed + perception + td3_figures + comparison + search + front
+            + videos)
 
 
 def ancestors(jobs: list[Job]) -> dict[int, set[int]]:
@@ -306,10 +314,10 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     cfg = study(PAPER, overlay)
     assert len(cfg.seeds) == 20 and len(cfg.evaluate) == 4 and len(cfg.controllers) == 2
     jobs = slurm_dry_run(repo, PAPER, str(overlay))
-    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 21 jobs whatever the seeds, 4 of
-    # them the videos (the paper's recipe renders its training frames, so it fits no box noise,
-    # and never publishes).
-    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 21
+    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 34 jobs whatever the seeds: 4 of
+    # them the videos, 13 PD's front (10 members, the table, Fig. 18 and the matched table; the
+    # paper's recipe renders its training frames, so it fits no box noise, and never publishes).
+    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 34
     rollouts = by_rule(jobs, "rollout")
     assert len({tuple(sorted(j.wildcards.items())) for j in rollouts}) == 4 * 2 * 20
 
@@ -327,7 +335,8 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     # Only the comparison gathers every run, and it is the last stage.
     every_run = {i for i, j in enumerate(jobs) if j.rule == "metrics"}
     gatherers = {jobs[i].rule for i in range(len(jobs)) if every_run <= before[i]}
-    assert gatherers == {"tables", "claims_check", "fig_bars", "report", "all"}
+    assert gatherers == {"tables", "claims_check", "fig_bars", "fig18_pd_front", "matched",
+                         "report", "all"}
     # Fig. 12 shows one seed: it waits for that seed's 8 rollouts, not for all 160.
     [fig12] = [i for i, j in enumerate(jobs) if j.rule == "fig12_tracking"]
     assert sum(jobs[j].rule == "rollout" for j in before[fig12]) == 4 * 2

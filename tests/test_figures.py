@@ -112,6 +112,28 @@ def test_bars_show_the_mean_with_the_seed_spread():
     plt.close(fig)
 
 
+def test_bars_mark_the_car_over_its_smoothness_metrics_where_the_table_has_it():
+    car = {"car_JvX": 0.3, "car_JvY": 0.2, "car_JrmsX": 1.1, "car_JrmsY": 0.9}
+    fig = bars_figure("sawtooth", metrics_frame().assign(**car))
+    left, right = fig.axes
+    floors = {line.get_gid(): line for line in right.lines if line.get_gid()}
+    assert set(floors) == {"car/JvX", "car/JvY", "car/JrmsX", "car/JrmsY"}
+    assert floors["car/JvX"].get_ydata() == pytest.approx([0.3, 0.3])
+    assert floors["car/JrmsY"].get_ydata() == pytest.approx([0.9, 0.9])
+    jvx = METRICS.index("JvX")  # over its own bar group
+    assert min(floors["car/JvX"].get_xdata()) < jvx < max(floors["car/JvX"].get_xdata())
+    legend = [t.get_text() for t in left.get_legend().get_texts()]
+    assert legend.count("car (a perfect follower)") == 1
+    plt.close(fig)
+    # An older metrics.csv, without the car's columns, or with NaN in one: nothing drawn there.
+    for metrics in (metrics_frame(), metrics_frame().assign(**{**car, "car_JvX": np.nan})):
+        fig = bars_figure("sawtooth", metrics)
+        drawn = {line.get_gid() for ax in fig.axes for line in ax.lines if line.get_gid()}
+        assert "car/JvX" not in drawn
+        assert drawn == ({"car/JvY", "car/JrmsX", "car/JrmsY"} if "car_JvY" in metrics else set())
+        plt.close(fig)
+
+
 def test_bars_write_png_and_pdf_and_refuse_an_unknown_trajectory(tmp_path):
     png = tmp_path / "fig15_sawtooth.png"
     fig_bars("sawtooth", metrics_frame(), png)

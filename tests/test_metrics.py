@@ -7,11 +7,15 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import ROOT
 
 from vtd3.analysis.metrics import (
+    CAR_METRICS,
     METRICS,
+    car_smoothness,
     command_diagnostics,
     jerk_rms,
+    read_rollout_log,
     sign_flips,
     tracking_metrics,
     velocity_jitter,
@@ -71,6 +75,39 @@ def test_rejects_nonuniform_or_short_logs():
         tracking_metrics(bad)
     with pytest.raises(ValueError, match="3 rows"):
         tracking_metrics(log(2))
+
+
+def car_log(vx: np.ndarray, vy: np.ndarray) -> pd.DataFrame:
+    """A log whose car drives at (vx[i], vy[i]) from row i to row i + 1, from (30, 100)."""
+    def drive(v: np.ndarray, start: float) -> np.ndarray:
+        return start + np.concatenate([[0.0], np.cumsum(v) * DT])
+
+    return log(len(vx) + 1, vehicle_x=drive(vx, 30.0), vehicle_y=drive(vy, 100.0))
+
+
+def test_a_car_at_constant_velocity_leaves_no_jitter_and_no_jerk():
+    m = car_smoothness(car_log(np.full(500, 2.5), np.full(500, -1.2)))
+    assert tuple(m) == CAR_METRICS
+    assert all(v == pytest.approx(0.0, abs=1e-6) for v in m.values())
+
+
+def test_a_car_alternating_its_speed_jitters_by_the_step():
+    vx = np.where(np.arange(400) % 2, 1.4, 1.0)  # 1.0, 1.4, 1.0, ...: every change is 0.4 m/s
+    m = car_smoothness(car_log(vx, np.zeros(400)))
+    assert m["car_JvX"] == pytest.approx(0.4)
+    # v[i+2] - 2 v[i+1] + v[i] = +-0.8 m/s on every step: 0.8 / 0.1^2 = 80 m/s^3.
+    assert m["car_JrmsX"] == pytest.approx(80.0)
+    assert m["car_JvY"] == pytest.approx(0.0) and m["car_JrmsY"] == pytest.approx(0.0)
+    with pytest.raises(ValueError, match="4 rows"):  # three positions give two velocities
+        car_smoothness(car_log(vx[:2], np.zeros(2)))
+
+
+def test_the_published_triangular_car_sets_the_floor_of_its_smoothness():
+    published = read_rollout_log(ROOT / "paper" / "results" / "rollouts" / "triangular" / "pd"
+                                 / "seed0.csv")
+    m = car_smoothness(published)
+    assert m["car_JvX"] == pytest.approx(0.055, abs=0.005)
+    assert m["car_JvY"] == pytest.approx(0.053, abs=0.005)
 
 
 def command_log(vx: np.ndarray, vy: np.ndarray, detected=None, visible=None) -> pd.DataFrame:

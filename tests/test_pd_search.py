@@ -1,6 +1,6 @@
 """The PD gain search (analysis/pd_search.py): the optimiser on a toy objective with a known
 constrained optimum, determinism, the tuning paths, the gains file and the pd_tuned controller
-that reads it, and Fig. 18's grid."""
+that reads it."""
 
 from __future__ import annotations
 
@@ -9,17 +9,11 @@ import json
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 from conftest import config_with
-from matplotlib.text import Text
 
-from vtd3.analysis.figures.comparison import fig18_pd_front, pareto_front, pd_front_figure
 from vtd3.analysis.pd_search import (
     TRIAL_COLUMNS,
-    front_grid,
-    front_table,
-    mark_table,
     rollout_score,
     search_gains,
     tuning_paths,
@@ -174,81 +168,3 @@ def test_a_damaged_gains_file_is_named(cfg, tmp_path, text, match):
 def test_a_missing_gains_file_is_named(tmp_path):
     with pytest.raises(GainsFileError, match="does not exist"):
         read_gains(tmp_path / "none.json")
-
-
-def test_front_grid_spans_the_search_ranges(cfg):
-    grid = front_grid(config_with(pd_front={"grid": 3}))
-    assert len(grid) == 9
-    assert [g.kp[0] for g in grid[::3]] == pytest.approx([4.0, math.sqrt(4.0 * 80.0), 80.0])
-    assert [g.kd[0] for g in grid[:3]] == pytest.approx([0.0, 5.0, 10.0])
-    assert all(g.kp[0] == g.kp[1] and g.kd[0] == g.kd[1] for g in grid)
-
-
-def test_pareto_front_keeps_only_the_non_dominated_points():
-    points = pd.DataFrame({"accuracy": [1.0, 2.0, 3.0, 2.5, 4.0, 1.0],
-                           "smoothness": [0.9, 0.5, 0.2, 0.6, 0.2, 1.0]})
-    front = pareto_front(points, "accuracy", "smoothness")
-    assert front.index.to_list() == [0, 1, 2]  # 3 and 4 and 5 are each beaten by one of them
-
-
-def test_front_points_and_marks_to_fig18(cfg, tmp_path):
-    """Point files -> the grid table (means over trajectories), metrics rows -> the marks, and
-    the figure with every grid point, the hand and tuned PD and one dot per TD3 seed."""
-    paths = []
-    for i, gains in enumerate(front_grid(config_with(pd_front={"grid": 2}))):
-        metrics = {t: {"Xdif": 1.0 + i, "Ydif": 2.0, "JvX": 0.1 * (4 - i), "JvY": 0.1}
-                   for t in ("square", "sawtooth")}
-        metrics["sawtooth"]["Xdif"] += 2.0  # mean Xdif + Ydif over the two: 4 + i
-        path = tmp_path / f"point{i}.json"
-        path.write_text(json.dumps({**gains.as_dict(), "seed": 0, "metrics": metrics}))
-        paths.append(path)
-    grid = front_table(paths)
-    assert grid["accuracy"].to_list() == pytest.approx([4.0, 5.0, 6.0, 7.0])
-    assert grid["smoothness"].to_list() == pytest.approx([0.5, 0.4, 0.3, 0.2])
-    assert grid["kp"].to_list() == pytest.approx([4.0, 4.0, 80.0, 80.0])
-    rows = [{"trajectory": t, "controller": c, "seed": s, "Xdif": x, "Ydif": 1.0, "JvX": 0.1,
-             "JvY": j} for c, s, x, j in [("pd", 0, 3.0, 0.2), ("pd_tuned", 0, 2.0, 0.2),
-                                         ("td3", 0, 4.0, 0.5), ("td3", 1, 5.0, 0.3)]
-            for t in ("square", "sawtooth")]
-    marks = mark_table(pd.DataFrame(rows))
-    assert marks[["controller", "seed"]].values.tolist() == [["pd", 0], ["pd_tuned", 0],
-                                                              ["td3", 0], ["td3", 1]]
-    assert marks["accuracy"].to_list() == pytest.approx([4.0, 3.0, 5.0, 6.0])
-    assert marks["smoothness"].to_list() == pytest.approx([0.3, 0.3, 0.6, 0.4])
-    fig = pd_front_figure(grid, marks)
-    offsets = [c.get_offsets() for c in fig.axes[0].collections]
-    assert [len(o) for o in offsets] == [4, 1, 1, 2]  # grid, hand, tuned, the TD3 seeds
-    np.testing.assert_allclose(offsets[2], [[3.0, 0.3]])
-    fig18_pd_front(grid, marks, tmp_path / "fig18.png", tmp_path / "fig18.pdf")
-    assert (tmp_path / "fig18.png").stat().st_size > 10_000
-    assert (tmp_path / "fig18.pdf").stat().st_size > 5_000
-
-
-def test_a_damaged_front_point_is_named(tmp_path):
-    path = tmp_path / "point0.json"
-    path.write_text('{"kp": [4, 4], "kd": [0, 0]}')
-    with pytest.raises(GainsFileError, match=f"point {path}"):
-        front_table([path])
-
-
-def test_fig18_names_clustered_seeds_apart():
-    """TD3 seeds within a hair of each other get names that do not overlap, each joined to
-    its own dot."""
-    grid = pd.DataFrame({"kp": [4.0, 80.0], "kd": [0.0, 10.0], "accuracy": [25.0, 6.0],
-                         "smoothness": [0.1, 0.8]})
-    marks = pd.DataFrame({"controller": ["pd", "pd_tuned"] + ["td3"] * 4,
-                          "seed": [0, 0, 0, 1, 2, 3],
-                          "accuracy": [7.45, 7.45, 6.90, 6.91, 6.92, 6.93],
-                          "smoothness": [0.308, 0.308, 0.345, 0.346, 0.347, 0.348]})
-    fig = pd_front_figure(grid, marks)
-    fig.canvas.draw()
-    labels = [t for t in fig.axes[0].texts if t.get_text().startswith("seed")]
-    assert sorted(t.get_text() for t in labels) == [f"seed {s}" for s in range(4)]
-    boxes = [Text.get_window_extent(t) for t in labels]  # the name alone, not its line
-    for i, a in enumerate(boxes):
-        for b in boxes[i + 1:]:
-            assert not a.overlaps(b)
-    for t in labels:
-        seed = int(t.get_text().split()[1])
-        row = marks[(marks.controller == "td3") & (marks.seed == seed)].iloc[0]
-        assert t.xy == pytest.approx((row["accuracy"], row["smoothness"]))

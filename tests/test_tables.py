@@ -13,7 +13,7 @@ from conftest import ROOT
 
 from vtd3.analysis.claims import load_claims
 from vtd3.analysis.intervals import Bootstrap
-from vtd3.analysis.metrics import DIAGNOSTICS, METRICS
+from vtd3.analysis.metrics import CAR_METRICS, DIAGNOSTICS, METRICS
 from vtd3.analysis.tables import (
     Run,
     TableFiles,
@@ -162,7 +162,7 @@ def test_read_metrics_names_a_json_missing_a_metric(tmp_path):
     bad.write_text(json.dumps({"Xdif": 1.0}))
     table = read_metrics([(Run("square", "pd", 3), good)])
     assert table.columns.tolist() == ["trajectory", "controller", "seed", *METRICS,
-                                      *DIAGNOSTICS]
+                                      *CAR_METRICS, *DIAGNOSTICS]
     assert table.loc[0, "seed"] == 3
     with pytest.raises(ValueError, match="bad.json.*Ydif"):
         read_metrics([(Run("square", "pd", 0), bad)])
@@ -174,13 +174,15 @@ def test_markdown_table_escapes_pipes_and_formats_columns():
     assert md.splitlines() == ["| a | b |", "|---|---|", "| x\\|y | 0.12 |"]
 
 
-def metrics_jsons(tmp_path, values: dict[tuple[str, str], list[float]]) -> list:
-    """A metrics json per run: every metric of (trajectory, controller) on seed i."""
+def metrics_jsons(tmp_path, values: dict[tuple[str, str], list[float]],
+                  car: dict[str, float] | None = None) -> list:
+    """A metrics json per run: every metric of (trajectory, controller) on seed i, and the
+    car's metrics `car` where given."""
     runs = []
     for (trajectory, controller), per_seed in values.items():
         for seed, value in enumerate(per_seed):
             path = tmp_path / f"{trajectory}_{controller}_{seed}.json"
-            path.write_text(json.dumps({m: value for m in METRICS}))
+            path.write_text(json.dumps({**{m: value for m in METRICS}, **(car or {})}))
             runs.append((Run(trajectory, controller, seed), path))
     return runs
 
@@ -204,6 +206,28 @@ def test_write_tables_writes_every_file(tmp_path):
     assert "Generalisation" not in md
     assert len(pd.read_csv(files.range_csv)) == len(METRICS)
     assert not list(files.summary_csv.parent.glob(".*tmp*"))  # atomic writes leave no temps
+
+
+def test_the_car_stands_beside_its_smoothness_metrics_and_older_runs_still_read(tmp_path):
+    values = {("square", "pd"): [2.0, 3.0], ("square", "td3"): [1.0, 1.5]}
+    car = {"car_JvX": 0.05, "car_JvY": 0.04, "car_JrmsX": 0.8, "car_JrmsY": 0.7}
+    files = table_files(tmp_path / "new")
+    write_tables(metrics_jsons(tmp_path, values, car), PAPER, files, BOOT)
+    assert pd.read_csv(files.metrics_csv)["car_JvX"].tolist() == [0.05] * 4
+    summary = pd.read_csv(files.summary_csv).set_index("metric")
+    assert summary.loc["JvX", "car"] == pytest.approx(0.05)
+    assert summary.loc["JrmsY", "car"] == pytest.approx(0.7)
+    assert summary.loc[["Xdif", "Ydif", "Zdif"], "car"].isna().all()
+    md = files.summary_md.read_text()
+    assert "| PD | TD3 | car (perfect follower) | TD3 vs PD |" in md
+    assert "| square | JvX (m/s) | 2 | 2.5 ± 0.707 | 1.25 ± 0.354 | 0.05 | +50.0 %" in md
+    assert "| square | Xdif (m) | 2 | 2.5 ± 0.707 | 1.25 ± 0.354 | - | +50.0 %" in md
+    # A json of an older run, without the car's metrics: read, the car NaN and not shown.
+    old = table_files(tmp_path / "old")
+    write_tables(metrics_jsons(tmp_path, values), PAPER, old, BOOT)
+    assert pd.read_csv(old.metrics_csv)[list(CAR_METRICS)].isna().all().all()
+    assert pd.read_csv(old.summary_csv)["car"].isna().all()
+    assert "perfect follower" not in old.summary_md.read_text()
 
 
 def test_the_same_runs_give_byte_identical_tables(tmp_path):

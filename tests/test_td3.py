@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import rendered_config_with
+from conftest import ROOT, rendered_config_with
 
 from vtd3.config import Config, ConfigError
 from vtd3.control.pd import PDController
@@ -135,6 +135,18 @@ def test_saved_model_drives_the_controller_deterministically(trained, tmp_path):
     # Through the rollout's factory, with the model from the job's inputs.
     act = make_controller(cfg, "td3", {"model": str(model)})
     np.testing.assert_allclose(act(tuple(GRID[3])), expected[3], atol=1e-5)
+
+
+def test_td3_paper_flies_as_the_papers_recipe_trained_it(trained, tmp_path, monkeypatch, cfg):
+    """Beside the study's residual TD3, controller td3_paper reads the paper's recipe (absolute
+    action on (s1, s2) alone), which the short run here trains."""
+    _, training = trained
+    training.model.save(tmp_path / "model.zip")
+    monkeypatch.chdir(ROOT)  # td3_paper.recipe is relative to the workflow's directory
+    assert (cfg.td3.action, cfg.td3.observe_command) == ("residual", True)
+    act = make_controller(cfg, "td3_paper", {"model": str(tmp_path / "model.zip")})
+    expected = training.model.predict(GRID, deterministic=True)[0] * cfg.sim.max_speed
+    np.testing.assert_allclose([act(tuple(s)) for s in GRID], expected, atol=1e-5)
 
 
 def test_no_target_hovers_or_holds(trained, tmp_path):

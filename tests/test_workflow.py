@@ -268,7 +268,8 @@ def test_smoke_run_builds_every_final_target(smoke):
     cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
     # metrics.csv holds every run, the held-out trajectories' too.
     n_runs = len(cfg.evaluate + cfg.heldout) * len(cfg.controllers) * len(cfg.seeds)
-    for name in ["fig11_trajectories", "fig12_tracking", *map(bar_figure_name, cfg.evaluate)]:
+    for name in ["fig11_trajectories", "fig12_tracking", *map(bar_figure_name, cfg.evaluate),
+                 "fig18_pd_front"]:
         for ext in ("png", "pdf"):
             assert (repo / "results" / "figures" / f"{name}.{ext}").stat().st_size > 0
     metrics = pd.read_csv(repo / "results" / "tables" / "metrics.csv")
@@ -301,7 +302,17 @@ def test_smoke_run_builds_every_final_target(smoke):
     rows = [line.strip("| ").split(" | ") for line in table[:table.index("")]]
     costs = {cells[0]: int(cells[1]) for cells in rows}
     assert costs["rollout"] == costs["metrics"] == n_runs
-    assert costs["train_td3"] == len(cfg.seeds) and costs["tune_pd"] == costs["tables"] == 1
+    trained = [c for c in cfg.controllers if c.startswith("td3")]
+    assert costs["train_td3"] == len(trained) * len(cfg.seeds) == 2
+    assert costs["tune_pd"] == costs["tables"] == costs["pd_front"] == costs["matched"] == 1
+    front_size = len(cfg.pd_front.kp) * len(cfg.pd_front.kd) * len(cfg.pd_front.beta)
+    assert costs["pd_front_point"] == front_size == 2
+    # PD's front: a row per member, evaluated trajectory and axis; each TD3 set against it.
+    front = pd.read_csv(repo / "results" / "tables" / "front.csv")
+    assert len(front) == front_size * len(cfg.evaluate) * 2
+    matched = pd.read_csv(repo / "results" / "tables" / "matched.csv")
+    assert len(matched) == len(trained) * len(cfg.evaluate) * 2
+    assert "### Against PD's whole front" in report
     assert not {"report", "publish", "comparison_video", "video"} & set(costs)
     # The PD | TD3 video of each trajectory in report.videos, seed 0: a frame per control step,
     # the two runs side by side, each camera view above its plan view.
@@ -353,9 +364,9 @@ def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
     tables = sorted((repo / "results" / "tables").glob("*.csv")) + [
         repo / "results" / "tables" / "summary.md"]
     cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
-    # summary, metrics, improvement_range, claims (csv), summary.md, and generalisation.csv
-    # where the config holds trajectories out.
-    assert len(figures) >= 11 and len(tables) == 5 + bool(cfg.heldout)
+    # summary, metrics, improvement_range, claims, front, matched (csv), summary.md, and
+    # generalisation.csv where the config holds trajectories out.
+    assert len(figures) >= 12 and len(tables) == 7 + bool(cfg.heldout)
     for path in [*figures, *tables, repo / "results" / "report" / "reproduction.md"]:
         rel = path.relative_to(repo).as_posix()
         assert rel in results, f"{rel} is not in the report"
@@ -447,7 +458,6 @@ def test_the_smoke_run_ran_offline(smoke):
         expected -= {"fit_box_noise"}
     if cfg.perception != "yolo":  # nothing runs the exported detector (tests/test_export.py)
         expected -= {"export_detector"}
-    expected -= {"fig18_pd_front", "pd_front_point"}  # Fig. 18: its own target, not in rule all
     expected -= {"ablation_table"}  # the perception ablation: its own target, not in rule all
     assert expected <= scripts, f"jobs that ran without the guard: {expected - scripts}"
     assert [line for line in log if line[0] != "guarded"] == [], "a job tried the network"

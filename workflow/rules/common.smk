@@ -4,7 +4,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
-from vtd3.config import load_config  # noqa: E402
+from vtd3.config import TD3_CONTROLLERS, load_config, recipe_config  # noqa: E402
 from vtd3.perception import DETECTOR_PERCEPTIONS  # noqa: E402
 from vtd3.perception.export import model_path  # noqa: E402
 
@@ -20,11 +20,15 @@ HELDOUT = list(CFG.heldout)
 ROLLOUT_TRAJECTORIES = TRAJECTORIES + HELDOUT
 CONTROLLERS = list(CFG.controllers)
 SEEDS = list(CFG.seeds)
+# The config each TD3 controller trains and flies with (td3_paper: the paper's recipe), checked
+# here with the rest before any job runs.
+TD3_RUN = [c for c in CONTROLLERS if c in TD3_CONTROLLERS]
+RECIPES = {c: recipe_config(CFG, c, workflow.basedir) for c in TD3_RUN}
 
 
 wildcard_constraints:
     trajectory="|".join(ROLLOUT_TRAJECTORIES),
-    controller="|".join(["pd", "pd_tuned", "td3"]),
+    controller="|".join(["pd", "pd_tuned", *TD3_CONTROLLERS]),
     seed=r"\d+",
 
 
@@ -35,6 +39,16 @@ def all_rollouts():
         controller=CONTROLLERS,
         seed=SEEDS,
     )
+
+
+# PD's front (src/vtd3/analysis/front.py): one point per member of the pd_front family, every
+# combination of its kp, kd and beta (front_family), flown at the first seed.
+FRONT_SEED = SEEDS[0]
+FRONT_SIZE = len(CFG.pd_front.kp) * len(CFG.pd_front.kd) * len(CFG.pd_front.beta)
+
+
+def front_points():
+    return expand(f"{RESULTS}/pd_front/point{{point}}.json", point=range(FRONT_SIZE))
 
 
 def all_metrics():
@@ -83,22 +97,31 @@ def perception_inputs(wildcards):
 
 
 def training_box_inputs(wildcards):
-    """Files a TD3 training needs for its boxes: those of the configured perception where it
-    renders (env.box: perception), the fitted detector box noise on the fast path."""
-    if CFG.env.box == "perception":
+    """Files a TD3 training needs for its boxes: those of the configured perception where its
+    recipe renders (env.box: perception), the fitted detector box noise on the fast path."""
+    env = RECIPES[wildcards.td3].env
+    if env.box == "perception":
         return perception_inputs(wildcards)
-    if CFG.env.box_noise == "detector":
+    if env.box_noise == "detector":
         return {"box_noise": f"{RESULTS}/detector/box_noise.json"}
     return {}
 
 
+def training_perception(td3):
+    """What a TD3 controller's training sees: the configured perception on rendered frames, or
+    the fast path's projected boxes."""
+    return CFG.perception if RECIPES[td3].env.box == "perception" else "projected"
+
+
 def controller_inputs(wildcards, rollouts=f"{RESULTS}/rollouts"):
-    """Files a rollout needs for its controller: the TD3 policy trained with the same seed, or
+    """Files a rollout needs for its controller: the TD3 policy of that controller trained with
+    the same seed, or
     the searched PD gains and, beside pd, pd's log of the same run under `rollouts` (the
     folder of the same perception's rollouts), which it copies where the search kept the hand
     gains."""
-    if wildcards.controller == "td3":
-        return {"model": f"{RESULTS}/controller/td3/seed{wildcards.seed}/model.zip"}
+    if wildcards.controller in TD3_CONTROLLERS:
+        policy = f"{wildcards.controller}/seed{wildcards.seed}"
+        return {"model": f"{RESULTS}/controller/{policy}/model.zip"}
     if wildcards.controller == "pd_tuned":
         inputs = {"gains": f"{RESULTS}/controller/pd_tuned/gains.json"}
         if "pd" in CONTROLLERS:

@@ -1,6 +1,7 @@
-# TD3 trained as the paper trains it (Section 4.2): one training per seed in the vision-in-the-loop
-# environment (with the configured perception, or on the fast path's projected boxes with the
-# detector's noise, env.box), Fig. 10 of its training reward and Fig. 17 of the policy it learned.
+# TD3 trained as the paper trains it (Section 4.2): one training per TD3 controller and seed in the
+# vision-in-the-loop environment (with the configured perception, or on the fast path's projected
+# boxes with the detector's noise, env.box), td3 with the study's recipe and td3_paper with the
+# paper's (src/vtd3/config/recipes.py); Fig. 10 of td3's training reward and Fig. 17 of its policy.
 
 TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception",
                  "tracker")
@@ -11,15 +12,17 @@ rule train_td3:
     input:
         unpack(training_box_inputs),
     output:
-        model=f"{RESULTS}/controller/td3/seed{{seed}}/model.zip",
-        training_csv=f"{RESULTS}/controller/td3/seed{{seed}}/training.csv",
+        model=f"{RESULTS}/controller/{{td3}}/seed{{seed}}/model.zip",
+        training_csv=f"{RESULTS}/controller/{{td3}}/seed{{seed}}/training.csv",
         # SB3's logger: each update round's actor and critic losses (src/vtd3/rl/training.py).
-        progress_csv=f"{RESULTS}/controller/td3/seed{{seed}}/progress.csv",
-        provenance=f"{RESULTS}/controller/td3/seed{{seed}}/provenance.json",
+        progress_csv=f"{RESULTS}/controller/{{td3}}/seed{{seed}}/progress.csv",
+        provenance=f"{RESULTS}/controller/{{td3}}/seed{{seed}}/provenance.json",
     log:
-        f"{RESULTS}/logs/train_td3/seed{{seed}}.log",
+        f"{RESULTS}/logs/train_{{td3}}/seed{{seed}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/train_td3/seed{{seed}}.tsv"
+        f"{RESULTS}/benchmarks/train_{{td3}}/seed{{seed}}.tsv"
+    wildcard_constraints:
+        td3="|".join(TD3_CONTROLLERS),
     threads: 1
     resources:
         mem_mb=job_mem_mb,
@@ -30,16 +33,17 @@ rule train_td3:
     conda:
         "../envs/vtd3.yaml"
     params:
-        perception=CFG.perception if CFG.env.box == "perception" else "projected",
+        perception=lambda wildcards: training_perception(wildcards.td3),
         # What the training depends on, so that Snakemake retrains when any of it changes.
-        settings={key: CFG.raw[key] for key in TRAINING_KEYS},
+        settings=lambda wildcards: {key: RECIPES[wildcards.td3].raw[key]
+                                    for key in TRAINING_KEYS},
     script:
         "../scripts/train_td3.py"
 
 
 rule fig10_td3_training:
     input:
-        training_csv=expand(rules.train_td3.output.training_csv, seed=SEEDS),
+        training_csv=expand(rules.train_td3.output.training_csv, td3="td3", seed=SEEDS),
     output:
         png=report(
             f"{RESULTS}/figures/fig10_td3_training.png",
@@ -65,7 +69,7 @@ rule fig10_td3_training:
 
 rule fig17_policy_map:
     input:
-        models=expand(rules.train_td3.output.model, seed=SEEDS),
+        models=expand(rules.train_td3.output.model, td3="td3", seed=SEEDS),
     output:
         png=report(
             f"{RESULTS}/figures/fig17_policy_map.png",

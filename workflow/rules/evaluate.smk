@@ -44,9 +44,8 @@ rule metrics:
         "../scripts/metrics.py"
 
 
-# Fig. 18's points (not in rule all): PD with one gain set of the pd_front grid
-# (src/vtd3/control/pd_search.front_grid) on every evaluation trajectory, the study's
-# perception, the first seed.
+# PD's front on each axis (src/vtd3/analysis/front.py): one job per member of the pd_front family,
+# flown on every evaluation trajectory with the study's perception at the first seed.
 rule pd_front_point:
     input:
         unpack(perception_inputs),
@@ -68,9 +67,33 @@ rule pd_front_point:
     params:
         perception=CFG.perception,
         trajectories=TRAJECTORIES,
-        seed=SEEDS[0],
+        seed=FRONT_SEED,
         # What a point depends on beyond its gains, so that Snakemake flies it again.
-        settings={key: CFG.raw[key] for key in ("pd_front", "pd_search", "pd", "sim", "camera",
-                                                "drone", "px4", "vehicle", "tracker")},
+        settings={key: CFG.raw[key] for key in ("pd_front", "pd", "sim", "camera", "drone",
+                                                "px4", "vehicle", "tracker")},
     script:
         "../scripts/pd_front_point.py"
+
+
+rule pd_front:
+    input:
+        points=front_points(),
+    output:
+        csv=report(
+            f"{RESULTS}/tables/front.csv",
+            caption="../report/front_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
+    log:
+        f"{RESULTS}/logs/pd_front/front.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/pd_front/front.tsv"
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/pd_front.py"

@@ -77,8 +77,8 @@ use rule fig17_policy_map as redraw_fig17_policy_map with:
 
 use rule fig18_pd_front as redraw_fig18_pd_front with:
     input:
-        metrics=[published(p) for p in front_inputs(None)["metrics"]],
-        points=[published(p) for p in front_points()],
+        front=published(rules.fig18_pd_front.input.front),
+        metrics_csv=published(rules.fig18_pd_front.input.metrics_csv),
     output:
         **redrawn_outputs(rules.fig18_pd_front),
     log:

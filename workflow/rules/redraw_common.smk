@@ -28,7 +28,7 @@ REDRAW_RULES = {
 
 def redrawable(wildcards):
     """What `redraw` draws: the target of each redraw rule whose published inputs all exist
-    (Fig. 18 and the ablation's table only where their files were built and published)."""
+    (the ablation's table only where its files were built and published)."""
     targets = []
     for name, key in REDRAW_RULES.items():
         redraw_rule = getattr(rules, name)

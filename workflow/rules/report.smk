@@ -196,6 +196,7 @@ rule report:
         claims_csv=rules.claims_check.output.csv,
         figures=report_figures(),
         provenance=provenance_inputs(),
+        **matched_input(),
         **built_optional_tables(),
     output:
         md=report(
@@ -245,10 +246,40 @@ rule publish:
         "../scripts/publish.py"
 
 
+# Each TD3 against PD's front at equal smoothness and equal accuracy (src/vtd3/analysis/matched.py).
+rule matched:
+    input:
+        front=rules.pd_front.output.csv,
+        metrics_csv=rules.tables.output.metrics_csv,
+    output:
+        csv=report(
+            f"{RESULTS}/tables/matched.csv",
+            caption="../report/matched_csv.rst",
+            category=REPORT_COMPARISON,
+            subcategory=REPORT_ALL_TRAJECTORIES,
+        ),
+        md=f"{RESULTS}/tables/matched.md",
+        provenance=f"{RESULTS}/tables/matched.provenance.json",
+    log:
+        f"{RESULTS}/logs/report/matched.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report/matched.tsv"
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    params:
+        bootstrap=BOOTSTRAP,
+    script:
+        "../scripts/matched.py"
+
+
 rule fig18_pd_front:
     input:
-        unpack(front_inputs),
-        points=front_points(),
+        front=rules.pd_front.output.csv,
+        metrics_csv=rules.tables.output.metrics_csv,
     output:
         png=report(
             f"{RESULTS}/figures/fig18_pd_front.png",
@@ -268,7 +299,5 @@ rule fig18_pd_front:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
-    params:
-        runs=front_runs(),
     script:
         "../scripts/fig18_pd_front.py"

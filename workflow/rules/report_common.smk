@@ -52,28 +52,6 @@ def tracking_runs():
     return [[t, c] for t in TRAJECTORIES for c in CONTROLLERS]
 
 
-def front_points():
-    """Fig. 18's grid points, pd_front.grid squared (src/vtd3/control/pd_search.front_grid)."""
-    return expand(f"{RESULTS}/pd_front/point{{point}}.json",
-                  point=range(CFG.pd_front.grid**2))
-
-
-def front_runs():
-    """(trajectory, controller, seed) of the runs Fig. 18 marks: the hand and tuned PD at the
-    grid's seed, the first, and TD3 at every seed where td3 runs; in front_inputs' order."""
-    marked = [[t, c, SEEDS[0]] for c in ("pd", "pd_tuned") for t in TRAJECTORIES]
-    if "td3" in CONTROLLERS:
-        marked += [[t, "td3", s] for s in SEEDS for t in TRAJECTORIES]
-    return marked
-
-
-def front_inputs(wildcards):
-    runs = front_runs()
-    return {"metrics": expand(rules.metrics.output.json, zip,
-                              trajectory=[r[0] for r in runs], controller=[r[1] for r in runs],
-                              seed=[r[2] for r in runs])}
-
-
 def trajectory_subcategory(trajectory):
     """A trajectory's subcategory in the HTML report (its bar figure, its video): the paper's
     figure and the trajectory, so that the menu, sorted by name, lists them in the paper's
@@ -89,7 +67,7 @@ def bar_subcategory(wildcards):
 def comparison_figures():
     return [
         f"{RESULTS}/figures/{name}.png"
-        for name in ["fig11_trajectories", "fig12_tracking", *BAR_FIGURES]
+        for name in ["fig11_trajectories", "fig12_tracking", *BAR_FIGURES, "fig18_pd_front"]
     ]
 
 
@@ -125,10 +103,10 @@ def provenance_inputs():
     )
     detector = CFG.perception in DETECTOR_PERCEPTIONS
     stages = ["render_dataset", "train_detector"] if detector else []
-    stages += ["train_td3"] if "td3" in CONTROLLERS else []
     for name in stages:
         if rules.has(name) and hasattr(getattr(rules, name).output, "provenance"):
             paths += _seed_expanded(getattr(rules, name).output.provenance)
+    paths += expand(rules.train_td3.output.provenance, td3=TD3_RUN, seed=SEEDS)
     return paths
 
 
@@ -140,8 +118,10 @@ def training_inputs(wildcards):
     if CFG.perception in DETECTOR_PERCEPTIONS and rules.has("train_detector"):
         inputs["detector_metrics"] = rules.train_detector.output.metrics
     if "td3" in CONTROLLERS and rules.has("train_td3"):
-        inputs["td3_training"] = expand(rules.train_td3.output.training_csv, seed=SEEDS)
-        inputs["td3_provenance"] = expand(rules.train_td3.output.provenance, seed=SEEDS)
+        inputs["td3_training"] = expand(rules.train_td3.output.training_csv, td3="td3",
+                                        seed=SEEDS)
+        inputs["td3_provenance"] = expand(rules.train_td3.output.provenance, td3="td3",
+                                          seed=SEEDS)
         if trained_with_box_noise():
             inputs["box_noise"] = rules.fit_box_noise.output.json
             inputs["box_errors"] = rules.fit_box_noise.output.errors
@@ -149,14 +129,15 @@ def training_inputs(wildcards):
 
 
 def trained_with_box_noise():
-    """Whether TD3 runs and trained on the fast path with the detector's fitted box noise."""
-    return "td3" in CONTROLLERS and CFG.env.box == "projected" and CFG.env.box_noise == "detector"
+    """Whether a TD3 runs that trained on the fast path with the detector's fitted box noise."""
+    return any(r.env.box == "projected" and r.env.box_noise == "detector"
+               for r in RECIPES.values())
 
 
 def job_cost_inputs(wildcards):
     """The Snakemake benchmark file of every job behind the report, by rule: the rollouts and
     their metrics, the trainings and the PD search the config uses, the tables and the
-    figures, and the jobs of Fig. 18 and of the perception ablation once built. Declared as
+    figures, PD's front, and the jobs of the perception ablation once built. Declared as
     inputs, so the report's cost table lists exactly this run's jobs, each one finished."""
     runs = metrics_runs()
     zipped = {"trajectory": [r[0] for r in runs], "controller": [r[1] for r in runs],
@@ -169,16 +150,15 @@ def job_cost_inputs(wildcards):
     if CFG.perception in DETECTOR_PERCEPTIONS:
         single += ["render_dataset", "train_detector"]
         single += ["export_detector"] if CFG.detector.runtime != "torch" else []
-    if "td3" in CONTROLLERS:
-        costs["train_td3"] = expand(rules.train_td3.benchmark, seed=SEEDS)
+    if TD3_RUN:
+        costs["train_td3"] = expand(rules.train_td3.benchmark, td3=TD3_RUN, seed=SEEDS)
         if trained_with_box_noise():
             single.append("fit_box_noise")
     if "pd_tuned" in CONTROLLERS:
         single.append("tune_pd")
-    if built_optional_figures():
-        single.append("fig18_pd_front")
-        costs["pd_front_point"] = expand(rules.pd_front_point.benchmark,
-                                         point=range(CFG.pd_front.grid**2))
+    costs["pd_front_point"] = expand(rules.pd_front_point.benchmark, point=range(FRONT_SIZE))
+    single.append("pd_front")
+    single += ["matched"] if TD3_RUN else []
     if "ablation_perception" in built_optional_tables():
         single.append("ablation_perception")
         flown = [r for r in ablation_runs() if r[0] != CFG.perception]
@@ -187,6 +167,18 @@ def job_cost_inputs(wildcards):
                 perception=p, trajectory=t, controller=c, seed=s) for p, t, c, s in flown]
     costs.update({name: [getattr(rules, name).benchmark] for name in single})
     return {f"cost_{name}": paths for name, paths in costs.items()}
+
+
+def matched_targets():
+    """Each TD3 against PD's front (rule matched), where a TD3 runs."""
+    if not TD3_RUN:
+        return []
+    return [f"{RESULTS}/tables/matched.csv", f"{RESULTS}/tables/matched.md"]
+
+
+def matched_input():
+    """The report's view of the matched table, where a TD3 runs."""
+    return {"matched_md": f"{RESULTS}/tables/matched.md"} if TD3_RUN else {}
 
 
 def run_cores():
@@ -200,14 +192,6 @@ def run_cores():
         return None
 
 
-# Figures of targets outside `rule all` that the report shows once they are built.
-OPTIONAL_FIGURES = [f"{RESULTS}/figures/fig18_pd_front.png"]
-
-
-def built_optional_figures():
-    return [f for f in OPTIONAL_FIGURES if Path(f).exists()]
-
-
 # Tables of targets outside `rule all` that the report shows once they are built, by the name the
 # report's input gives each: the perception ablation's (workflow/rules/ablation.smk). Each is
 # shown as markdown; the csv of the same name beside it is published with it.
@@ -219,7 +203,7 @@ def built_optional_tables():
 
 
 def report_figures():
-    return upstream_figures() + comparison_figures() + built_optional_figures()
+    return upstream_figures() + comparison_figures()
 
 
 def published_sources():
@@ -228,20 +212,23 @@ def published_sources():
     from there without flying anything (redraw.smk): every rollout log and its metrics, the
     detector's training log and metrics where the rollouts ran it, each seed's TD3 training
     log and policy, the PD search's gains and trials, the detector box noise TD3 trained with,
-    and, once built, Fig. 18's points and the perception ablation's metrics. Not the dataset's
+    PD's front (its points and front.csv) and the matched table, and, once built, the
+    perception ablation's metrics. Not the dataset's
     images, the detector's weights or the videos."""
     files = [
         f"{RESULTS}/report/reproduction.md",
         *report_figures(),
         *upstream_figures("pdf"),
-        *[f.removesuffix(".png") + ".pdf"
-          for f in comparison_figures() + built_optional_figures()],
+        *[f.removesuffix(".png") + ".pdf" for f in comparison_figures()],
         f"{RESULTS}/tables/metrics.csv",
         f"{RESULTS}/tables/summary.csv",
         f"{RESULTS}/tables/summary.md",
         f"{RESULTS}/tables/improvement_range.csv",
         *([f"{RESULTS}/tables/generalisation.csv"] if HELDOUT else []),
         f"{RESULTS}/tables/claims.csv",
+        rules.pd_front.output.csv,
+        *front_points(),
+        *matched_targets(),
         *[f for md in built_optional_tables().values()
           for f in (md, md.removesuffix(".md") + ".csv")],
         *all_rollouts(),
@@ -250,15 +237,12 @@ def published_sources():
     if CFG.perception in DETECTOR_PERCEPTIONS:  # as Figs. 7 to 9 (Fig. 8 drawn from results_csv)
         files += [rules.train_detector.output.results_csv, rules.train_detector.output.metrics,
                   *export_targets()]
-    if "td3" in CONTROLLERS:
-        files += expand([rules.train_td3.output.training_csv, rules.train_td3.output.model],
-                        seed=SEEDS)
+    files += expand([rules.train_td3.output.training_csv, rules.train_td3.output.model],
+                    td3=TD3_RUN, seed=SEEDS)
     if trained_with_box_noise():
         files += [rules.fit_box_noise.output.json, rules.fit_box_noise.output.errors]
     if "pd_tuned" in CONTROLLERS:
         files += [rules.tune_pd.output.gains, rules.tune_pd.output.trials]
-    if built_optional_figures():
-        files += front_points()
     if "ablation_perception" in built_optional_tables():
         files += ablation_metrics_files()  # the study's own among them, listed once below
     return list(dict.fromkeys(files))
@@ -281,6 +265,7 @@ def report_targets():
     targets = [
         f"{RESULTS}/report/reproduction.md",
         f"{RESULTS}/tables/claims.csv",
+        *matched_targets(),
         *comparison_figures(),
     ]
     return targets

@@ -62,7 +62,8 @@ def gpu_ask(controllers, perception):
     """The gpu resource of a job that flies `controllers` with `perception`: 1 on a GPU where it
     runs torch (TD3, or the detector: on a GPU it runs best.pt, config check_device), else
     None, which leaves the resource out."""
-    runs_torch = "td3" in controllers or perception in DETECTOR_PERCEPTIONS
+    runs_torch = (any(c in TD3_CONTROLLERS for c in controllers)
+                  or perception in DETECTOR_PERCEPTIONS)
     return 1 if GPU and runs_torch else None
 
 
@@ -137,10 +138,11 @@ def detection_runtime(wildcards, attempt):
 
 
 def td3_runtime(wildcards, attempt):
-    td3 = CFG.td3
+    recipe = RECIPES[wildcards.td3]
+    td3 = recipe.td3
     gradient = GPU_GRADIENT_S if GPU else GRADIENT_S
     step = PHYSICS_S + gradient * td3.gradient_steps / td3.train_freq
-    if CFG.env.box == "perception":
+    if recipe.env.box == "perception":
         step += _perception_step_s(CFG.perception)
     return _minutes(td3.total_steps * step, attempt)
 
@@ -197,6 +199,6 @@ def tune_pd_runtime(wildcards, attempt):
 
 
 def pd_front_runtime(wildcards, attempt):
-    """One point of Fig. 18: a rollout on every evaluation trajectory with the perception."""
+    """One member of PD's front: a rollout on every evaluation trajectory with the perception."""
     step = PHYSICS_S + _perception_step_s(CFG.perception)
     return _minutes(sum(rollout_steps(t) for t in TRAJECTORIES) * step, attempt)

@@ -1,7 +1,8 @@
-"""Snakemake job: the seven metrics of one rollout and its command diagnostics
--> results/metrics/.../seed{seed}.json"""
+"""Snakemake job: the seven metrics of one rollout, the car's own smoothness beside them and
+the command diagnostics -> results/metrics/.../seed{seed}.json"""
 
 from vtd3.analysis.metrics import (
+    car_smoothness,
     command_diagnostics,
     read_rollout_log,
     rollout_rows,
@@ -20,6 +21,6 @@ with job_log(sm.log[0]) as log:
     log_table = read_rollout_log(sm.input.log_csv, rollout_rows(
         path.duration, cfg.sim.end_hold_s, cfg.sim.control_period_s, rows_per_step))
     values = {**tracking_metrics(log_table, cfg.sim.desired_distance, cfg.px4.altitude_sp),
-              **command_diagnostics(log_table, rows_per_step)}
+              **car_smoothness(log_table), **command_diagnostics(log_table, rows_per_step)}
     write_json(sm.output.json, values)
     log.info("%s", values)

@@ -11,6 +11,7 @@ with job_log(sm.log[0]):
     cfg = load_config(sm.config)
     detector = sm.input.get("detector_metrics")  # only where the perception is yolo
     noise = sm.input.get("box_noise")  # only where TD3 trained on the fast path with it
+    matched = sm.input.get("matched_md")  # only where a TD3 runs
     ablation = sm.input.get("ablation_perception")  # only once its target is built
     with Provenance(sm.output.provenance, cfg.raw):
         inputs = ReportInputs(
@@ -28,6 +29,7 @@ with job_log(sm.log[0]):
                        for key in sm.input.keys() if key.startswith("cost_")},  # noqa: SIM118
             job_threads=sm.params.job_threads,
             cores=sm.params.cores,
+            matched_md=Path(matched) if matched else None,
             ablation_perception=Path(ablation) if ablation else None,
         )
         write_report(cfg, inputs, sm.output.md)

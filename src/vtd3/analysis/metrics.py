@@ -6,7 +6,9 @@
     Jv    = sqrt( sum (v[i+1] - v[i])^2 / (N - 1) )            velocity jitter (m/s)
     Jrms  = sqrt( sum ((v[i+2] - 2 v[i+1] + v[i]) / dt^2)^2 / (N - 2) )   jerk RMS (m/s^3)
 
-Jv and Jrms are taken on the drone's measured x and y velocity.
+Jv and Jrms are taken on the drone's measured x and y velocity. Beside them, the car's own
+(CAR_METRICS: car_JvX, car_JvY, car_JrmsX, car_JrmsY; `car_smoothness`), the same two functions
+on the car's velocity: what a perfect follower would score, the room each smoothness number has.
 
 Diagnostics beside them (not the paper's; `command_diagnostics`), on the command the controller
 gave at each control step: its RMS change per step on each axis (chatter_x, chatter_y, m/s)
@@ -30,6 +32,7 @@ import pandas as pd
 from vtd3.jobs import read_checked_csv
 
 METRICS = ("Xdif", "Ydif", "Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
+CAR_METRICS = ("car_JvX", "car_JvY", "car_JrmsX", "car_JrmsY")
 DIAGNOSTICS = ("chatter_x", "chatter_y", "flips_x", "flips_y", "seen", "seen_visible")
 VISIBLE = 0.5  # visible fraction of the car above which a lost target counts against perception
 # The rollout log's columns the metrics read, and those of them that are never NaN (s1, s2 and
@@ -102,17 +105,24 @@ def jerk_rms(v: np.ndarray, dt: float) -> float:
     return float(np.sqrt(np.mean(d2**2)))
 
 
+def _log_step(log: pd.DataFrame, rows: int) -> float:
+    """The log's time step; a ValueError unless it has the `rows` the jerk metric needs of it
+    and is sampled uniformly (the metrics' differences assume one step throughout)."""
+    if len(log) < rows:
+        raise ValueError(f"a rollout log needs at least {rows} rows for the jerk metric, got "
+                         f"{len(log)}")
+    steps = np.diff(log["t"].to_numpy())
+    dt = float(np.median(steps))
+    if not np.allclose(steps, dt, rtol=1e-6, atol=1e-9):
+        raise ValueError("the rollout log is not sampled at a uniform rate")
+    return dt
+
+
 def tracking_metrics(
     log: pd.DataFrame, distance: float = 40.0, altitude: float = 4.0
 ) -> dict[str, float]:
     """The seven numbers of one rollout; `log` must be sampled uniformly (the rollout's 0.1 s)."""
-    if len(log) < 3:
-        raise ValueError(f"a rollout log needs at least 3 rows for the jerk metric, got {len(log)}")
-    t = log["t"].to_numpy()
-    steps = np.diff(t)
-    dt = float(np.median(steps))
-    if not np.allclose(steps, dt, rtol=1e-6, atol=1e-9):
-        raise ValueError("the rollout log is not sampled at a uniform rate")
+    dt = _log_step(log, 3)
     return {
         "Xdif": float(np.mean(np.abs(log["drone_x"] - log["vehicle_x"]))),
         "Ydif": float(np.mean(np.abs(log["vehicle_y"] - log["drone_y"] - distance))),
@@ -122,6 +132,18 @@ def tracking_metrics(
         "JrmsX": jerk_rms(log["drone_vx"].to_numpy(), dt),
         "JrmsY": jerk_rms(log["drone_vy"].to_numpy(), dt),
     }
+
+
+def car_smoothness(log: pd.DataFrame) -> dict[str, float]:
+    """The car's own JvX, JvY, JrmsX and JrmsY (CAR_METRICS) on one rollout: a drone matching
+    the car's velocity exactly would score these, the floor beside each of the drone's
+    smoothness numbers that shows how much room its claim has. The log holds the car's positions,
+    not its velocity: the velocity is their forward difference over the log step, one value per
+    step (hence one row more than the drone's metrics need)."""
+    dt = _log_step(log, 4)
+    vx, vy = (np.diff(log[f"vehicle_{axis}"].to_numpy()) / dt for axis in ("x", "y"))
+    return {"car_JvX": velocity_jitter(vx), "car_JvY": velocity_jitter(vy),
+            "car_JrmsX": jerk_rms(vx, dt), "car_JrmsY": jerk_rms(vy, dt)}
 
 
 def sign_flips(changes: np.ndarray) -> float:

@@ -1,4 +1,4 @@
-"""The PD gain search behind controller `pd_tuned`, and the grid of gains of Fig. 18.
+"""The PD gain search behind controller `pd_tuned`.
 
 The paper compares TD3 with a PD whose gains it never gives; ours (`pd`: kp 20, kd 2 on both
 axes) were chosen by hand. `search_gains` looks for (kp, kd) of each axis that minimise
@@ -26,12 +26,10 @@ file stops the job that reads it with the file named.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -39,7 +37,7 @@ import pandas as pd
 
 from vtd3.analysis.metrics import tracking_metrics
 from vtd3.config import Config, PDSearchParams, Trajectory
-from vtd3.control.pd import Gains, GainsFileError, PDController, gains_of
+from vtd3.control.pd import Gains, PDController
 from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
 from vtd3.jobs import write_json
 from vtd3.loop.rollout import run_rollout
@@ -209,68 +207,3 @@ def write_gains(path: str | os.PathLike[str], result: SearchResult,
         "seed": search.seed,
         "tuning_paths": {p.name: [list(w) for w in p.waypoints] for p in paths},
     })
-
-
-# ----------------------------------------------------------------------------- Fig. 18 grid
-
-
-def front_grid(cfg: Config) -> list[Gains]:
-    """Fig. 18's gain sets, `pd_front.grid` per side, the same on both axes: kp spaced
-    geometrically over pd_search.kp_range (its effect is relative), kd evenly over kd_range
-    (which may start at 0). Ordered kp-major: point i is (kp[i // n], kd[i % n])."""
-    n, search = cfg.pd_front.grid, cfg.pd_search
-    kps = np.geomspace(*search.kp_range, n)
-    kds = np.linspace(*search.kd_range, n)
-    return [Gains(kp=(float(kp), float(kp)), kd=(float(kd), float(kd)))
-            for kp in kps for kd in kds]
-
-
-def front_point(cfg: Config, gains: Gains, trajectories: list[str],
-                perception: PerceptionFactory, seed: int) -> dict[str, Any]:
-    """One point of Fig. 18: `gains` flown on each of `trajectories` with the study's
-    perception at `seed`, its metrics per trajectory (as the rollout and metrics jobs compute
-    them, Zdif and the jerk included)."""
-    metrics = {}
-    for name in trajectories:
-        pd_ = PDController(gains.params(cfg.pd), cfg.sim.control_period_s,
-                           cfg.sim.max_speed)
-        log = run_rollout(cfg, name, pd_.act, perception, seed, progress=False)
-        metrics[name] = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
-    return {**gains.as_dict(), "seed": seed, "metrics": metrics}
-
-
-def front_plane(metrics: Mapping[str, Mapping[str, float]]) -> tuple[float, float]:
-    """Fig. 18's coordinates of one controller: the means over the trajectories of Xdif + Ydif
-    (accuracy, m) and of JvX + JvY (smoothness, m/s)."""
-    values = list(metrics.values())
-    return (float(np.mean([m["Xdif"] + m["Ydif"] for m in values])),
-            float(np.mean([m["JvX"] + m["JvY"] for m in values])))
-
-
-def front_table(paths: list[str | os.PathLike[str]]) -> pd.DataFrame:
-    """Fig. 18's grid: kp, kd (of the x axis; the grid's are equal on both), accuracy and
-    smoothness (`front_plane`) of each point file, refusing one the point job cannot have
-    written with the file named."""
-    rows = []
-    for path in map(Path, paths):
-        try:
-            point = json.loads(path.read_text())
-            gains = gains_of(point, path)
-            accuracy, smoothness = front_plane(point["metrics"])
-        except (OSError, json.JSONDecodeError, KeyError, TypeError, AttributeError) as err:
-            raise GainsFileError(f"Fig. 18 point {path} is damaged or not a point file: "
-                                 f"{err!r}") from err
-        if not (math.isfinite(accuracy) and math.isfinite(smoothness)):
-            raise GainsFileError(f"Fig. 18 point {path} has non-finite metrics")
-        rows.append({"kp": gains.kp[0], "kd": gains.kd[0], "accuracy": accuracy,
-                     "smoothness": smoothness})
-    return pd.DataFrame(rows, columns=["kp", "kd", "accuracy", "smoothness"])
-
-
-def mark_table(metrics: pd.DataFrame) -> pd.DataFrame:
-    """Fig. 18's marks from rows of metrics.csv: per (controller, seed), the means over its
-    trajectories of Xdif + Ydif (accuracy) and JvX + JvY (smoothness)."""
-    plane = metrics.assign(accuracy=metrics["Xdif"] + metrics["Ydif"],
-                           smoothness=metrics["JvX"] + metrics["JvY"])
-    return (plane.groupby(["controller", "seed"], sort=False)[["accuracy", "smoothness"]]
-            .mean().reset_index())

@@ -406,6 +406,8 @@ class ReportInputs:
     job_costs: Mapping[str, Sequence[Path]] = field(default_factory=dict)
     job_threads: Mapping[str, int] = field(default_factory=dict)  # rules asking for more than 1
     cores: int | None = None  # the run's --cores; None: no timeline (jobs ran elsewhere)
+    # Each TD3 against PD's front (matched.md), where a TD3 runs.
+    matched_md: Path | None = None
     # Tables of targets outside rule all, once built: the perception ablation's markdown.
     ablation_perception: Path | None = None
 
@@ -441,6 +443,7 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
                       if inputs.box_noise else None),
         "job_costs": (job_costs(inputs.job_costs, inputs.job_threads, inputs.cores)
                       if inputs.job_costs else None),
+        "matched_md": _section(inputs.matched_md.read_text()) if inputs.matched_md else None,
         "ablation_perception": (_section(inputs.ablation_perception.read_text())
                                 if inputs.ablation_perception else None),
     }

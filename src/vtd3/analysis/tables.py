@@ -2,10 +2,14 @@
 of each metric, TD3's improvement over each PD with its confidence interval and, beside it, the
 paper's.
 
-    metrics.csv            trajectory, controller, seed, the seven metrics and the command
-                           diagnostics (metrics.DIAGNOSTICS; NaN where a run lacks them), every
-                           run of the evaluated and the held-out trajectories
-    summary.csv            evaluated trajectory x metric: n_seeds, {controller}_mean / _std and,
+    metrics.csv            trajectory, controller, seed, the seven metrics, the car's own
+                           smoothness (metrics.CAR_METRICS) and the command diagnostics
+                           (metrics.DIAGNOSTICS; both NaN where a run lacks them), every run of
+                           the evaluated and the held-out trajectories
+    summary.csv            evaluated trajectory x metric: n_seeds, {controller}_mean / _std,
+                           car (the car's own value of JvX, JvY, JrmsX or JrmsY on that
+                           trajectory, what a perfect follower would score; NaN for the other
+                           metrics and where the runs lack it) and,
                            for each PD baseline b (pd, pd_tuned) beside TD3:
                            improvement_pct_vs_b, ci_low_vs_b, ci_high_vs_b, ci_note_vs_b (why the
                            interval is undefined, else empty), td3_better_seeds_vs_b; then
@@ -50,7 +54,7 @@ from vtd3.analysis.intervals import (
     pair_interval,
     paired_runs,
 )
-from vtd3.analysis.metrics import DIAGNOSTICS, METRICS
+from vtd3.analysis.metrics import CAR_METRICS, DIAGNOSTICS, METRICS
 from vtd3.jobs import atomic_path, read_checked_csv
 
 # The hand PD: the quality bar's reference.
@@ -71,9 +75,10 @@ class MetricsFileError(ValueError):
 
 
 def _read_metrics_json(path: Path) -> dict[str, float]:
-    """The metrics and diagnostics of one run's json. A metric must be a finite number (the
-    metrics job writes one for every valid log); a diagnostic may be NaN (no sign flips to
-    count, no visible frame) or absent (older runs), and is NaN then."""
+    """The metrics, the car's and the diagnostics of one run's json. A metric must be a finite
+    number (the metrics job writes one for every valid log); a car metric or a diagnostic may
+    be NaN (no sign flips to count, no visible frame) or absent (older runs, the published
+    ones among them), and is NaN then."""
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as err:
@@ -92,7 +97,7 @@ def _read_metrics_json(path: Path) -> dict[str, float]:
     if missing:
         raise MetricsFileError(f"metrics json {path} lacks {', '.join(missing)}")
     out = {}
-    for key in (*METRICS, *DIAGNOSTICS):
+    for key in (*METRICS, *CAR_METRICS, *DIAGNOSTICS):
         value = values.get(key, math.nan)
         number = isinstance(value, int | float) and not isinstance(value, bool)
         if not number or (key in METRICS and not math.isfinite(value)):
@@ -113,7 +118,7 @@ def read_metrics(runs: Sequence[tuple[Run, str | Path]]) -> pd.DataFrame:
     if not rows:
         raise ValueError("no runs given for the metrics table")
     return pd.DataFrame(rows, columns=["trajectory", "controller", "seed", *METRICS,
-                                       *DIAGNOSTICS])
+                                       *CAR_METRICS, *DIAGNOSTICS])
 
 
 def read_metrics_table(path: str | Path) -> pd.DataFrame:
@@ -145,6 +150,14 @@ def by_seed(runs: pd.DataFrame, column: str, names: Sequence[str],
     return by
 
 
+def car_value(runs: pd.DataFrame, metric: str) -> float:
+    """The car's own value of `metric` on the runs of one trajectory: their mean, though every
+    run drives the same car. NaN for a metric the car has none of (Xdif, Ydif, Zdif) and where
+    the runs lack it (a metrics.csv of older runs)."""
+    column = f"car_{metric}"
+    return float(runs[column].mean()) if column in CAR_METRICS and column in runs else math.nan
+
+
 def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) -> pd.DataFrame:
     """One row per trajectory and metric; see the module docstring for the columns."""
     controllers = _ordered(metrics["controller"])
@@ -152,8 +165,8 @@ def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) ->
     pairs = {b: paired_runs(metrics, b) for b in baselines if CANDIDATE in controllers}
     rows = []
     for trajectory in _ordered(metrics["trajectory"]):
-        by = by_seed(metrics[metrics["trajectory"] == trajectory], "controller", controllers,
-                     f"trajectory {trajectory!r}")
+        runs = metrics[metrics["trajectory"] == trajectory]
+        by = by_seed(runs, "controller", controllers, f"trajectory {trajectory!r}")
         for metric in METRICS:
             row: dict[str, object] = {"trajectory": trajectory, "metric": metric,
                                       "unit": UNITS[metric],
@@ -161,6 +174,7 @@ def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) ->
             for c in controllers:
                 row[f"{c}_mean"] = by[c][metric].mean()
                 row[f"{c}_std"] = by[c][metric].std(ddof=1)
+            row["car"] = car_value(runs, metric)
             for b in baselines:
                 pair = pairs.get(b, {}).get((metric, trajectory))
                 iv = (pair_interval(pair, boot) if pair is not None
@@ -299,10 +313,22 @@ def markdown_table(df: pd.DataFrame,
     return "\n".join(lines) + "\n"
 
 
+CAR_LABEL = "car (perfect follower)"
+CAR_NOTE = (f"{CAR_LABEL}: the car's own JvX, JvY, JrmsX and JrmsY on that trajectory, its "
+            "velocity the forward difference of its logged position: what a drone matching the "
+            "car's velocity exactly would score, the floor beside the controllers' numbers.\n\n")
+
+
+def _has_car(summary: pd.DataFrame) -> bool:
+    """Whether the runs held the car's own metrics (older metrics jsons lack them)."""
+    return "car" in summary and bool(summary["car"].notna().any())
+
+
 def summary_markdown(summary: pd.DataFrame, controllers: Sequence[str],
                      paper: bool = True) -> str:
-    """The summary as the report shows it: mean +- std per controller, TD3 against each PD with
-    the interval and the seeds it wins, then (for the paper's trajectories) the paper's."""
+    """The summary as the report shows it: mean +- std per controller, the car's own value where
+    the runs have it, TD3 against each PD with the interval and the seeds it wins, then (for the
+    paper's trajectories) the paper's."""
     show = pd.DataFrame({"trajectory": summary["trajectory"],
                          "metric": summary["metric"] + " (" + summary["unit"] + ")",
                          "seeds": summary["n_seeds"]})
@@ -310,6 +336,8 @@ def summary_markdown(summary: pd.DataFrame, controllers: Sequence[str],
         show[LABELS.get(c, c)] = [
             f"{num(m)} ± {num(s)}" if not _missing(s) else num(m)
             for m, s in zip(summary[f"{c}_mean"], summary[f"{c}_std"], strict=True)]
+    if _has_car(summary):
+        show[CAR_LABEL] = [num(x) for x in summary["car"]]
     rows = summary.to_dict("records")
     for b in compared(summary):
         show[f"TD3 vs {LABELS.get(b, b)}"] = [
@@ -376,6 +404,7 @@ def summary_document(summary: pd.DataFrame, ranges: pd.DataFrame,
     return (
         "# Comparison summary\n\n"
         + how_to_read(boot)
+        + (CAR_NOTE if _has_car(summary) else "")
         + summary_markdown(summary, controllers)
         + heldout
         + "\n## Improvement over the paper's four trajectories\n\n"

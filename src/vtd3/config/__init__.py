@@ -19,6 +19,7 @@ from vtd3.config.model import (
     ReportParams,
     RewardParams,
     SimParams,
+    TD3PaperParams,
     TD3Params,
     TrackerParams,
     Trajectory,
@@ -30,11 +31,13 @@ from vtd3.config.model import (
     validate,
     validate_schema,
 )
+from vtd3.config.recipes import TD3_CONTROLLERS, recipe_config
 
 __all__ = [
     "ConfigError", "AblationParams", "CameraParams", "Config", "DatasetParams",
     "DetectorParams", "DroneParams", "EnvParams", "load_config", "merge", "PDFrontParams",
     "PDParams", "PDSearchParams", "PX4Params", "read_yaml", "ReportParams", "RewardParams",
-    "SCHEMA_PATH", "SimParams", "TD3Params", "TrackerParams", "Trajectory", "validate",
-    "validate_schema", "VehicleParams", "Wall",
+    "recipe_config", "SCHEMA_PATH", "SimParams", "TD3_CONTROLLERS", "TD3Params",
+    "TD3PaperParams", "TrackerParams", "Trajectory", "validate", "validate_schema",
+    "VehicleParams", "Wall",
 ]

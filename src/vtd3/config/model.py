@@ -172,6 +172,7 @@ TrackerParams = section("#/properties/tracker", "TrackerParams")
 EnvParams = section("#/properties/env", "EnvParams")
 RewardParams = section("#/properties/reward", "RewardParams")
 TD3Params = section("#/properties/td3", "TD3Params", TD3Derived)
+TD3PaperParams = section("#/properties/td3_paper", "TD3PaperParams")
 # The whole config, and the validated mapping it was frozen from (what the jobs hash).
 Config = section("#", "Config", ConfigDerived, last=[("raw", Mapping[str, Any])])
 

@@ -1,6 +1,6 @@
 """Build the controller and the perception a rollout job asks for, by name.
 
-The one place that maps the config's names (`pd`, `pd_tuned`, `td3`; `oracle`, `yolo`,
+The one place that maps the config's names (`pd`, `pd_tuned`, `td3`, `td3_paper`; `oracle`, `yolo`,
 `yolo_raw`; the training's `env.box`) to objects, so the jobs, the benchmarks and the tests pick
 them the same way.
 
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from vtd3.config import Config
+from vtd3.config import TD3_CONTROLLERS, Config, recipe_config
 from vtd3.control.pd import PDController, read_gains
 from vtd3.device import torch_device
 from vtd3.loop.rollout import Controller
@@ -37,16 +37,18 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
                              "gains.json (rule tune_pd)")
         params = read_gains(gains).params(cfg.pd)
         return PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
-    if name == "td3":
+    if name in TD3_CONTROLLERS:
         # Imported here so that pd runs never import torch and stable-baselines3.
         from vtd3.control.td3 import TD3Controller, residual_base
 
         model = inputs.get("model")  # .get: works on dicts and on Snakemake's input list
         if model is None:
-            raise ValueError("controller 'td3' needs inputs['model'], the trained model.zip")
-        return TD3Controller(model, cfg.sim.max_speed, cfg.td3, residual_base(cfg),
+            raise ValueError(f"controller {name!r} needs inputs['model'], the trained model.zip")
+        recipe = recipe_config(cfg, name)  # td3_paper flies as the paper's recipe trained it
+        return TD3Controller(model, cfg.sim.max_speed, recipe.td3, residual_base(recipe),
                              torch_device(device)).act
-    raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, td3")
+    raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, "
+                     f"{', '.join(TD3_CONTROLLERS)}")
 
 
 def hand_pd_log(cfg: Config, name: str, inputs: Mapping[str, Any]) -> str | None:

@@ -8,8 +8,7 @@
                          over seeds with the sample std as error bar and each seed as a dot;
                          left axis Xdif and Ydif, right axis the rest, as in the paper
 
-    fig18_pd_front       (ours) PD over a grid of gains in the plane (Xdif + Ydif, JvX + JvY),
-                         the hand and tuned gains and each TD3 seed marked
+Fig. 18 (PD's front, ours) is figures/front.py's.
 
 A trajectory the paper does not have gets `bars_{name}`. Every figure is written as PNG and PDF,
 atomically, with matplotlib's Agg backend and its bundled DejaVu fonts (nothing is downloaded).
@@ -32,13 +31,14 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from vtd3.analysis.figures.common import save  # noqa: E402
-from vtd3.analysis.tables import LABELS, UNITS  # noqa: E402
+from vtd3.analysis.tables import LABELS, UNITS, car_value  # noqa: E402
 from vtd3.config import Trajectory, VehicleParams  # noqa: E402
 from vtd3.sim.trajectories import CarPath  # noqa: E402
 
 # The paper's figure of each of its trajectories (Figures 13 to 16).
 PAPER_BAR_FIGURES = {"triangular": 13, "square": 14, "sawtooth": 15, "square_wave": 16}
-CAR, COLORS = "tab:red", {"td3": "tab:blue", "pd": "tab:green", "pd_tuned": "tab:orange"}
+CAR, COLORS = "tab:red", {"td3": "tab:blue", "td3_paper": "tab:purple", "pd": "tab:green",
+                         "pd_tuned": "tab:orange"}
 LEFT, RIGHT = ("Xdif", "Ydif"), ("Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
 
 
@@ -153,7 +153,9 @@ def fig12_tracking(rollouts: Mapping[str, Mapping[str, pd.DataFrame]], distance:
 
 
 def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
-    """Grouped bars of one trajectory's metrics (rows of metrics.csv) per controller."""
+    """Grouped bars of one trajectory's metrics (rows of metrics.csv) per controller, and over
+    JvX, JvY, JrmsX and JrmsY a dashed line at the car's own value, what a perfect follower
+    would score, where metrics.csv has it (not in older tables, which redraws still read)."""
     runs = metrics[metrics["trajectory"] == trajectory]
     if runs.empty:
         raise ValueError(f"metrics table has no runs on trajectory {trajectory!r}")
@@ -180,6 +182,15 @@ def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
             ax.annotate(f"{mean:.3g}", (x, max(mean + std, float(values.max()))), xytext=(0, 3),
                         textcoords="offset points", ha="center", va="bottom", fontsize=7,
                         rotation=90)
+    label = "car (a perfect follower)"  # once in the legend
+    for j, metric in enumerate(order):
+        floor = car_value(runs, metric)  # NaN but for the car's metrics, all on the right axis
+        if math.isnan(floor):
+            continue
+        line, = right.plot([j - 0.45, j + 0.45], [floor, floor], color="black", ls="--", lw=1.2,
+                           zorder=4, label=label)
+        line.set_gid(f"car/{metric}")  # found by the tests
+        label = None
     left.axvline(len(LEFT) - 0.5, color="gray", ls=":", lw=1)
     left.set_xticks(range(len(order)),
                     [f"{m}\n({UNITS[m].replace('^3', '³')})" for m in order])
@@ -191,7 +202,9 @@ def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
     n_seeds = runs.groupby("controller")["seed"].nunique().min()
     left.set_title(f"{names} on the {trajectory.replace('_', ' ')} trajectory "
                    f"(mean ± std over {n_seeds} seed{'s' if n_seeds > 1 else ''})")
-    left.legend(loc="upper left")
+    handles, labels = left.get_legend_handles_labels()
+    car_handles, car_labels = right.get_legend_handles_labels()
+    left.legend(handles + car_handles, labels + car_labels, loc="upper left")
     left.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     return fig
@@ -199,79 +212,3 @@ def bars_figure(trajectory: str, metrics: pd.DataFrame) -> Figure:
 
 def fig_bars(trajectory: str, metrics: pd.DataFrame, png: str | Path) -> None:
     save(bars_figure(trajectory, metrics), png)
-
-
-def pareto_front(points: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
-    """The rows no other row beats on both `x` and `y` (lower is better), sorted by `x`."""
-    ordered = points.sort_values([x, y])
-    keep, best_y = [], math.inf
-    for index, value in ordered[y].items():
-        if value < best_y:
-            keep.append(index)
-            best_y = value
-    return ordered.loc[keep]
-
-
-def label_seeds(ax: plt.Axes, rows: pd.DataFrame, gap: float = 0.045) -> None:
-    """Name each TD3 seed's dot in a column right of the seeds, the names at least `gap` of
-    the axes' height apart and joined to their dots by thin lines: the seeds of one recipe
-    land within a few centimetres and millimetres per second of each other, where labels
-    beside the dots would lie on top of one another."""
-    ax.autoscale_view()
-    to_axes = ax.transAxes.inverted()
-    placed = []
-    for _, row in rows.sort_values("smoothness").iterrows():
-        x, y = to_axes.transform(ax.transData.transform((row["accuracy"], row["smoothness"])))
-        placed.append((row, x, max(y, placed[-1][2] + gap) if placed else y))
-    # Right of the seeds, unless that is off the axes (then left of them).
-    right = max(x for _, x, _ in placed) + 0.06
-    column, ha = (right, "left") if right < 0.85 else (min(x for _, x, _ in placed) - 0.06, "right")
-    for row, _, y in placed:
-        ax.annotate(f"seed {int(row['seed'])}", (row["accuracy"], row["smoothness"]),
-                    xytext=(column, y), textcoords="axes fraction", fontsize=7, ha=ha,
-                    va="center", arrowprops={"arrowstyle": "-", "color": "gray", "lw": 0.5})
-
-
-def pd_front_figure(grid: pd.DataFrame, marks: pd.DataFrame) -> Figure:
-    """Fig. 18 (ours). `grid`: one row per PD gain set of the grid (kp, kd, accuracy =
-    Xdif + Ydif, smoothness = JvX + JvY, means over the evaluation trajectories), drawn
-    coloured by kp and sized by kd, its non-dominated points joined; `marks`: the hand and
-    tuned PD and each TD3 seed (controller, seed, accuracy, smoothness). A TD3 seed left of and
-    below the line beats every PD of the grid on both; right of it or above, some PD gain set
-    is at least as accurate and as smooth."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    kd_span = max(float(grid["kd"].max() - grid["kd"].min()), 1e-9)
-    dots = ax.scatter(grid["accuracy"], grid["smoothness"], c=grid["kp"], cmap="viridis",
-                      norm=matplotlib.colors.LogNorm(), s=20 + 60 * (grid["kd"] - grid["kd"].min())
-                      / kd_span, edgecolors="black", linewidths=0.4, zorder=2,
-                      label="PD, grid of gains (size: kd)")
-    fig.colorbar(dots, ax=ax, label="kp (both axes)")
-    front = pareto_front(grid, "accuracy", "smoothness")
-    ax.step(front["accuracy"], front["smoothness"], where="post", color="gray", lw=1, ls="--",
-            zorder=1, label="PD front (non-dominated grid points)")
-    styles = {"pd": ("*", 260, "PD, hand gains"), "pd_tuned": ("P", 340, "PD, tuned gains"),
-              "td3": ("o", 70, "TD3, one point per seed")}
-    for controller, rows in marks.groupby("controller", sort=False):
-        marker, size, label = styles.get(controller, ("D", 60, controller))
-        if controller == "pd_tuned":
-            # Hollow and on top: where the search kept the hand gains it sits on the star.
-            ax.scatter(rows["accuracy"], rows["smoothness"], marker=marker, s=size,
-                       facecolors="none", edgecolors=COLORS.get(controller), linewidths=1.8,
-                       zorder=4, label=label)
-            continue
-        ax.scatter(rows["accuracy"], rows["smoothness"], marker=marker, s=size,
-                   color=COLORS.get(controller), edgecolors="black", zorder=3, label=label)
-        if controller == "td3":
-            label_seeds(ax, rows)
-    ax.set_xlabel("Xdif + Ydif (m), mean over the evaluation trajectories: lower is more accurate")
-    ax.set_ylabel("JvX + JvY (m/s): lower is smoother")
-    ax.set_title("PD's accuracy-smoothness front and TD3")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
-def fig18_pd_front(grid: pd.DataFrame, marks: pd.DataFrame, png: str | Path,
-                   pdf: str | Path) -> None:
-    save(pd_front_figure(grid, marks), png, pdf)

@@ -1,0 +1,169 @@
+"""PD's accuracy-smoothness front on each axis: the family of PDs behind Fig. 18 and the matched
+comparison (matched.py).
+
+The paper gives no PD gains, so one PD is one point of a trade-off, not "PD": a stiffer PD
+tracks closer and jitters more. A TD3 policy is better than PD only where it tracks closer than
+every PD that jitters as little, so each TD3 is compared with the whole front of a family:
+
+    x axis:  Xdif (error, m) against JvX (jitter, m/s)
+    y axis:  Ydif (error, m) against JvY (jitter, m/s)
+
+The family (config `pd_front`) is every combination of its kp, kd and beta (the command's
+first-order low-pass, PD's `beta`, the first thing a control engineer tries against a noisy
+box). Each axis's PD reads its own state (s1 -> vx, s2 -> vy), so member i flies its gains on
+both axes at once and gives one point on each axis's front: the axes meet only through the
+camera (a drone off to the side sees the car at a slant). Every member is flown with the
+study's perception (YOLO + BoT-SORT) on every evaluation trajectory at the study's first seed.
+
+The front of one (trajectory, axis) is the family's lower envelope: the points that no point of
+less or equal jitter beats on error, joined by straight lines. Between two of them the front is
+known by interpolation; outside them it is not, and `error_at` and `jitter_at` say NaN rather
+than extrapolate.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from vtd3.analysis.metrics import tracking_metrics
+from vtd3.config import Config, PDParams
+from vtd3.control.pd import GainsFileError, PDController, gains_of
+from vtd3.jobs import read_checked_csv
+from vtd3.loop.rollout import run_rollout
+from vtd3.perception.base import PerceptionFactory
+
+# Each axis's error and jitter metric, and its jerk beside them (Fig. 18 and front.csv).
+AXES = {"x": ("Xdif", "JvX", "JrmsX"), "y": ("Ydif", "JvY", "JrmsY")}
+FRONT_COLUMNS = ("point", "kp", "kd", "beta", "seed", "trajectory", "axis", "error", "jitter",
+                 "jerk", "on_front")
+
+
+def front_family(cfg: Config) -> list[PDParams]:
+    """The family's members, the config's `pd` with each (kp, kd, beta) of pd_front's lists,
+    the same on both axes, kp-major (member i of kp k, kd d, beta b is
+    ((k * n_kd) + d) * n_beta + b)."""
+    family = cfg.pd_front
+    return [dataclasses.replace(cfg.pd, kp=(kp, kp), kd=(kd, kd), beta=(beta, beta))
+            for kp, kd, beta in itertools.product(family.kp, family.kd, family.beta)]
+
+
+def fly_point(cfg: Config, params: PDParams, trajectories: Sequence[str],
+              perception: PerceptionFactory, seed: int) -> dict[str, Any]:
+    """One member of the family flown on each of `trajectories` at `seed`, with its gains and
+    its metrics per trajectory (as the rollout and metrics jobs compute them)."""
+    metrics = {}
+    for name in trajectories:
+        pd_ = PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed)
+        log = run_rollout(cfg, name, pd_.act, perception, seed, progress=False)
+        metrics[name] = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
+    return {"kp": list(params.kp), "kd": list(params.kd), "beta": list(params.beta),
+            "seed": seed, "metrics": metrics}
+
+
+def _beta(point: Mapping[str, Any], path: Path) -> tuple[float, float]:
+    value = point.get("beta")
+    if (not isinstance(value, list) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and 0 <= v < 1 for v in value)):
+        raise GainsFileError(f"front point {path}: 'beta' must be a pair in [0, 1), got "
+                             f"{value!r}")
+    return float(value[0]), float(value[1])
+
+
+def read_point(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A point file as `fly_point` wrote it, refusing one it cannot have written (not JSON,
+    gains that are no pairs, a metric missing or not finite) with the file named."""
+    path = Path(path)
+    try:
+        point = json.loads(path.read_text())
+        gains = gains_of(point, path)
+        beta = _beta(point, path)
+        metrics = {str(t): {k: float(m[k]) for axis in AXES.values() for k in axis}
+                   for t, m in point["metrics"].items()}
+        seed = int(point["seed"])
+    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError,
+            AttributeError) as err:
+        if isinstance(err, GainsFileError):
+            raise
+        raise GainsFileError(f"front point {path} is damaged or not a point file: "
+                             f"{err!r}") from err
+    if not metrics or not all(math.isfinite(v) for m in metrics.values() for v in m.values()):
+        raise GainsFileError(f"front point {path} has no metrics or non-finite ones")
+    return {"kp": gains.kp, "kd": gains.kd, "beta": beta, "seed": seed, "metrics": metrics}
+
+
+def on_front(error: np.ndarray, jitter: np.ndarray) -> np.ndarray:
+    """Which points lie on the lower envelope: no other point has less or equal jitter and
+    less error (of two with the same jitter, the one with less error)."""
+    order = np.lexsort((error, jitter))
+    keep = np.zeros(len(error), dtype=bool)
+    best = math.inf
+    for i in order:
+        if error[i] < best:
+            keep[i], best = True, error[i]
+    return keep
+
+
+def front_table(paths: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
+    """front.csv: one row per (point, trajectory, axis) of the point files, in their order,
+    with the axis's error, jitter and jerk and whether the point is on that front."""
+    rows = []
+    for index, path in enumerate(paths):
+        point = read_point(path)
+        for trajectory, metrics in point["metrics"].items():
+            for a, (axis, (error, jitter, jerk)) in enumerate(AXES.items()):
+                rows.append({"point": index, "kp": point["kp"][a], "kd": point["kd"][a],
+                             "beta": point["beta"][a], "seed": point["seed"],
+                             "trajectory": trajectory, "axis": axis, "error": metrics[error],
+                             "jitter": metrics[jitter], "jerk": metrics[jerk]})
+    table = pd.DataFrame(rows, columns=list(FRONT_COLUMNS[:-1]))
+    table["on_front"] = False
+    for _, group in table.groupby(["trajectory", "axis"], sort=False):
+        keep = on_front(group["error"].to_numpy(), group["jitter"].to_numpy())
+        table.loc[group.index, "on_front"] = keep
+    return table
+
+
+@dataclasses.dataclass(frozen=True)
+class Front:
+    """The lower envelope of one (trajectory, axis): jitter ascending, error descending."""
+
+    jitter: np.ndarray
+    error: np.ndarray
+
+    def error_at(self, jitter: float | np.ndarray) -> np.ndarray:
+        """The front's error at `jitter`, NaN outside the envelope's jitter range."""
+        j = np.asarray(jitter, dtype=float)
+        inside = (j >= self.jitter[0]) & (j <= self.jitter[-1])
+        return np.where(inside, np.interp(j, self.jitter, self.error), np.nan)
+
+    def jitter_at(self, error: float | np.ndarray) -> np.ndarray:
+        """The front's jitter at `error`, NaN outside the envelope's error range."""
+        e = np.asarray(error, dtype=float)
+        inside = (e >= self.error[-1]) & (e <= self.error[0])
+        return np.where(inside, np.interp(e, self.error[::-1], self.jitter[::-1]), np.nan)
+
+
+def fronts(table: pd.DataFrame) -> dict[tuple[str, str], Front]:
+    """The front of each (trajectory, axis) of front.csv."""
+    out = {}
+    for (trajectory, axis), group in table[table["on_front"].astype(bool)].groupby(
+            ["trajectory", "axis"], sort=False):
+        group = group.sort_values("jitter")
+        out[(str(trajectory), str(axis))] = Front(group["jitter"].to_numpy(float),
+                                                  group["error"].to_numpy(float))
+    return out
+
+
+def read_front_table(path: str | os.PathLike[str]) -> pd.DataFrame:
+    """front.csv as the pd_front job wrote it; a missing or damaged file raises naming it."""
+    return read_checked_csv(path, "front table", FRONT_COLUMNS, GainsFileError)

@@ -1,0 +1,172 @@
+"""Each TD3 against PD's whole front (front.py) at equal smoothness and at equal accuracy.
+
+For a TD3 controller, a trajectory and an axis (x: Xdif and JvX; y: Ydif and JvY), per seed i
+with TD3's error E_i and jitter J_i:
+
+    accuracy at equal smoothness    100 (mean F_E(J_i) - mean E_i) / mean F_E(J_i)
+    smoothness at equal accuracy    100 (mean F_J(E_i) - mean J_i) / mean F_J(E_i)
+
+where F_E is the front's error at a jitter and F_J its jitter at an error, both interpolated
+along the front and undefined beyond its ends. Positive: TD3 tracks closer than every PD of the
+family that jitters as little (or jitters less than every PD that tracks as close), beyond the
+front; zero: on it; negative: behind it.
+
+The front's own seed. The family is flown at one seed s (the study's first), TD3 at every seed;
+a seed moves a PD's metrics as well (the drone's start, the detector's luck). Where the hand PD
+ran every seed, its change from seed s to seed i, (dE_i, dJ_i), is taken as the front's at seed
+i: F_E,i(J) = F_E(J - dJ_i) + dE_i, and likewise F_J. The front is moved whole by seed; its
+shape is the one seed's. Each seed then pairs TD3's value with the front's, and the interval is
+the paired bootstrap over the seeds of `vtd3.analysis.intervals` (the statistic the tables'
+improvements use), so the front's seed spread enters through the hand PD's.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vtd3.analysis.front import AXES, Front, fronts
+from vtd3.analysis.intervals import LABELS, Bootstrap, Interval, Paired, pair_interval
+from vtd3.jobs import atomic_path
+
+HAND_PD = "pd"
+MATCHED_COLUMNS = ("controller", "trajectory", "axis", "error_metric", "jitter_metric",
+                   "n_seeds", "error_mean", "jitter_mean", "front_error_at_jitter",
+                   "accuracy_pct", "accuracy_low", "accuracy_high", "accuracy_note",
+                   "front_jitter_at_error", "smoothness_pct", "smoothness_low",
+                   "smoothness_high", "smoothness_note", "front_seed_shift")
+
+
+def td3_controllers(metrics: pd.DataFrame) -> list[str]:
+    """The TD3 controllers of metrics.csv (td3, td3_paper), in their order there."""
+    return [c for c in dict.fromkeys(metrics["controller"]) if str(c).startswith("td3")]
+
+
+def seed_shift(runs: pd.DataFrame, seeds: Sequence[int], front_seed: int,
+               error: str, jitter: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """The hand PD's (error, jitter) on each of `seeds` less its value at `front_seed`, from
+    its runs of one trajectory; None where it did not run all of them."""
+    pd_runs = runs[runs["controller"] == HAND_PD].set_index("seed")
+    if not set(seeds) | {front_seed} <= set(pd_runs.index):
+        return None
+    base = pd_runs.loc[front_seed]
+    at = pd_runs.loc[list(seeds)]
+    return ((at[error] - base[error]).to_numpy(float),
+            (at[jitter] - base[jitter]).to_numpy(float))
+
+
+def _outside(values: np.ndarray, seeds: Sequence[int], what: str, front: Front) -> str:
+    """Why a matched value is undefined: the seeds beyond the front's range."""
+    lo, hi = ((front.jitter[0], front.jitter[-1]) if what == "jitter"
+              else (front.error[-1], front.error[0]))
+    off = [f"seed {s} ({v:.3g})" for s, v in zip(seeds, values, strict=True)]
+    return f"beyond the front's {what} [{lo:.3g}, {hi:.3g}]: " + ", ".join(off)
+
+
+def _matched(front_values: np.ndarray, ours: np.ndarray, seeds: Sequence[int],
+             shifted: np.ndarray, what: str, front: Front,
+             boot: Bootstrap) -> tuple[float, Interval]:
+    """The front's mean value and the improvement of `ours` over it, with its interval."""
+    missing = np.isnan(front_values)
+    if missing.any():
+        note = _outside(shifted[missing], [s for s, m in zip(seeds, missing, strict=True) if m],
+                        what, front)
+        return math.nan, Interval(math.nan, math.nan, math.nan, note)
+    return float(front_values.mean()), pair_interval(Paired(front_values, ours), boot,
+                                                     "the front")
+
+
+def matched_table(front_table: pd.DataFrame, metrics: pd.DataFrame,
+                  boot: Bootstrap) -> pd.DataFrame:
+    """matched.csv: one row per TD3 controller, trajectory of the front and axis; see the
+    module docstring for the statistics."""
+    by_front = fronts(front_table)
+    front_seed = int(front_table["seed"].iloc[0])
+    order = {t: i for i, t in enumerate(dict.fromkeys(metrics["trajectory"]))}
+    ordered = sorted(by_front.items(), key=lambda item: (item[0][1], order.get(item[0][0], 0)))
+    rows = []
+    for controller in td3_controllers(metrics):
+        for (trajectory, axis), front in ordered:
+            error, jitter, _ = AXES[axis]
+            runs = metrics[metrics["trajectory"] == trajectory]
+            ours = runs[runs["controller"] == controller].sort_values("seed")
+            if ours.empty:
+                continue
+            seeds = ours["seed"].astype(int).to_list()
+            shift = seed_shift(runs, seeds, front_seed, error, jitter)
+            d_error, d_jitter = shift if shift is not None else (np.zeros(len(seeds)),) * 2
+            e, j = ours[error].to_numpy(float), ours[jitter].to_numpy(float)
+            at_jitter = front.error_at(j - d_jitter) + d_error
+            at_error = front.jitter_at(e - d_error) + d_jitter
+            f_error, accuracy = _matched(at_jitter, e, seeds, j - d_jitter, "jitter", front,
+                                         boot)
+            f_jitter, smooth = _matched(at_error, j, seeds, e - d_error, "error", front, boot)
+            rows.append({
+                "controller": controller, "trajectory": trajectory, "axis": axis,
+                "error_metric": error, "jitter_metric": jitter, "n_seeds": len(seeds),
+                "error_mean": e.mean(), "jitter_mean": j.mean(),
+                "front_error_at_jitter": f_error, "accuracy_pct": accuracy.estimate,
+                "accuracy_low": accuracy.low, "accuracy_high": accuracy.high,
+                "accuracy_note": accuracy.undefined,
+                "front_jitter_at_error": f_jitter, "smoothness_pct": smooth.estimate,
+                "smoothness_low": smooth.low, "smoothness_high": smooth.high,
+                "smoothness_note": smooth.undefined,
+                "front_seed_shift": "hand PD" if shift is not None else "none",
+            })
+    return pd.DataFrame(rows, columns=list(MATCHED_COLUMNS))
+
+
+def _cell(row: pd.Series, what: str) -> str:
+    estimate, low, high = row[f"{what}_pct"], row[f"{what}_low"], row[f"{what}_high"]
+    if math.isnan(estimate):
+        return f"undefined ({row[f'{what}_note']})"
+    if math.isnan(low):
+        return f"{estimate:+.1f} % (no interval: {row[f'{what}_note']})"
+    return f"{estimate:+.1f} % [{low:+.1f}, {high:+.1f}]"
+
+
+def _value(x: float) -> str:
+    return "-" if math.isnan(x) else f"{x:.3g}"
+
+
+def matched_markdown(matched: pd.DataFrame, boot: Bootstrap) -> str:
+    """matched.md: a table per axis, one row per TD3 controller and trajectory."""
+    lines = ["# TD3 against PD's front at equal smoothness and at equal accuracy", "",
+             "Positive: TD3 beyond the front (closer at the same jitter, or smoother at the "
+             "same error); negative: behind it. Means over the seeds; in brackets the "
+             f"{100 * boot.confidence:g} % paired bootstrap interval ({boot.method}, "
+             f"{boot.resamples} resamples) over the seeds, the front moved by seed as the "
+             "hand PD moves (src/vtd3/analysis/matched.py).", ""]
+    for axis, (error, jitter, _) in AXES.items():
+        rows = matched[matched["axis"] == axis]
+        if rows.empty:
+            continue
+        lines += [f"**{axis} axis: {error} against {jitter}**", "",
+                  f"| controller | trajectory | {error} | front's {error} at its {jitter} "
+                  f"| accuracy at equal smoothness | {jitter} | front's {jitter} at its "
+                  f"{error} | smoothness at equal accuracy |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for _, row in rows.iterrows():
+            lines.append(
+                f"| {LABELS.get(row['controller'], row['controller'])} "
+                f"| {row['trajectory'].replace('_', ' ')} | {_value(row['error_mean'])} "
+                f"| {_value(row['front_error_at_jitter'])} | {_cell(row, 'accuracy')} "
+                f"| {_value(row['jitter_mean'])} | {_value(row['front_jitter_at_error'])} "
+                f"| {_cell(row, 'smoothness')} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_matched(front_table: pd.DataFrame, metrics: pd.DataFrame, boot: Bootstrap,
+                  csv: str | Path, md: str | Path) -> pd.DataFrame:
+    """matched.csv and matched.md, each written whole or not at all."""
+    matched = matched_table(front_table, metrics, boot)
+    with atomic_path(csv) as tmp:
+        matched.to_csv(tmp, index=False)
+    with atomic_path(md) as tmp:
+        Path(tmp).write_text(matched_markdown(matched, boot))
+    return matched
