@@ -285,8 +285,8 @@ properties:
         items: {type: number, exclusiveMinimum: 0}
         minItems: 1
         uniqueItems: true
-        default: [10.0, 14.0, 20.0, 28.0, 40.0]
-        description: "Proportional gains of the family (m/s per unit of s1, s2); they span the jitter of the TD3 seeds with the hand kp (20) among them."
+        default: [10.0, 20.0, 28.0, 40.0, 56.0, 80.0]
+        description: "Proportional gains of the family (m/s per unit of s1, s2), the hand kp (20) among them; up to four times it, as the study's TD3 jitters up to twice as much as the hand PD in x."
       kd:
         type: array
         items: {type: number, minimum: 0}

@@ -250,7 +250,7 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
                in j.inputs for j in tuned)
 
     points = by_rule(study_jobs, "pd_front_point")
-    assert len(points) == len(cfg.pd_front.kp) * len(cfg.pd_front.beta) == 10
+    assert len(points) == len(cfg.pd_front.kp) * len(cfg.pd_front.beta) == 12
     for job in (*points, *by_rule(study_jobs, "pd_front"), *by_rule(study_jobs, "matched"),
                 *by_rule(study_jobs, "fig18_pd_front")):
         assert job.threads == 1 and int(job.resources["mem_mb"]) >= 1500
@@ -314,10 +314,10 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     cfg = study(PAPER, overlay)
     assert len(cfg.seeds) == 20 and len(cfg.evaluate) == 4 and len(cfg.controllers) == 2
     jobs = slurm_dry_run(repo, PAPER, str(overlay))
-    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 34 jobs whatever the seeds: 4 of
-    # them the videos, 13 PD's front (10 members, the table, Fig. 18 and the matched table; the
+    # 2 x 4 x 2 x 20 rollouts and metrics, 20 trainings and 36 jobs whatever the seeds: 4 of
+    # them the videos, 15 PD's front (12 members, the table, Fig. 18 and the matched table; the
     # paper's recipe renders its training frames, so it fits no box noise, and never publishes).
-    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 34
+    assert len(jobs) == expected_jobs(cfg) == 2 * 4 * 2 * 20 + 20 + 36
     rollouts = by_rule(jobs, "rollout")
     assert len({tuple(sorted(j.wildcards.items())) for j in rollouts}) == 4 * 2 * 20
 
