@@ -216,12 +216,12 @@ def metrics_frame(shares: dict[str, float]) -> pd.DataFrame:
 def test_claims_are_checked_against_each_pd_separately():
     # TD3 60 % below the hand PD (passes every "up to" the paper states), 5 % above the tuned.
     results = check_claims(PAPER, metrics_frame({"pd_tuned": 0.38, "td3": 0.4}), 5.0, BOOT)
-    assert list(results) == ["pd", "pd_tuned"]
-    by = {b: {r.claim.id: r.verdict for r in rs} for b, rs in results.items()}
+    assert list(results) == [("td3", "pd"), ("td3", "pd_tuned")]
+    by = {b: {r.claim.id: r.verdict for r in rs} for (_, b), rs in results.items()}
     assert by["pd"]["all-metrics"] == HOLDS and by["pd_tuned"]["all-metrics"] == FAILS
     assert by["pd"]["abstract-xy-error"] == HOLDS
     table = claims_table(results)
-    assert set(table["baseline"]) == {"pd", "pd_tuned"}
+    assert set(table["baseline"]) == {"pd", "pd_tuned"} and set(table["controller"]) == {"td3"}
     assert len(table) == 2 * sum(len(c.checks) for c in PAPER.claims)
     row = table[(table["baseline"] == "pd_tuned") & (table["claim"] == "Xdif-range")].iloc[0]
     assert row["estimate_pct"] == pytest.approx(100 * (0.38 - 0.4) / 0.38)
@@ -229,11 +229,48 @@ def test_claims_are_checked_against_each_pd_separately():
     assert "no TD3 vs PD (tuned)" not in " ".join(table["ours"])
 
 
+def flat_front(error: float) -> pd.DataFrame:
+    """front.csv at seed 0 whose front on every trajectory and axis is (almost) flat at `error`
+    across the jitter 0.1 to 10 and the error `error` - 1 to `error` + 1, its jerk 2."""
+    rows = []
+    for t in PAPER.trajectories:
+        for axis in ("x", "y"):
+            for point, (jitter, e) in enumerate([(0.1, error + 1.0), (10.0, error - 1.0)]):
+                rows.append({"point": point, "kp": 20.0, "kd": 2.0, "beta": 0.0, "seed": 0,
+                             "trajectory": t, "axis": axis, "error": e, "jitter": jitter,
+                             "jerk": 2.0, "on_front": True})
+    return pd.DataFrame(rows)
+
+
+def test_each_td3_is_checked_against_the_front_at_equal_smoothness():
+    """Both TD3 controllers against each PD and against the front: per seed, the front's error
+    at TD3's jitter, moved by the hand PD's seeds. A claim reading Zdif, on no axis of the
+    front, is not evaluated there."""
+    metrics = metrics_frame({"td3": 0.4, "td3_paper": 1.2})
+    results = check_claims(PAPER, metrics, 5.0, BOOT, front=flat_front(10.0))
+    assert list(results) == [("td3", "pd"), ("td3", "front"), ("td3_paper", "pd"),
+                             ("td3_paper", "front")]
+    by = {key: {r.claim.id: r for r in rs} for key, rs in results.items()}
+    assert by[("td3", "front")]["abstract-altitude"].verdict == NOT_EVALUATED
+    assert by[("td3_paper", "pd")]["abstract-xy-error"].verdict == FAILS
+    # The front's Xdif at TD3's jitter j on seed i: 10 + 1 - 2 (j - d_i - 0.1) / 9.9 + d_i,
+    # with d_i the hand PD's change from seed 0.
+    d = PD_SEEDS - PD_SEEDS[0]
+    jitter = 0.4 * PD_SEEDS
+    front = 11.0 - 2.0 * (jitter - d - 0.1) / 9.9 + d
+    expected = 100 * (front.mean() - jitter.mean()) / front.mean()
+    [xdif, _] = by[("td3", "front")]["abstract-xy-error"].checks
+    assert xdif.interval.estimate == pytest.approx(expected)
+    assert xdif.interval.low <= expected <= xdif.interval.high
+    table = claims_table(results)
+    assert set(zip(table["controller"], table["baseline"], strict=True)) == set(results)
+
+
 def test_no_td3_leaves_every_claim_unevaluated():
     results = check_claims(PAPER, metrics_frame({}), 5.0, BOOT)
-    assert {r.verdict for r in results["pd"]} == {NOT_EVALUATED}
+    assert {r.verdict for r in results[("td3", "pd")]} == {NOT_EVALUATED}
     table = claims_table(results)
-    assert len(table) == sum(len(r.checks) for r in results["pd"])
+    assert len(table) == sum(len(r.checks) for r in results[("td3", "pd")])
     assert set(table["ours"]) == {"no TD3 vs PD comparison in this run"}
 
 

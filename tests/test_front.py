@@ -25,7 +25,7 @@ from vtd3.analysis.front import (
     read_front_table,
 )
 from vtd3.analysis.intervals import Bootstrap
-from vtd3.analysis.matched import matched_markdown, matched_table, write_matched
+from vtd3.analysis.matched import front_pairs, matched_markdown, matched_table, write_matched
 from vtd3.control.pd import GainsFileError
 from vtd3.loop.evaluation import make_perception
 
@@ -53,11 +53,13 @@ def test_the_envelope_keeps_the_points_no_smoother_point_beats():
 
 
 def test_the_front_interpolates_between_its_points_and_refuses_beyond_them():
-    front = Front(jitter=np.array([0.1, 0.2, 0.4]), error=np.array([6.0, 4.0, 3.0]))
+    front = Front(jitter=np.array([0.1, 0.2, 0.4]), error=np.array([6.0, 4.0, 3.0]),
+                  jerk=np.array([1.0, 2.0, 6.0]))
     assert front.error_at(0.15) == pytest.approx(5.0)
     assert front.error_at(0.3) == pytest.approx(3.5)
     assert front.jitter_at(5.0) == pytest.approx(0.15)
     assert front.jitter_at(3.5) == pytest.approx(0.3)
+    assert front.jerk_at(3.5) == pytest.approx(4.0)
     assert np.isnan(front.error_at(0.05)) and np.isnan(front.error_at(0.41))
     assert np.isnan(front.jitter_at(2.9)) and np.isnan(front.jitter_at(6.1))
 
@@ -114,7 +116,8 @@ def test_a_damaged_point_is_named(tmp_path):
 def runs(controller, seeds, values):
     """metrics.csv rows of one controller on the square: values[i] = (Xdif, JvX, Ydif, JvY)."""
     return [{"trajectory": "square", "controller": controller, "seed": s, "Xdif": v[0],
-             "JvX": v[1], "Ydif": v[2], "JvY": v[3]} for s, v in zip(seeds, values, strict=True)]
+             "JvX": v[1], "Ydif": v[2], "JvY": v[3], "JrmsX": 10 * v[1], "JrmsY": 10 * v[3]}
+            for s, v in zip(seeds, values, strict=True)]
 
 
 def test_matched_numbers_with_the_front_moved_by_the_hand_pds_seeds(front_csv):
@@ -137,6 +140,14 @@ def test_matched_numbers_with_the_front_moved_by_the_hand_pds_seeds(front_csv):
     # The front's jitter at TD3's errors 4.5, 5.0 - 0.5 and 4.5: 0.175, 0.175, 0.175 + 0.02.
     assert x["front_jitter_at_error"] == pytest.approx((0.175 + 0.175 + 0.195) / 3)
     assert x["smoothness_pct"] == pytest.approx(100 * (0.545 - 0.47) / 0.545)
+    # The same per-seed values as the claims check's baseline "front", the jerk beside them:
+    # the front's JrmsX at TD3's error 4.5 is 1.75 (between 1 at 6 m and 2 at 4 m), moved by
+    # the hand PD's 0.2 on seed 2.
+    pairs = front_pairs(front, metrics, "td3")
+    np.testing.assert_allclose(pairs[("Xdif", "square")].baseline, [5.0, 5.5, 5.0])
+    np.testing.assert_allclose(pairs[("Xdif", "square")].candidate, [4.5, 5.0, 4.5])
+    np.testing.assert_allclose(pairs[("JrmsX", "square")].baseline, [1.75, 1.75, 1.95])
+    assert ("Zdif", "square") not in pairs  # no axis of the front
     # y: TD3 sits on the hand PD, a point of the front: 0 % on both.
     y = matched[(matched["controller"] == "td3") & (matched["axis"] == "y")].iloc[0]
     assert y["accuracy_pct"] == pytest.approx(0.0, abs=1e-9)

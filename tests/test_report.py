@@ -100,10 +100,15 @@ def test_report_states_the_comparison_from_the_tables(tmp_path, report_cfg):
     # Verdicts, counted from claims.csv: 25 % everywhere passes no min/max/mean of the paper's.
     claims = pd.read_csv(inputs.claims_csv).drop_duplicates("claim")
     counts = claims["verdict"].value_counts()
-    assert (f"Against PD: {counts.get('holds', 0)} hold, {counts.get('partly', 0)} hold "
+    assert (f"TD3 against PD: {counts.get('holds', 0)} hold, {counts.get('partly', 0)} hold "
             "partly") in flat
     assert "### abstract-outperforms (Abstract)" in text
-    assert "Against PD: **partly**." in text
+    assert "TD3 against PD: **partly**." in text
+    # The report opens with the verdict table: per check, the paper's number, ours, verdict.
+    opening = text.split("\n\n")[2]
+    assert opening.startswith("| claim | check | paper | TD3 | TD3: verdict |")
+    row = claims[claims["claim"] == "abstract-xy-error"].iloc[0]
+    assert f"| abstract-xy-error | {row['check']} | {row['paper']} |" in opening
     assert "worse: Zdif square -50.0 % [-50.0, -50.0]" in text
     # Departures that apply to this config, figure links relative to the report, provenance.
     for departure in load_departures(inputs.departures):
@@ -115,7 +120,10 @@ def test_report_states_the_comparison_from_the_tables(tmp_path, report_cfg):
 
 
 def first_paragraph(text: str) -> str:
-    return " ".join(text.split("\n\n")[1].split())
+    """The report's first paragraph of prose, after its title and the verdict tables."""
+    blocks = text.split("\n\n")[1:]
+    prose = next(b for b in blocks if not b.startswith(("**The ", "|")))
+    return " ".join(prose.split())
 
 
 def report_of_both_pds(tmp_path, means: dict[str, float]):
@@ -134,8 +142,8 @@ def test_the_first_paragraph_says_which_claims_hold_against_which_pd(tmp_path):
     claims = pd.read_csv(inputs.claims_csv)
     for baseline, label in (("pd", "PD"), ("pd_tuned", "PD (tuned)")):
         verdicts = claims[claims["baseline"] == baseline].drop_duplicates("claim")
-        sentence = first.split(f"Against {label}, of the paper's {len(PAPER.claims)} claims ",
-                               1)[1].split(". ", 1)[0]
+        sentence = first.split(f"TD3 against {label}: of the paper's {len(PAPER.claims)} "
+                               "claims ", 1)[1].split(". ", 1)[0]
         counts = verdicts["verdict"].value_counts()
         words = {"holds": "hold", "partly": "hold partly", "does not hold": "do not hold"}
         for verdict, n in counts.items():
@@ -145,8 +153,8 @@ def test_the_first_paragraph_says_which_claims_hold_against_which_pd(tmp_path):
             assert f"{claim} (" in sentence, (baseline, claim)
     # 60 % passes every number of the paper but Zdif's, 20 % none; against both PDs the
     # square's Zdif is worse, so its claim does not hold against the tuned one.
-    assert "Against PD, of the paper's 18 claims 12 hold: abstract-outperforms (" in first
-    assert "Against PD (tuned), of the paper's 18 claims 17 hold partly: " in first
+    assert "TD3 against PD: of the paper's 18 claims 12 hold: abstract-outperforms (" in first
+    assert "TD3 against PD (tuned): of the paper's 18 claims 17 hold partly: " in first
     assert "1 do not hold: square-altitude (Zdif -20.0 % [-20.0, -20.0];" in first
     # The intervals are claims.csv's, e.g. the square wave's Xdif against each PD.
     assert "square-wave-occlusion (+60.0 % [+60.0, +60.0]; +60.0 % [+60.0, +60.0])" in first
@@ -160,7 +168,8 @@ def test_the_first_paragraph_counts_the_worse_pairs_and_says_a_same_pd_once(tmp_
     first = first_paragraph(text)
     assert "abstract-outperforms (better on 0 of 28, worse on 28, undecided on 0)" in first
     assert "worse: Xdif" not in first  # the pairs are listed in the Claims check
-    assert "Against PD (tuned) every verdict and interval is the one against PD." in first
+    assert ("TD3 against PD (tuned): every verdict and interval is the one of TD3 against PD."
+            in first)
     assert first.count("of the paper's 18 claims") == 1
     claims = text.split("## Claims check", 1)[1]
     assert "worse: Xdif triangular -50.0 % [-50.0, -50.0]" in claims
@@ -187,7 +196,7 @@ def test_with_one_seed_the_first_paragraph_says_nothing_is_decided(tmp_path, rep
     out = tmp_path / "reproduction.md"
     write_report(report_cfg, inputs, out)
     first = first_paragraph(out.read_text())
-    assert f"Against PD, of the paper's {len(PAPER.claims)} claims {len(PAPER.claims)} are " \
+    assert f"TD3 against PD: of the paper's {len(PAPER.claims)} claims {len(PAPER.claims)} are " \
         "undecided: abstract-outperforms (better on 0 of 28, worse on 0, undecided on 28)" in first
     assert "With one seed no interval is defined, so no claim can be decided." in first
 

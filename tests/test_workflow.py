@@ -313,6 +313,7 @@ def test_smoke_run_builds_every_final_target(smoke):
     matched = pd.read_csv(repo / "results" / "tables" / "matched.csv")
     assert len(matched) == len(trained) * len(cfg.evaluate) * 2
     assert "### Against PD's whole front" in report
+    assert "**The same claims against PD's whole front at equal smoothness**" in report
     assert not {"report", "publish", "comparison_video", "video"} & set(costs)
     # The PD | TD3 video of each trajectory in report.videos, seed 0: a frame per control step,
     # the two runs side by side, each camera view above its plan view.

@@ -102,6 +102,7 @@ use rule tables as redraw_tables with:
 use rule claims_check as redraw_claims_check with:
     input:
         metrics_csv=published(rules.claims_check.input.metrics_csv),
+        front=published(rules.claims_check.input.front),
         claims=rules.claims_check.input.claims,
     output:
         **redrawn_outputs(rules.claims_check),

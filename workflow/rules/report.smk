@@ -62,6 +62,7 @@ rule tables:
 rule claims_check:
     input:
         metrics_csv=rules.tables.output.metrics_csv,
+        front=rules.pd_front.output.csv,
         claims="paper/claims.yaml",
     output:
         csv=report(

@@ -3,8 +3,11 @@
 An improvement is the relative reduction of a metric from PD to TD3 in percent,
 100 (PD - TD3) / PD of the means over seeds, positive when TD3 is better (every metric is an
 error or a roughness). The check reads each statistic with its bootstrap confidence interval,
-the seeds resampled in pairs (vtd3.analysis.intervals), and is run against each PD baseline
-separately (`pd`, the paper-style hand gains; `pd_tuned`, the searched ones). Verdicts per check:
+the seeds resampled in pairs (vtd3.analysis.intervals), and is run for each TD3 controller
+(`td3`, the study's; `td3_paper`, the paper's recipe) against each PD baseline separately (`pd`,
+the paper-style hand gains; `pd_tuned`, the searched ones) and against PD's front at equal
+smoothness (`front`: per seed, the front's error at TD3's jitter and its jitter and jerk at
+TD3's error, vtd3.analysis.matched). Verdicts per check:
 
     improvement         holds: low >= paper - tolerance;  partly: low > 0;  does not hold:
                         high < 0;  else undecided (the interval holds 0, or is undefined)
@@ -38,6 +41,7 @@ import yaml
 
 from vtd3.analysis.intervals import (
     BASELINES,
+    CANDIDATE,
     LABELS,
     Bootstrap,
     Interval,
@@ -52,6 +56,7 @@ from vtd3.analysis.intervals import (
     single,
     smallest,
 )
+from vtd3.analysis.matched import FRONT, front_pairs, td3_controllers
 from vtd3.analysis.metrics import METRICS
 
 HOLDS, PARTLY, FAILS = "holds", "partly", "does not hold"
@@ -295,10 +300,21 @@ def baselines_of(metrics: pd.DataFrame) -> tuple[str, ...]:
 
 
 def check_claims(paper: PaperClaims, metrics: pd.DataFrame, tolerance_pp: float,
-                 boot: Bootstrap) -> dict[str, list[ClaimResult]]:
-    """Every claim against each PD baseline of metrics.csv, from TD3's runs paired by seed."""
-    return {b: evaluate_claims(paper, paired_runs(metrics, b), tolerance_pp, boot, b)
-            for b in baselines_of(metrics)}
+                 boot: Bootstrap, front: pd.DataFrame | None = None
+                 ) -> dict[tuple[str, str], list[ClaimResult]]:
+    """Every claim for each TD3 controller of metrics.csv (td3 where none ran, so that a PD-only
+    run says so) against each PD baseline, from its runs paired by seed, and, given front.csv,
+    against PD's front at equal smoothness (matched.front_pairs: Zdif is on no axis of the
+    front, so a check that reads it is not evaluated there). Keyed (controller, baseline)."""
+    results = {}
+    for controller in td3_controllers(metrics) or [CANDIDATE]:
+        for b in baselines_of(metrics):
+            results[(controller, b)] = evaluate_claims(
+                paper, paired_runs(metrics, b, controller), tolerance_pp, boot, b)
+        if front is not None and controller in set(metrics["controller"]):
+            results[(controller, FRONT)] = evaluate_claims(
+                paper, front_pairs(front, metrics, controller), tolerance_pp, boot, FRONT)
+    return results
 
 
 def combine(verdicts: Sequence[str]) -> str:
@@ -465,19 +481,22 @@ def _largest_trajectory(paper: PaperClaims, check: Check, table: Table, tol: flo
                     len(trajectories), boot, desc, expected)
 
 
-CLAIMS_COLUMNS = ["baseline", "claim", "source", "verdict", "quote", "note", "check", "paper",
-                  "ours", "estimate_pct", "ci_low_pct", "ci_high_pct", "check_verdict"]
+CLAIMS_COLUMNS = ["controller", "baseline", "claim", "source", "verdict", "quote", "note",
+                  "check", "paper", "ours", "estimate_pct", "ci_low_pct", "ci_high_pct",
+                  "check_verdict"]
 
 
-def claims_table(results: Mapping[str, Sequence[ClaimResult]]) -> pd.DataFrame:
-    """claims.csv: per baseline, one row per check, with its claim's verdict, quote and note,
-    and the interval of the improvement it reads (NaN for a count of pairs)."""
+def claims_table(results: Mapping[tuple[str, str], Sequence[ClaimResult]]) -> pd.DataFrame:
+    """claims.csv: per TD3 controller and baseline, one row per check, with its claim's
+    verdict, quote and note, and the interval of the improvement it reads (NaN for a count of
+    pairs)."""
     rows = []
-    for baseline, claims in results.items():
+    for (controller, baseline), claims in results.items():
         for r in claims:
             for c in r.checks:
                 iv = c.interval or Interval(math.nan, math.nan, math.nan)
-                rows.append([baseline, r.claim.id, r.claim.source, r.verdict, r.claim.quote,
+                rows.append([controller, baseline, r.claim.id, r.claim.source, r.verdict,
+                             r.claim.quote,
                              r.claim.note, c.description, c.paper, c.ours, iv.estimate,
                              iv.low, iv.high, c.verdict])
     return pd.DataFrame(rows, columns=CLAIMS_COLUMNS)

@@ -30,7 +30,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -39,8 +39,9 @@ from vtd3.analysis.metrics import tracking_metrics
 from vtd3.config import Config, PDParams
 from vtd3.control.pd import GainsFileError, PDController, gains_of
 from vtd3.jobs import read_checked_csv
-from vtd3.loop.rollout import run_rollout
-from vtd3.perception.base import PerceptionFactory
+
+if TYPE_CHECKING:
+    from vtd3.perception.base import PerceptionFactory
 
 # Each axis's error and jitter metric, and its jerk beside them (Fig. 18 and front.csv).
 AXES = {"x": ("Xdif", "JvX", "JrmsX"), "y": ("Ydif", "JvY", "JrmsY")}
@@ -61,6 +62,10 @@ def fly_point(cfg: Config, params: PDParams, trajectories: Sequence[str],
               perception: PerceptionFactory, seed: int) -> dict[str, Any]:
     """One member of the family flown on each of `trajectories` at `seed`, with its gains and
     its metrics per trajectory (as the rollout and metrics jobs compute them)."""
+    # Imported here so that the tables and claims, which read the front, never load the
+    # simulator.
+    from vtd3.loop.rollout import run_rollout
+
     metrics = {}
     for name in trajectories:
         pd_ = PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed)
@@ -135,10 +140,12 @@ def front_table(paths: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
 
 @dataclasses.dataclass(frozen=True)
 class Front:
-    """The lower envelope of one (trajectory, axis): jitter ascending, error descending."""
+    """The lower envelope of one (trajectory, axis): jitter ascending, error descending, and
+    the jerk of each of its points."""
 
     jitter: np.ndarray
     error: np.ndarray
+    jerk: np.ndarray
 
     def error_at(self, jitter: float | np.ndarray) -> np.ndarray:
         """The front's error at `jitter`, NaN outside the envelope's jitter range."""
@@ -148,9 +155,16 @@ class Front:
 
     def jitter_at(self, error: float | np.ndarray) -> np.ndarray:
         """The front's jitter at `error`, NaN outside the envelope's error range."""
+        return self._at_error(self.jitter, error)
+
+    def jerk_at(self, error: float | np.ndarray) -> np.ndarray:
+        """The jerk of the front's PD at `error`, NaN outside the envelope's error range."""
+        return self._at_error(self.jerk, error)
+
+    def _at_error(self, values: np.ndarray, error: float | np.ndarray) -> np.ndarray:
         e = np.asarray(error, dtype=float)
         inside = (e >= self.error[-1]) & (e <= self.error[0])
-        return np.where(inside, np.interp(e, self.error[::-1], self.jitter[::-1]), np.nan)
+        return np.where(inside, np.interp(e, self.error[::-1], values[::-1]), np.nan)
 
 
 def fronts(table: pd.DataFrame) -> dict[tuple[str, str], Front]:
@@ -159,8 +173,8 @@ def fronts(table: pd.DataFrame) -> dict[tuple[str, str], Front]:
     for (trajectory, axis), group in table[table["on_front"].astype(bool)].groupby(
             ["trajectory", "axis"], sort=False):
         group = group.sort_values("jitter")
-        out[(str(trajectory), str(axis))] = Front(group["jitter"].to_numpy(float),
-                                                  group["error"].to_numpy(float))
+        out[(str(trajectory), str(axis))] = Front(*(group[c].to_numpy(float)
+                                                    for c in ("jitter", "error", "jerk")))
     return out
 
 

@@ -15,7 +15,8 @@ bootstrapped the same way, with one resample of the seeds shared by all its pair
 policy flies every trajectory, so its runs are not independent across pairs.
 
 No interval is defined with one seed, or where PD's metric is 0 on a seed (a resample of such
-seeds has no relative improvement); those give NaN, and the claims check says "undecided".
+seeds has no relative improvement), or undefined (PD's front beyond its ends, matched.py); those
+give NaN, and the claims check says "undecided".
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ from vtd3.config import ReportParams
 
 BASELINES, CANDIDATE = ("pd", "pd_tuned"), "td3"
 # How tables, claims and figures name each controller.
-LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3", "td3_paper": "TD3 (paper)"}
+LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3", "td3_paper": "TD3 (paper)",
+          "front": "PD's front"}
 METHODS = ("BCa", "percentile", "basic")
 
 # Reduces per-pair improvements (pairs on axis 0, then any resample axes) to one statistic.
@@ -131,6 +133,8 @@ def interval(pairs: Sequence[Paired], reduce: Reduce, boot: Bootstrap,
         raise ValueError(f"paired runs of different lengths {sorted(n)}")
     base = np.stack([p.baseline for p in pairs])
     cand = np.stack([p.candidate for p in pairs])
+    if np.isnan(base).any() or np.isnan(cand).any():
+        return Interval(math.nan, math.nan, math.nan, f"{baseline} undefined on a seed")
     estimate = float(reduce(percent_improvement(base, cand)))
     seeds = n.pop()
     if math.isnan(estimate):

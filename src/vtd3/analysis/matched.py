@@ -18,22 +18,28 @@ i: F_E,i(J) = F_E(J - dJ_i) + dE_i, and likewise F_J. The front is moved whole b
 shape is the one seed's. Each seed then pairs TD3's value with the front's, and the interval is
 the paired bootstrap over the seeds of `vtd3.analysis.intervals` (the statistic the tables'
 improvements use), so the front's seed spread enters through the hand PD's.
+
+The jerk (JrmsX, JrmsY) is matched as the jitter is, at equal accuracy: the jerk of the front's
+PD at TD3's error. `front_pairs` gives these per-seed front values as a baseline of the claims
+check (claims.py), so each claim is also decided against the front at equal smoothness.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from vtd3.analysis.front import AXES, Front, fronts
-from vtd3.analysis.intervals import LABELS, Bootstrap, Interval, Paired, pair_interval
+from vtd3.analysis.intervals import LABELS, Bootstrap, Interval, Paired, Pairs, pair_interval
 from vtd3.jobs import atomic_path
 
 HAND_PD = "pd"
+FRONT = "front"  # the baseline name of the front's values in claims.csv
 MATCHED_COLUMNS = ("controller", "trajectory", "axis", "error_metric", "jitter_metric",
                    "n_seeds", "error_mean", "jitter_mean", "front_error_at_jitter",
                    "accuracy_pct", "accuracy_low", "accuracy_high", "accuracy_note",
@@ -47,75 +53,120 @@ def td3_controllers(metrics: pd.DataFrame) -> list[str]:
 
 
 def seed_shift(runs: pd.DataFrame, seeds: Sequence[int], front_seed: int,
-               error: str, jitter: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """The hand PD's (error, jitter) on each of `seeds` less its value at `front_seed`, from
-    its runs of one trajectory; None where it did not run all of them."""
+               metrics: Sequence[str]) -> dict[str, np.ndarray] | None:
+    """The hand PD's value of each of `metrics` on each of `seeds` less its value at
+    `front_seed`, from its runs of one trajectory; None where it did not run all of them."""
     pd_runs = runs[runs["controller"] == HAND_PD].set_index("seed")
     if not set(seeds) | {front_seed} <= set(pd_runs.index):
         return None
-    base = pd_runs.loc[front_seed]
-    at = pd_runs.loc[list(seeds)]
-    return ((at[error] - base[error]).to_numpy(float),
-            (at[jitter] - base[jitter]).to_numpy(float))
+    base, at = pd_runs.loc[front_seed], pd_runs.loc[list(seeds)]
+    return {m: (at[m] - base[m]).to_numpy(float) for m in metrics}
 
 
-def _outside(values: np.ndarray, seeds: Sequence[int], what: str, front: Front) -> str:
+@dataclass(frozen=True)
+class Matched:
+    """One TD3 controller on one (trajectory, axis): per seed, its own error, jitter and jerk
+    and the front's at its jitter (error) or at its error (jitter, jerk), the front moved by
+    seed; `shifted` says whether the hand PD's seeds moved it, `outside` why a value is NaN."""
+
+    seeds: list[int]
+    ours: dict[str, np.ndarray]
+    front: dict[str, np.ndarray]
+    shifted: bool
+    outside: dict[str, str]
+
+
+def _outside(values: np.ndarray, seeds: Sequence[int], what: str, lo: float, hi: float) -> str:
     """Why a matched value is undefined: the seeds beyond the front's range."""
-    lo, hi = ((front.jitter[0], front.jitter[-1]) if what == "jitter"
-              else (front.error[-1], front.error[0]))
-    off = [f"seed {s} ({v:.3g})" for s, v in zip(seeds, values, strict=True)]
-    return f"beyond the front's {what} [{lo:.3g}, {hi:.3g}]: " + ", ".join(off)
+    off = [f"seed {s} ({v:.3g})" for s, v in zip(seeds, values, strict=True)
+           if not lo <= v <= hi]
+    return f"beyond the front's {what} [{lo:.3g}, {hi:.3g}]: " + ", ".join(off) if off else ""
 
 
-def _matched(front_values: np.ndarray, ours: np.ndarray, seeds: Sequence[int],
-             shifted: np.ndarray, what: str, front: Front,
-             boot: Bootstrap) -> tuple[float, Interval]:
-    """The front's mean value and the improvement of `ours` over it, with its interval."""
-    missing = np.isnan(front_values)
-    if missing.any():
-        note = _outside(shifted[missing], [s for s, m in zip(seeds, missing, strict=True) if m],
-                        what, front)
-        return math.nan, Interval(math.nan, math.nan, math.nan, note)
-    return float(front_values.mean()), pair_interval(Paired(front_values, ours), boot,
-                                                     "the front")
+def matched_runs(front: Front, axis: str, runs: pd.DataFrame, controller: str,
+                 front_seed: int) -> Matched | None:
+    """`controller`'s runs of one trajectory (rows of metrics.csv) against the front of one of
+    its axes; None where it did not run there."""
+    error, jitter, jerk = AXES[axis]
+    ours = runs[runs["controller"] == controller].sort_values("seed")
+    if ours.empty:
+        return None
+    seeds = ours["seed"].astype(int).to_list()
+    shift = seed_shift(runs, seeds, front_seed, AXES[axis])
+    d = shift or {m: np.zeros(len(seeds)) for m in AXES[axis]}
+    values = {m: ours[m].to_numpy(float) for m in AXES[axis]}
+    at_jitter = values[jitter] - d[jitter]  # TD3's jitter on the front's seed
+    at_error = values[error] - d[error]
+    return Matched(
+        seeds=seeds, ours=values,
+        front={error: front.error_at(at_jitter) + d[error],
+               jitter: front.jitter_at(at_error) + d[jitter],
+               jerk: front.jerk_at(at_error) + d[jerk]},
+        shifted=shift is not None,
+        outside={error: _outside(at_jitter, seeds, "jitter", front.jitter[0], front.jitter[-1]),
+                 jitter: _outside(at_error, seeds, "error", front.error[-1], front.error[0])},
+    )
+
+
+def _by_trajectory(front_table: pd.DataFrame, metrics: pd.DataFrame, controller: str
+                   ) -> list[tuple[str, str, Matched]]:
+    """(trajectory, axis, Matched) of `controller` on every front, x before y, trajectories in
+    metrics.csv's order."""
+    front_seed = int(front_table["seed"].iloc[0])
+    order = {t: i for i, t in enumerate(dict.fromkeys(metrics["trajectory"]))}
+    out = []
+    for (trajectory, axis), front in sorted(fronts(front_table).items(),
+                                           key=lambda i: (i[0][1], order.get(i[0][0], 0))):
+        matched = matched_runs(front, axis, metrics[metrics["trajectory"] == trajectory],
+                               controller, front_seed)
+        if matched is not None:
+            out.append((trajectory, axis, matched))
+    return out
+
+
+def front_pairs(front_table: pd.DataFrame, metrics: pd.DataFrame, controller: str) -> Pairs:
+    """`controller` paired by seed with the front's value at its own jitter or error, per
+    (metric, trajectory) of the front's axes: the front as a baseline of the claims check."""
+    pairs: dict[tuple[str, str], Paired] = {}
+    for trajectory, _, matched in _by_trajectory(front_table, metrics, controller):
+        for metric, front in matched.front.items():
+            pairs[(metric, trajectory)] = Paired(front, matched.ours[metric])
+    return pairs
+
+
+def _improvement(matched: Matched, metric: str, boot: Bootstrap) -> tuple[float, Interval]:
+    """The front's mean value of `metric` and TD3's improvement over it, with its interval;
+    where a seed lies beyond the front's ends, NaN and the seeds named."""
+    front = matched.front[metric]
+    note = matched.outside.get(metric, "")
+    if note or np.isnan(front).any():
+        return math.nan, Interval(math.nan, math.nan, math.nan, note or "beyond the front")
+    return float(front.mean()), pair_interval(Paired(front, matched.ours[metric]), boot,
+                                              "the front")
 
 
 def matched_table(front_table: pd.DataFrame, metrics: pd.DataFrame,
                   boot: Bootstrap) -> pd.DataFrame:
     """matched.csv: one row per TD3 controller, trajectory of the front and axis; see the
     module docstring for the statistics."""
-    by_front = fronts(front_table)
-    front_seed = int(front_table["seed"].iloc[0])
-    order = {t: i for i, t in enumerate(dict.fromkeys(metrics["trajectory"]))}
-    ordered = sorted(by_front.items(), key=lambda item: (item[0][1], order.get(item[0][0], 0)))
     rows = []
     for controller in td3_controllers(metrics):
-        for (trajectory, axis), front in ordered:
+        for trajectory, axis, matched in _by_trajectory(front_table, metrics, controller):
             error, jitter, _ = AXES[axis]
-            runs = metrics[metrics["trajectory"] == trajectory]
-            ours = runs[runs["controller"] == controller].sort_values("seed")
-            if ours.empty:
-                continue
-            seeds = ours["seed"].astype(int).to_list()
-            shift = seed_shift(runs, seeds, front_seed, error, jitter)
-            d_error, d_jitter = shift if shift is not None else (np.zeros(len(seeds)),) * 2
-            e, j = ours[error].to_numpy(float), ours[jitter].to_numpy(float)
-            at_jitter = front.error_at(j - d_jitter) + d_error
-            at_error = front.jitter_at(e - d_error) + d_jitter
-            f_error, accuracy = _matched(at_jitter, e, seeds, j - d_jitter, "jitter", front,
-                                         boot)
-            f_jitter, smooth = _matched(at_error, j, seeds, e - d_error, "error", front, boot)
+            f_error, accuracy = _improvement(matched, error, boot)
+            f_jitter, smooth = _improvement(matched, jitter, boot)
             rows.append({
                 "controller": controller, "trajectory": trajectory, "axis": axis,
-                "error_metric": error, "jitter_metric": jitter, "n_seeds": len(seeds),
-                "error_mean": e.mean(), "jitter_mean": j.mean(),
+                "error_metric": error, "jitter_metric": jitter, "n_seeds": len(matched.seeds),
+                "error_mean": matched.ours[error].mean(),
+                "jitter_mean": matched.ours[jitter].mean(),
                 "front_error_at_jitter": f_error, "accuracy_pct": accuracy.estimate,
                 "accuracy_low": accuracy.low, "accuracy_high": accuracy.high,
                 "accuracy_note": accuracy.undefined,
                 "front_jitter_at_error": f_jitter, "smoothness_pct": smooth.estimate,
                 "smoothness_low": smooth.low, "smoothness_high": smooth.high,
                 "smoothness_note": smooth.undefined,
-                "front_seed_shift": "hand PD" if shift is not None else "none",
+                "front_seed_shift": "hand PD" if matched.shifted else "none",
             })
     return pd.DataFrame(rows, columns=list(MATCHED_COLUMNS))
 

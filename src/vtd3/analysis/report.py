@@ -29,6 +29,7 @@ from vtd3.analysis.claims import (
     WORSE_PAIRS,
 )
 from vtd3.analysis.intervals import CANDIDATE, LABELS
+from vtd3.analysis.matched import FRONT
 from vtd3.analysis.tables import compared, interval_cell, markdown_table, num
 from vtd3.config import Config
 from vtd3.jobs import atomic_path
@@ -198,44 +199,72 @@ def comparison(summary: pd.DataFrame) -> dict[str, Any]:
     return {"available": True, "against": against}
 
 
+COMPARISON = ["controller", "baseline"]  # claims.csv's columns naming one comparison
+
+
+def against(controller: object, baseline: object) -> str:
+    """How the report names one comparison of claims.csv: 'TD3 (paper) against PD's front'."""
+    return (f"{LABELS.get(str(controller), str(controller))} against "
+            f"{LABELS.get(str(baseline), str(baseline))}")
+
+
 def verdict_counts(claims: pd.DataFrame) -> dict[str, dict[str, int]]:
-    """Per baseline, how many claims have each verdict."""
+    """Per TD3 and baseline, how many claims have each verdict."""
     out = {}
-    for baseline, rows in claims.groupby("baseline", sort=False):
+    for (controller, baseline), rows in claims.groupby(COMPARISON, sort=False):
         per_claim = rows.drop_duplicates("claim")["verdict"]
-        out[str(baseline)] = {v: int((per_claim == v).sum()) for v in VERDICTS}
+        out[against(controller, baseline)] = {v: int((per_claim == v).sum()) for v in VERDICTS}
     return out
 
 
 def claims_overview(claims: pd.DataFrame) -> str:
-    """One line per claim: its id, source and verdict against each PD."""
-    first = claims.drop_duplicates(["baseline", "claim"])
-    wide = first.pivot(index="claim", columns="baseline", values="verdict")
+    """The verdict table: one line per claim, its id, source and verdict for each TD3 against
+    each baseline."""
+    first = claims.drop_duplicates([*COMPARISON, "claim"])
     order = list(dict.fromkeys(first["claim"]))
-    baselines = list(dict.fromkeys(first["baseline"]))
     table = pd.DataFrame({"claim": order,
                           "source": first.drop_duplicates("claim").set_index("claim")
                           .loc[order, "source"].tolist()})
-    for b in baselines:
-        table[f"vs {LABELS.get(b, b)}"] = wide.loc[order, b].tolist()
+    for (controller, baseline), rows in first.groupby(COMPARISON, sort=False):
+        table[against(controller, baseline)] = rows.set_index("claim").loc[order,
+                                                                           "verdict"].tolist()
+    return markdown_table(table)
+
+
+def verdict_table(claims: pd.DataFrame, baseline: str) -> str:
+    """The report's opening table against one baseline: per check of each claim, the paper's
+    number and, for each TD3, ours with its interval and the check's verdict ('' where no TD3
+    was compared with `baseline`)."""
+    rows = claims[claims["baseline"] == baseline]
+    if rows.empty:
+        return ""
+    controllers = list(dict.fromkeys(rows["controller"]))
+    first = rows[rows["controller"] == controllers[0]]
+    table = pd.DataFrame({"claim": first["claim"].to_numpy(), "check": first["check"].to_numpy(),
+                          "paper": first["paper"].to_numpy()})
+    for controller in controllers:
+        mine = rows[rows["controller"] == controller]
+        label = LABELS.get(str(controller), str(controller))
+        table[label] = [ours.split(WORSE_PAIRS)[0] for ours in mine["ours"]]
+        table[f"{label}: verdict"] = mine["check_verdict"].to_numpy()
     return markdown_table(table)
 
 
 def claims_context(claims: pd.DataFrame) -> list[dict[str, Any]]:
-    """Per claim, its quote and note, and per baseline its verdict and checks."""
+    """Per claim, its quote and note, and per TD3 and baseline its verdict and checks."""
     out = []
     for claim_id, rows in claims.groupby("claim", sort=False):
         first = rows.iloc[0]
-        against = []
-        for baseline, checks in rows.groupby("baseline", sort=False):
+        compared = []
+        for (controller, baseline), checks in rows.groupby(COMPARISON, sort=False):
             table = checks[["check", "paper", "ours", "check_verdict"]].rename(
                 columns={"check_verdict": "verdict", "ours": "ours (interval)"})
-            against.append({"label": LABELS.get(str(baseline), str(baseline)),
-                            "verdict": checks.iloc[0]["verdict"],
-                            "checks": markdown_table(table)})
+            compared.append({"label": against(controller, baseline),
+                             "verdict": checks.iloc[0]["verdict"],
+                             "checks": markdown_table(table)})
         out.append({"id": claim_id, "source": first["source"], "quote": first["quote"],
                     "note": "" if pd.isna(first["note"]) else first["note"],
-                    "against": against})
+                    "against": compared})
     return out
 
 
@@ -262,7 +291,7 @@ def headline(claims: pd.DataFrame, cfg: Config, seeds: int) -> str:
             f"{cfg.td3.max_residual:g} Max on each axis, td3.action residual), not the command "
             "itself: the TD3 compared is PD with a learnt correction, not the paper's "
             "end-to-end policy (Departures).")
-    for baseline, rows in claims.groupby("baseline", sort=False):
+    for (controller, baseline), rows in claims.groupby(COMPARISON, sort=False):
         per_claim = rows.groupby("claim", sort=False)
         n = per_claim.ngroups
         parts = []
@@ -278,14 +307,13 @@ def headline(claims: pd.DataFrame, cfg: Config, seeds: int) -> str:
                 checks = (ours.split(WORSE_PAIRS)[0] for ours in per_claim.get_group(c)["ours"])
                 evidence.append(f"{c} ({'; '.join(checks)})")
             parts.append(f"{len(ids)} {words}: " + ", ".join(evidence))
-        label = LABELS.get(str(baseline), str(baseline))
+        label = against(controller, baseline)
         body = "; ".join(parts)
         same = next((other for other, text in said.items() if text == body), None)
         if same is None:
-            sentences.append(f"Against {label}, of the paper's {n} claims {body}.")
+            sentences.append(f"{label}: of the paper's {n} claims {body}.")
         else:
-            sentences.append(f"Against {label} every verdict and interval is the one against "
-                             f"{same}.")
+            sentences.append(f"{label}: every verdict and interval is the one of {same}.")
         said[label] = body
     b = cfg.report
     how = (f"Each interval is the {100 * b.confidence:g} % confidence interval of TD3's "
@@ -430,6 +458,8 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
         "verdicts": verdict_counts(claims),
         "claims": claims_context(claims),
         "claims_overview": claims_overview(claims),
+        "verdict_pd": verdict_table(claims, "pd"),
+        "verdict_front": verdict_table(claims, FRONT),
         "labels": LABELS,
         "tolerance_pp": cfg.report.tolerance_pp,
         "figures": [Figure(Path(os.path.relpath(f, out.parent)), figure_title(f))
