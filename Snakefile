@@ -54,5 +54,13 @@ rule all:
             if "td3" in CONTROLLERS
             else []
         ),
+        figures_td3_paper=(
+            [
+                rules.fig10_td3_paper_training.output.png,
+                rules.fig17_td3_paper_policy_map.output.png,
+            ]
+            if "td3_paper" in CONTROLLERS
+            else []
+        ),
         report=report_targets(),
         videos=comparison_videos(),

@@ -399,6 +399,36 @@
     PD searched under the hand gains' jitter is a baseline no less smooth and at least as
     accurate on the tuning paths.
   when: {controllers: pd_tuned}
+- topic: The paper's TD3 beside the study's
+  paper: One TD3, trained end to end as Section 4.2 and Table 2 write it.
+  ours: >-
+    Controller td3_paper is that TD3, trained and flown with config/paper.yaml's td3, reward and
+    env sections over the schema's defaults (td3_paper.recipe): the command itself as the
+    action, the reward of Eqs. (9)-(12), Table 2's networks and stages, every training frame
+    rendered and seen by YOLOv8 + BoT-SORT, the car parked; the loop, the detector, the tracker
+    and the seeds are the study's. Table 2's MAX_STEPS 2000 is read as 2000 steps (Fig. 10's
+    2000 "episodes", stages at 1000 and 1500, are one step each). The other reading, 2000
+    episodes of up to env.relocate_steps (100) steps, up to 200,000 steps, is not measured: at
+    the paper's 500 gradient steps every 50 (ten per step) it is a hundred times this training's
+    updates, beyond what two CPU cores give a study.
+  reason: >-
+    The study's td3 is PD with a learnt correction; without the paper's own recipe in the same
+    tables a reader cannot tell what the paper's method does here. Fig. 10's axis fixes the
+    reading that is measured.
+  when: {controllers: td3_paper}
+- topic: PD's accuracy-smoothness front
+  paper: One PD baseline, its gains not given.
+  ours: >-
+    A family of PDs (pd_front: every combination of kp, kd and a first-order low-pass beta on
+    the command, the same on both axes) flown with the study's perception on the four
+    evaluation trajectories at the first seed; per axis, its lower envelope of error against
+    jitter (x: Xdif and JvX; y: Ydif and JvY) is PD's front. Each TD3 is compared with the front
+    at its own jitter and at its own error (matched.md), and each claim is also checked against
+    it.
+  reason: >-
+    A stiffer PD tracks closer and jitters more, so a TD3 that does both is better than one PD
+    and no better than another; only the whole front tells whether TD3 is beyond what gains and
+    a filter give.
 - topic: Held-out trajectories
   paper: The four evaluation trajectories only.
   ours: >-

@@ -262,11 +262,9 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
 def expected_jobs(cfg: Config) -> int:
     """The job count of a fresh clone's `rule all`, from the rules: a rollout and its metrics per
     (trajectory, controller, seed), held-out trajectories included, a training per TD3
-    controller and seed, the
-    PD search where pd_tuned runs, a job per member of PD's front, and a fixed number of the
-    rest."""
+    controller and seed, the PD search where pd_tuned runs, a job per member of PD's front, and
+    a fixed number of the rest."""
     runs = (len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.controllers) * len(cfg.seeds)
-    td3 = "td3" in cfg.controllers
     yolo = cfg.perception == "yolo"
     trained = [c for c in cfg.controllers if c in TD3_CONTROLLERS]
     per_seed = len(cfg.seeds) * len(trained)  # train_td3 of each TD3 controller
@@ -275,7 +273,8 @@ def expected_jobs(cfg: Config) -> int:
     fast_path_noise = cfg.env.box == "projected" and cfg.env.box_noise == "detector"
     exported = cfg.detector.runtime != "torch"
     perception = (5 + fast_path_noise + exported) if yolo else 0
-    td3_figures = 2 if td3 else 0  # fig10_td3_training, fig17_policy_map
+    # fig10 and fig17 of each TD3 controller (fig10_td3_training, fig17_policy_map; td3_paper's)
+    td3_figures = 2 * len(trained)
     # fig11, fig12, one bar figure per trajectory, tables, claims_check, report, all
     comparison = 2 + len(cfg.evaluate) + 3 + 1
     search = "pd_tuned" in cfg.controllers  # tune_pd

@@ -107,6 +107,13 @@ def training_box_inputs(wildcards):
     return {}
 
 
+def td3_stages(td3):
+    """The random, noisy and pure-policy steps of a TD3 controller's recipe (Fig. 10's caption),
+    whether or not the config runs it."""
+    params = (RECIPES.get(td3) or recipe_config(CFG, td3, workflow.basedir)).td3
+    return [params.random_steps, params.noise_steps, params.policy_steps]
+
+
 def training_perception(td3):
     """What a TD3 controller's training sees: the configured perception on rendered frames, or
     the fast path's projected boxes."""

@@ -63,8 +63,31 @@ rule fig10_td3_training:
         "../envs/vtd3.yaml"
     params:
         seeds=SEEDS,
+        recipe="td3",
+        stages=td3_stages("td3"),
     script:
         "../scripts/fig10_td3_training.py"
+
+
+# Figs. 10 and 17 of the paper's TD3 (td3_paper), drawn as td3's are.
+use rule fig10_td3_training as fig10_td3_paper_training with:
+    input:
+        training_csv=expand(rules.train_td3.output.training_csv, td3="td3_paper", seed=SEEDS),
+    output:
+        png=report(
+            f"{RESULTS}/figures/fig10_td3_paper_training.png",
+            caption="../report/fig10_td3_training.rst",
+            category=REPORT_TD3,
+        ),
+        pdf=f"{RESULTS}/figures/fig10_td3_paper_training.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig10_td3_paper_training.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig10_td3_paper_training.tsv"
+    params:
+        seeds=SEEDS,
+        recipe="td3_paper",
+        stages=td3_stages("td3_paper"),
 
 
 rule fig17_policy_map:
@@ -89,8 +112,28 @@ rule fig17_policy_map:
         "../envs/vtd3.yaml"
     params:
         seeds=SEEDS,
+        recipe="td3",
     script:
         "../scripts/fig17_policy_map.py"
+
+
+use rule fig17_policy_map as fig17_td3_paper_policy_map with:
+    input:
+        models=expand(rules.train_td3.output.model, td3="td3_paper", seed=SEEDS),
+    output:
+        png=report(
+            f"{RESULTS}/figures/fig17_td3_paper_policy_map.png",
+            caption="../report/fig17_policy_map.rst",
+            category=REPORT_TD3,
+        ),
+        pdf=f"{RESULTS}/figures/fig17_td3_paper_policy_map.pdf",
+    log:
+        f"{RESULTS}/logs/figures/fig17_td3_paper_policy_map.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/figures/fig17_td3_paper_policy_map.tsv"
+    params:
+        seeds=SEEDS,
+        recipe="td3_paper",
 
 
 # The PD gain search behind controller pd_tuned (src/vtd3/analysis/pd_search.py): TPE over (kp,

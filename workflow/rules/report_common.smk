@@ -84,6 +84,8 @@ def upstream_figures(ext="png"):
         wanted += ["fig07_dataset", "fig08_detector_training", "fig09_detections"]
     if "td3" in CONTROLLERS:
         wanted += ["fig10_td3_training", "fig17_policy_map"]
+    if "td3_paper" in CONTROLLERS:
+        wanted += ["fig10_td3_paper_training", "fig17_td3_paper_policy_map"]
     return [
         path
         for name in wanted

@@ -1,12 +1,13 @@
-"""Snakemake job: paper Fig. 10, TD3's training reward per seed -> results/figures/fig10_*"""
+"""Snakemake job: paper Fig. 10, a TD3 controller's training reward per seed
+-> results/figures/fig10_*"""
 
 from vtd3.analysis.figures.training import fig10_td3_training, read_training_log
-from vtd3.config import load_config
+from vtd3.config import load_config, recipe_config
 from vtd3.jobs import job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
-    steps = load_config(sm.config).td3.total_steps
+    steps = recipe_config(load_config(sm.config), sm.params.recipe).td3.total_steps
     paths = zip(sm.params.seeds, sm.input.training_csv, strict=True)
     # A training.csv cut short or damaged is refused with its name, not drawn.
     fig10_td3_training({int(seed): read_training_log(path, steps) for seed, path in paths},

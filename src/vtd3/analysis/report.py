@@ -41,12 +41,15 @@ FIGURE_TITLES = {
     "fig08_detector_training": "Fig. 8: YOLOv8 losses and validation metrics per epoch",
     "fig09_detections": "Fig. 9: validation detections with confidences",
     "fig10_td3_training": "Fig. 10: TD3 training reward per episode and its moving average",
+    "fig10_td3_paper_training": "Fig. 10 of the paper's TD3 (td3_paper): its training reward",
     "fig11_trajectories": "Fig. 11: the car's four trajectories (red) and the walls (gray)",
-    "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, PD green, "
-                      "tuned PD orange",
+    "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, the paper's "
+                      "TD3 purple, PD green, tuned PD orange",
     "fig17_policy_map": "Fig. 17 (ours): each TD3 policy's command over (s1, s2)",
-    "fig18_pd_front": "Fig. 18 (ours): PD over a grid of gains, (Xdif + Ydif, JvX + JvY), the "
-                      "hand and tuned gains and each TD3 seed marked",
+    "fig17_td3_paper_policy_map": "Fig. 17 (ours) of the paper's TD3 (td3_paper): each "
+                                  "policy's command over (s1, s2)",
+    "fig18_pd_front": "Fig. 18 (ours): PD's front per axis and trajectory, the hand PD and each "
+                      "TD3 seed on it",
 }
 BAR_TITLE = "Fig. {n}: PD vs TD3 on the {trajectory} trajectory (mean ± std, dots: seeds)"
 PACKAGES_SHOWN = ("vtd3", "torch", "ultralytics", "stable-baselines3", "gymnasium", "pybullet",
