@@ -21,6 +21,7 @@ from vtd3.analysis.tables import (
     markdown_table,
     quality_bar,
     read_metrics,
+    summary_markdown,
     summary_table,
     write_tables,
 )
@@ -61,6 +62,22 @@ def test_summary_means_spreads_improvement_and_paired_seeds():
     # The paper states Ydif on three trajectories; four times the 32.08 average pins the fourth.
     assert ydif["paper_improvement_pct"] == pytest.approx(4 * 32.08 - 18.85 - 45.36 - 35.52)
     assert ydif["paper_source"] == "derived"
+
+
+def test_the_papers_td3_gets_its_own_improvement_columns_beside_td3s():
+    metrics = runs_frame({("triangular", "pd"): [10.0, 12.0, 14.0],
+                          ("triangular", "td3"): [6.0, 13.0, 5.0],
+                          ("triangular", "td3_paper"): [20.0, 18.0, 13.0]})
+    summary = summary_table(metrics, PAPER, BOOT)
+    row = summary.set_index("metric").loc["Xdif"]
+    assert row["improvement_pct_vs_pd"] == pytest.approx(100 * (12 - 8) / 12)  # td3's, as before
+    assert row["td3_paper_improvement_pct_vs_pd"] == pytest.approx(100 * (12 - 17) / 12)
+    assert row["td3_paper_ci_low_vs_pd"] <= row["td3_paper_improvement_pct_vs_pd"]
+    assert row["td3_paper_better_seeds_vs_pd"] == 1  # only seed 2 (13 < 14)
+    shown = summary_markdown(summary, ["pd", "td3", "td3_paper"])
+    header = shown.splitlines()[0]
+    assert "| TD3 vs PD |" in header and header.endswith("| TD3 (paper) vs PD | paper |")
+    assert "-41.7 %" in shown and "(1/3)" in shown
 
 
 def five_seeds(improvement_pct: float, noise: float, seed: int = 1) -> pd.DataFrame:

@@ -36,6 +36,7 @@ import pandas as pd
 
 from vtd3.analysis.front import AXES, Front, fronts
 from vtd3.analysis.intervals import LABELS, Bootstrap, Interval, Paired, Pairs, pair_interval
+from vtd3.config import TD3_CONTROLLERS
 from vtd3.jobs import atomic_path
 
 HAND_PD = "pd"
@@ -49,7 +50,7 @@ MATCHED_COLUMNS = ("controller", "trajectory", "axis", "error_metric", "jitter_m
 
 def td3_controllers(metrics: pd.DataFrame) -> list[str]:
     """The TD3 controllers of metrics.csv (td3, td3_paper), in their order there."""
-    return [c for c in dict.fromkeys(metrics["controller"]) if str(c).startswith("td3")]
+    return [c for c in dict.fromkeys(metrics["controller"]) if c in TD3_CONTROLLERS]
 
 
 def seed_shift(runs: pd.DataFrame, seeds: Sequence[int], front_seed: int,

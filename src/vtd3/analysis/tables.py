@@ -12,7 +12,9 @@ paper's.
                            metrics and where the runs lack it) and,
                            for each PD baseline b (pd, pd_tuned) beside TD3:
                            improvement_pct_vs_b, ci_low_vs_b, ci_high_vs_b, ci_note_vs_b (why the
-                           interval is undefined, else empty), td3_better_seeds_vs_b; then
+                           interval is undefined, else empty), td3_better_seeds_vs_b; the same
+                           for the paper's TD3 where it ran, prefixed td3_paper_ (its seeds'
+                           count td3_paper_better_seeds_vs_b); then
                            paper_improvement_pct, paper_source
     generalisation.csv     the same columns for the held-out trajectories (config `heldout`),
                            where there are any; the paper has no number for them
@@ -55,6 +57,7 @@ from vtd3.analysis.intervals import (
     paired_runs,
 )
 from vtd3.analysis.metrics import CAR_METRICS, DIAGNOSTICS, METRICS
+from vtd3.config import TD3_CONTROLLERS
 from vtd3.jobs import atomic_path, read_checked_csv
 
 # The hand PD: the quality bar's reference.
@@ -158,11 +161,25 @@ def car_value(runs: pd.DataFrame, metric: str) -> float:
     return float(runs[column].mean()) if column in CAR_METRICS and column in runs else math.nan
 
 
+def candidates_of(controllers: Sequence[str]) -> list[str]:
+    """The TD3 controllers a summary compares with each PD: td3 always (its columns say "not
+    both run" where it did not), then any other that ran (td3_paper)."""
+    return [CANDIDATE, *(c for c in controllers if c in TD3_CONTROLLERS and c != CANDIDATE)]
+
+
+def prefix(candidate: str) -> str:
+    """The prefix of a TD3 controller's improvement columns: none for td3, whose columns the
+    tables had first, `{candidate}_` for another."""
+    return "" if candidate == CANDIDATE else f"{candidate}_"
+
+
 def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) -> pd.DataFrame:
     """One row per trajectory and metric; see the module docstring for the columns."""
     controllers = _ordered(metrics["controller"])
     baselines = baselines_of(metrics)
-    pairs = {b: paired_runs(metrics, b) for b in baselines if CANDIDATE in controllers}
+    candidates = candidates_of(controllers)
+    pairs = {(c, b): paired_runs(metrics, b, c) for c in candidates if c in controllers
+             for b in baselines}
     rows = []
     for trajectory in _ordered(metrics["trajectory"]):
         runs = metrics[metrics["trajectory"] == trajectory]
@@ -175,22 +192,26 @@ def summary_table(metrics: pd.DataFrame, paper: PaperClaims, boot: Bootstrap) ->
                 row[f"{c}_mean"] = by[c][metric].mean()
                 row[f"{c}_std"] = by[c][metric].std(ddof=1)
             row["car"] = car_value(runs, metric)
-            for b in baselines:
-                pair = pairs.get(b, {}).get((metric, trajectory))
-                iv = (pair_interval(pair, boot) if pair is not None
-                      else Interval(math.nan, math.nan, math.nan, "not both run"))
-                row[f"improvement_pct_vs_{b}"] = iv.estimate
-                row[f"ci_low_vs_{b}"], row[f"ci_high_vs_{b}"] = iv.low, iv.high
-                row[f"ci_note_vs_{b}"] = iv.undefined
-                row[f"td3_better_seeds_vs_{b}"] = (
-                    int((pair.candidate < pair.baseline).sum()) if pair is not None else pd.NA)
+            for c in candidates:
+                p = prefix(c)
+                for b in baselines:
+                    pair = pairs.get((c, b), {}).get((metric, trajectory))
+                    iv = (pair_interval(pair, boot) if pair is not None
+                          else Interval(math.nan, math.nan, math.nan, "not both run"))
+                    row[f"{p}improvement_pct_vs_{b}"] = iv.estimate
+                    row[f"{p}ci_low_vs_{b}"], row[f"{p}ci_high_vs_{b}"] = iv.low, iv.high
+                    row[f"{p}ci_note_vs_{b}"] = iv.undefined
+                    row[f"{c}_better_seeds_vs_{b}"] = (
+                        int((pair.candidate < pair.baseline).sum()) if pair is not None
+                        else pd.NA)
             known = paper.per_trajectory.get((metric, trajectory))
             row["paper_improvement_pct"] = known.percent if known else math.nan
             row["paper_source"] = known.how if known else ""
             rows.append(row)
     out = pd.DataFrame(rows)
-    for b in baselines:
-        out[f"td3_better_seeds_vs_{b}"] = out[f"td3_better_seeds_vs_{b}"].astype("Int64")
+    for c in candidates:
+        for b in baselines:
+            out[f"{c}_better_seeds_vs_{b}"] = out[f"{c}_better_seeds_vs_{b}"].astype("Int64")
     return out
 
 
@@ -274,12 +295,15 @@ def improvement_range(metrics: pd.DataFrame, paper: PaperClaims,
     return pd.DataFrame(rows)
 
 
-def interval_cell(summary_row: Mapping[str, object], baseline: str) -> str:
-    """A summary row's improvement over `baseline` with its interval, as the markdown shows it."""
+def interval_cell(summary_row: Mapping[str, object], baseline: str,
+                  candidate: str = CANDIDATE) -> str:
+    """A summary row's improvement of `candidate` over `baseline` with its interval, as the
+    markdown shows it."""
+    p = prefix(candidate)
     return format_interval(Interval(
-        *(float(summary_row[f"{k}_vs_{baseline}"])  # type: ignore[arg-type]
+        *(float(summary_row[f"{p}{k}_vs_{baseline}"])  # type: ignore[arg-type]
           for k in ("improvement_pct", "ci_low", "ci_high")),
-        _note(summary_row[f"ci_note_vs_{baseline}"])))
+        _note(summary_row[f"{p}ci_note_vs_{baseline}"])))
 
 
 def _note(x: object) -> str:
@@ -339,11 +363,15 @@ def summary_markdown(summary: pd.DataFrame, controllers: Sequence[str],
     if _has_car(summary):
         show[CAR_LABEL] = [num(x) for x in summary["car"]]
     rows = summary.to_dict("records")
-    for b in compared(summary):
-        show[f"TD3 vs {LABELS.get(b, b)}"] = [
-            interval_cell(r, b) + ("" if _missing(r[f"td3_better_seeds_vs_{b}"])
-                                   else f" ({r[f'td3_better_seeds_vs_{b}']}/{r['n_seeds']})")
-            for r in rows]
+    for c in candidates_of(controllers):
+        for b in compared(summary):
+            seeds = f"{c}_better_seeds_vs_{b}"
+            if seeds not in summary:
+                continue
+            show[f"{LABELS.get(c, c)} vs {LABELS.get(b, b)}"] = [
+                interval_cell(r, b, c) + ("" if _missing(r[seeds])
+                                          else f" ({r[seeds]}/{r['n_seeds']})")
+                for r in rows]
     if paper:
         show["paper"] = [
             "-" if _missing(p) else pct(p, 2) + (" (derived)" if how == "derived" else "")
