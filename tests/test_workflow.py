@@ -590,7 +590,8 @@ def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke
             assert (repo / rel).stat().st_mtime_ns == mtime, f"{rel} was rewritten"
     assert "Nothing to be done" in run(repo, "-n", *TABLE_TARGETS, timeout=120)
     tables = sorted((repo / "results" / "tables").glob("*.csv"))
-    assert [t.name for t in tables] == ["claims.csv", "generalisation.csv",
+    # The claims are checked against PD's front too, so its table is built with them.
+    assert [t.name for t in tables] == ["claims.csv", "front.csv", "generalisation.csv",
                                         "improvement_range.csv", "metrics.csv", "summary.csv"]
     reference = copy_repo(tmp_path / "uninterrupted")
     make_offline(reference)
