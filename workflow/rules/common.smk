@@ -4,6 +4,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
+from vtd3.analysis.front import front_family  # noqa: E402
 from vtd3.config import TD3_CONTROLLERS, load_config, recipe_config  # noqa: E402
 from vtd3.perception import DETECTOR_PERCEPTIONS  # noqa: E402
 from vtd3.perception.export import model_path  # noqa: E402
@@ -41,10 +42,10 @@ def all_rollouts():
     )
 
 
-# PD's front (src/vtd3/analysis/front.py): one point per member of the pd_front family, every
-# combination of its kp, kd and beta (front_family), flown at the first seed.
+# PD's front (src/vtd3/analysis/front.py): one point per member of the pd_front family, flown at
+# the first seed.
 FRONT_SEED = SEEDS[0]
-FRONT_SIZE = len(CFG.pd_front.kp) * len(CFG.pd_front.kd) * len(CFG.pd_front.beta)
+FRONT_SIZE = len(front_family(CFG))
 
 
 def front_points():
