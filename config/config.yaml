@@ -2,10 +2,12 @@
 # its default from config/schema.yaml. Overlays: config/smoke.yaml (CI), config/paper.yaml (GPU).
 # Five seeds: the tables pair PD's and TD3's runs by seed for the bootstrap intervals.
 seeds: [0, 1, 2, 3, 4]
-# pd: the paper-style PD with hand gains; pd_tuned: its gains searched (rule tune_pd, pd_search);
-# td3: the study's TD3 (below); td3_paper: TD3 trained as the paper writes it (td3_paper.recipe,
-# config/paper.yaml's td3, reward and env), on the same seeds, loop and detector.
-controllers: [pd, pd_tuned, td3, td3_paper]
+# pd: the paper-style PD with hand gains; td3: the study's TD3 (below); td3_paper: TD3 trained as
+# the paper writes it (td3_paper.recipe, config/paper.yaml's td3, reward and env), on the same
+# seeds, loop and detector. Each is compared with PD's whole front (pd_front, matched.csv), which
+# is every tuned PD of its family at once; pd_tuned (a TPE search bounded by the hand PD's
+# jitter) kept the hand gains in the last published run, so it is not flown by default.
+controllers: [pd, td3, td3_paper]
 evaluate: [triangular, square, sawtooth, square_wave]
 # Rolled out for generalisation only: neither the TD3 training nor the PD search sees them.
 heldout: [circle, polyline]

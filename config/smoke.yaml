@@ -38,6 +38,7 @@ td3_paper:
   recipe: config/smoke_td3_paper.yaml
 # The PD search in 3 trials on one single-leg tuning path (seconds), and one held-out
 # trajectory, the short one with a wall: the smoke DAG covers tune_pd, pd_tuned and heldout.
+controllers: [pd, pd_tuned, td3, td3_paper]
 pd_search:
   trials: 3
   paths: 1

@@ -204,7 +204,7 @@ def test_on_a_gpu_a_rollout_asks_for_one_only_where_it_runs_torch(repo, tmp_path
     rollouts = by_rule(jobs, "rollout")
     for job in rollouts:
         assert ("gpu" in job.resources) == job.wildcards["controller"].startswith("td3"), job
-    assert {"pd", "pd_tuned", "td3", "td3_paper"} == {j.wildcards["controller"] for j in rollouts}
+    assert {"pd", "td3", "td3_paper"} == {j.wildcards["controller"] for j in rollouts}
     asked = {j.rule for j in jobs if "gpu" in j.resources}
     assert asked == TORCH_RULES - {"pd_front_point"}
     for job in by_rule(jobs, "comparison_video"):  # PD | TD3: TD3 runs torch
@@ -226,11 +226,16 @@ def test_the_papers_camera_asks_for_more_time_than_the_study(paper_jobs, study_j
     assert limit(paper_jobs, "render_dataset") > limit(study_jobs, "render_dataset")
 
 
-def test_pd_search_heldout_and_front_resources(repo, study_jobs):
-    """The study's PD search, its held-out rollouts and PD's front declare threads, memory and a
-    time limit that follow the config."""
+def test_pd_search_heldout_and_front_resources(repo, study_jobs, tmp_path):
+    """The PD search (where pd_tuned is flown), the study's held-out rollouts and PD's front
+    declare threads, memory and a time limit that follow the config."""
     cfg = study()
-    [search] = by_rule(study_jobs, "tune_pd")
+    assert "pd_tuned" not in cfg.controllers and not [j for j in study_jobs
+                                                      if j.rule == "tune_pd"]
+    overlay = tmp_path / "tuned.yaml"
+    overlay.write_text("controllers: [pd, pd_tuned, td3]\n")
+    tuned_jobs = slurm_dry_run(repo, "config/config.yaml", str(overlay))
+    [search] = by_rule(tuned_jobs, "tune_pd")
     assert search.threads == 1 and int(search.resources["mem_mb"]) >= 1500
     # 40 trials x 2 paths of 247 control steps at 9 ms of physics: 178 s, three times over
     # plus the 10-minute allowance.
@@ -242,7 +247,8 @@ def test_pd_search_heldout_and_front_resources(repo, study_jobs):
     limit = {j.wildcards["trajectory"]: int(j.resources["runtime"]) for j in rollouts}
     # The circle's ten legs are the longest rollout (183 s of car motion).
     assert limit["circle"] == max(limit.values()) > limit["polyline"]
-    tuned = [j for j in rollouts if j.wildcards["controller"] == "pd_tuned"]
+    tuned = [j for j in by_rule(tuned_jobs, "rollout") if j.wildcards["controller"] == "pd_tuned"]
+    assert len(tuned) == (len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.seeds)
     assert all("results/controller/pd_tuned/gains.json" in j.inputs for j in tuned)
     # pd's log of the same run, which a pd_tuned rollout copies where the search kept the
     # hand gains.

@@ -52,7 +52,7 @@ def test_the_envelope_keeps_the_points_no_smoother_point_beats():
     assert on_front(error, jitter).tolist() == [False, False, False, True, True, False, True]
 
 
-def test_the_front_interpolates_between_its_points_and_refuses_beyond_them():
+def test_the_front_interpolates_holds_its_far_ends_and_refuses_its_unknown_sides():
     front = Front(jitter=np.array([0.1, 0.2, 0.4]), error=np.array([6.0, 4.0, 3.0]),
                   jerk=np.array([1.0, 2.0, 6.0]))
     assert front.error_at(0.15) == pytest.approx(5.0)
@@ -60,8 +60,13 @@ def test_the_front_interpolates_between_its_points_and_refuses_beyond_them():
     assert front.jitter_at(5.0) == pytest.approx(0.15)
     assert front.jitter_at(3.5) == pytest.approx(0.3)
     assert front.jerk_at(3.5) == pytest.approx(4.0)
-    assert np.isnan(front.error_at(0.05)) and np.isnan(front.error_at(0.41))
-    assert np.isnan(front.jitter_at(2.9)) and np.isnan(front.jitter_at(6.1))
+    # Shakier than the stiffest member: every member qualifies, the least error stands.
+    assert front.error_at(0.8) == pytest.approx(3.0)
+    # Worse than the softest member: its jitter and jerk stand.
+    assert front.jitter_at(9.0) == pytest.approx(0.1) and front.jerk_at(9.0) == pytest.approx(1.0)
+    # Smoother, or closer, than every member: unknown.
+    assert np.isnan(front.error_at(0.05)) and np.isnan(front.jitter_at(2.9))
+    assert np.isnan(front.jerk_at(2.9))
 
 
 def write_point(path, kp, beta, metrics, seed=0):
@@ -154,21 +159,35 @@ def test_matched_numbers_with_the_front_moved_by_the_hand_pds_seeds(front_csv):
     assert y["smoothness_pct"] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_a_td3_seed_beyond_the_fronts_ends_is_undefined_and_named(front_csv, tmp_path):
-    metrics = pd.DataFrame(runs("td3", [0, 1], [(2.0, 0.5, 1.5, 0.3), (4.0, 0.2, 1.5, 0.3)]))
+def test_a_td3_seed_smoother_or_closer_than_every_member_is_undefined_and_named(front_csv,
+                                                                                 tmp_path):
+    metrics = pd.DataFrame(runs("td3", [0, 1], [(2.0, 0.05, 1.5, 0.3), (4.0, 0.2, 1.5, 0.3)]))
     matched = matched_table(read_front_table(front_csv), metrics, BOOT)
     x = matched[matched["axis"] == "x"].iloc[0]
     assert x["front_seed_shift"] == "none"  # no hand PD ran
-    assert math.isnan(x["accuracy_pct"])
-    assert "seed 0 (0.5)" in x["accuracy_note"] and "[0.1, 0.4]" in x["accuracy_note"]
+    assert math.isnan(x["accuracy_pct"]) and math.isnan(x["smoothness_pct"])
+    assert "seed 0 (0.05)" in x["accuracy_note"] and "least jitter 0.1" in x["accuracy_note"]
     assert "seed 1" not in x["accuracy_note"]
-    assert "seed 0 (2)" in x["smoothness_note"]
+    assert "seed 0 (2)" in x["smoothness_note"] and "least error 3" in x["smoothness_note"]
     md = matched_markdown(matched, BOOT)
-    assert "undefined (beyond the front's jitter [0.1, 0.4]: seed 0 (0.5))" in md
+    assert "undefined (below the front's least jitter 0.1: seed 0 (0.05))" in md
     write_matched(read_front_table(front_csv), metrics, BOOT, tmp_path / "m.csv",
                   tmp_path / "m.md")
     assert pd.read_csv(tmp_path / "m.csv").shape[0] == 2
     assert (tmp_path / "m.md").read_text() == md
+
+
+def test_a_td3_behind_the_fronts_far_ends_is_measured_against_them(front_csv):
+    """Shakier than the stiffest member and worse than the softest, as the paper's TD3 flies:
+    the front's least error (3 m) and least jitter (0.1 m/s) stand against it."""
+    metrics = pd.DataFrame(runs("td3", [0, 1], [(9.0, 0.8, 1.5, 0.3), (7.0, 0.6, 1.5, 0.3)]))
+    x = matched_table(read_front_table(front_csv), metrics, BOOT).iloc[0]
+    assert x["axis"] == "x"
+    assert x["front_error_at_jitter"] == pytest.approx(3.0)
+    assert x["accuracy_pct"] == pytest.approx(100 * (3.0 - 8.0) / 3.0)
+    assert x["front_jitter_at_error"] == pytest.approx(0.1)
+    assert x["smoothness_pct"] == pytest.approx(100 * (0.1 - 0.7) / 0.1)
+    assert x["accuracy_note"] == "" or pd.isna(x["accuracy_note"])
 
 
 def test_the_front_flown_in_the_loop_predicts_a_pd_between_two_of_its_gains():

@@ -315,13 +315,13 @@ def test_smoke_run_builds_every_final_target(smoke):
     assert "### Against PD's whole front" in report
     assert "**The same claims against PD's whole front at equal smoothness**" in report
     assert not {"report", "publish", "comparison_video", "video"} & set(costs)
-    # The PD | TD3 video of each trajectory in report.videos, seed 0: a frame per control step,
-    # the two runs side by side, each camera view above its plan view.
+    # The PD | TD3 | TD3 (paper) video of each trajectory in report.videos, seed 0: a frame per
+    # control step, the three runs side by side, each camera view above its plan view.
     for trajectory in cfg.report.videos:
         with imageio.get_reader(comparison_video(repo, trajectory)) as reader:
             frames = [frame.shape for frame in reader]
         assert len(frames) == rollout_steps(cfg, trajectory)
-        assert set(frames) == {(2 * cfg.camera.height, 2 * cfg.camera.width, 3)}
+        assert set(frames) == {(2 * cfg.camera.height, 3 * cfg.camera.width, 3)}
     # The smoke config never publishes under paper/.
     assert not (repo / "paper" / "results").exists()
 

@@ -16,9 +16,13 @@ camera (a drone off to the side sees the car at a slant). Every member is flown 
 study's perception (YOLO + BoT-SORT) on every evaluation trajectory at the study's first seed.
 
 The front of one (trajectory, axis) is the family's lower envelope: the points that no point of
-less or equal jitter beats on error, joined by straight lines. Between two of them the front is
-known by interpolation; outside them it is not, and `error_at` and `jitter_at` say NaN rather
-than extrapolate.
+less or equal jitter beats on error, joined by straight lines. Read as "the least error of a PD
+that jitters at most J" (and "the least jitter of a PD that errs at most E"), it is known on
+three sides. Between two of its points it is interpolated. Beyond its stiffest point (more
+jitter than any member shows) every member qualifies, so it stays at the family's least error;
+beyond its softest point (more error than any member shows) it stays at the family's least
+jitter. Only smoother than its softest point and closer than its stiffest is it unknown, and
+`error_at` and `jitter_at` say NaN there rather than extrapolate.
 """
 
 from __future__ import annotations
@@ -148,23 +152,25 @@ class Front:
     jerk: np.ndarray
 
     def error_at(self, jitter: float | np.ndarray) -> np.ndarray:
-        """The front's error at `jitter`, NaN outside the envelope's jitter range."""
+        """The front's error at `jitter`: its least error beyond its stiffest point, NaN below
+        its least jitter (no member is that smooth)."""
         j = np.asarray(jitter, dtype=float)
-        inside = (j >= self.jitter[0]) & (j <= self.jitter[-1])
-        return np.where(inside, np.interp(j, self.jitter, self.error), np.nan)
+        return np.where(j >= self.jitter[0], np.interp(j, self.jitter, self.error), np.nan)
 
     def jitter_at(self, error: float | np.ndarray) -> np.ndarray:
-        """The front's jitter at `error`, NaN outside the envelope's error range."""
+        """The front's jitter at `error`: its least jitter beyond its softest point, NaN below
+        its least error (no member tracks that close)."""
         return self._at_error(self.jitter, error)
 
     def jerk_at(self, error: float | np.ndarray) -> np.ndarray:
-        """The jerk of the front's PD at `error`, NaN outside the envelope's error range."""
+        """The jerk of the front's PD at `error`, read as `jitter_at` reads the jitter."""
         return self._at_error(self.jerk, error)
 
     def _at_error(self, values: np.ndarray, error: float | np.ndarray) -> np.ndarray:
+        # np.interp holds the end values beyond the ends: the softest point's beyond error[0].
         e = np.asarray(error, dtype=float)
-        inside = (e >= self.error[-1]) & (e <= self.error[0])
-        return np.where(inside, np.interp(e, self.error[::-1], values[::-1]), np.nan)
+        return np.where(e >= self.error[-1], np.interp(e, self.error[::-1], values[::-1]),
+                        np.nan)
 
 
 def fronts(table: pd.DataFrame) -> dict[tuple[str, str], Front]:

@@ -7,7 +7,9 @@ with TD3's error E_i and jitter J_i:
     smoothness at equal accuracy    100 (mean F_J(E_i) - mean J_i) / mean F_J(E_i)
 
 where F_E is the front's error at a jitter and F_J its jitter at an error, both interpolated
-along the front and undefined beyond its ends. Positive: TD3 tracks closer than every PD of the
+along the front and held at its end beyond its stiffest (F_E) or softest (F_J) point, where
+every member qualifies (front.py); they are undefined only where TD3 is smoother, or closer,
+than every member. Positive: TD3 tracks closer than every PD of the
 family that jitters as little (or jitters less than every PD that tracks as close), beyond the
 front; zero: on it; negative: behind it.
 
@@ -77,11 +79,11 @@ class Matched:
     outside: dict[str, str]
 
 
-def _outside(values: np.ndarray, seeds: Sequence[int], what: str, lo: float, hi: float) -> str:
-    """Why a matched value is undefined: the seeds beyond the front's range."""
-    off = [f"seed {s} ({v:.3g})" for s, v in zip(seeds, values, strict=True)
-           if not lo <= v <= hi]
-    return f"beyond the front's {what} [{lo:.3g}, {hi:.3g}]: " + ", ".join(off) if off else ""
+def _outside(values: np.ndarray, seeds: Sequence[int], what: str, least: float) -> str:
+    """Why a matched value is undefined: the seeds below the front's least jitter or error,
+    where no member of the family is as smooth or as close."""
+    off = [f"seed {s} ({v:.3g})" for s, v in zip(seeds, values, strict=True) if not v >= least]
+    return f"below the front's least {what} {least:.3g}: " + ", ".join(off) if off else ""
 
 
 def matched_runs(front: Front, axis: str, runs: pd.DataFrame, controller: str,
@@ -104,8 +106,8 @@ def matched_runs(front: Front, axis: str, runs: pd.DataFrame, controller: str,
                jitter: front.jitter_at(at_error) + d[jitter],
                jerk: front.jerk_at(at_error) + d[jerk]},
         shifted=shift is not None,
-        outside={error: _outside(at_jitter, seeds, "jitter", front.jitter[0], front.jitter[-1]),
-                 jitter: _outside(at_error, seeds, "error", front.error[-1], front.error[0])},
+        outside={error: _outside(at_jitter, seeds, "jitter", front.jitter[0]),
+                 jitter: _outside(at_error, seeds, "error", front.error[-1])},
     )
 
 
@@ -137,11 +139,11 @@ def front_pairs(front_table: pd.DataFrame, metrics: pd.DataFrame, controller: st
 
 def _improvement(matched: Matched, metric: str, boot: Bootstrap) -> tuple[float, Interval]:
     """The front's mean value of `metric` and TD3's improvement over it, with its interval;
-    where a seed lies beyond the front's ends, NaN and the seeds named."""
+    where a seed is smoother or closer than every member, NaN and the seeds named."""
     front = matched.front[metric]
     note = matched.outside.get(metric, "")
     if note or np.isnan(front).any():
-        return math.nan, Interval(math.nan, math.nan, math.nan, note or "beyond the front")
+        return math.nan, Interval(math.nan, math.nan, math.nan, note or "smoother or closer than every member")
     return float(front.mean()), pair_interval(Paired(front, matched.ours[metric]), boot,
                                               "the front")
 

@@ -3,7 +3,7 @@
 Each control step gives one frame: the drone's camera view with the box perception reported, its
 track id, the state (s1, s2) and the command, above a plan view of the car and the drone so far
 (walls, and the goal 40 m behind the car). Several runs of one trajectory play side by side (PD |
-TD3), in lockstep, since every rollout of a trajectory has the same number of control steps.
+TD3 | TD3 (paper)), in lockstep, since every rollout of a trajectory has the same number of control steps.
 
 The replay is the rollout's own loop (`control_steps` in src/vtd3/loop/rollout.py) with the same
 seed: its log must equal the rollout's CSV, or the video would show another flight than the one the
@@ -56,7 +56,7 @@ PRESET = "veryfast"
 _X, _Y = COLUMNS.index("drone_x"), COLUMNS.index("drone_y")
 _CAR_X, _CAR_Y = COLUMNS.index("vehicle_x"), COLUMNS.index("vehicle_y")
 _T = COLUMNS.index("t")
-LABELS = {"pd": "PD", "pd_tuned": "PD tuned", "td3": "TD3"}
+LABELS = {"pd": "PD", "pd_tuned": "PD tuned", "td3": "TD3", "td3_paper": "TD3 (paper)"}
 
 
 class ReplayError(RuntimeError):
@@ -270,9 +270,15 @@ def rollout_video(cfg: Config, trajectory: str, seed: int, logs: Mapping[str, st
                   perception: str, inputs: Mapping[str, object], out: str | os.PathLike[str],
                   threads: int = 1, device: str = "cpu") -> int:
     """The video job: replay the controllers named in `logs` (name -> its rollout CSV, in the
-    order they are shown) with the configured perception, their models in `inputs`, on torch
-    `device` (the rollouts'; vtd3.loop.evaluation resolves it)."""
-    runs = [Run(LABELS[name], make_controller(cfg, name, inputs, device), Path(path))
+    order they are shown) with the configured perception, their models in `inputs` (each
+    TD3's as {name}_model where several are shown, else as model), on torch `device` (the
+    rollouts'; vtd3.loop.evaluation resolves it)."""
+
+    def own(name: str) -> Mapping[str, object]:
+        model = inputs.get(f"{name}_model")
+        return inputs if model is None else {"model": model}
+
+    runs = [Run(LABELS[name], make_controller(cfg, name, own(name), device), Path(path))
             for name, path in logs.items()]
     return write_video(cfg, trajectory, runs,
                        make_perception(cfg, perception, inputs, device, threads), seed, out,
