@@ -437,8 +437,9 @@
     and an occluding wall beside its third leg (config heldout). Neither the TD3 training nor the
     PD search sees them.
   reason: >-
-    Both TD3 and the tuned PD were shaped by choices made while looking at the four paper
-    trajectories; paths nobody tuned on show whether what they learned generalises.
+    TD3's recipe (and the PD search, where pd_tuned runs) was shaped by choices made while
+    looking at the four paper trajectories; paths nobody tuned on show whether what they
+    learned generalises.
   when: {heldout: circle}
 - topic: Detector inference runtime
   paper: YOLOv8 run by PyTorch (ultralytics) on a desktop GPU; detection to action about 0.05 s.
