@@ -87,6 +87,12 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
      "td3/action"),
     ("near-beyond-far-state", "reward: {near_s1: 2.0}", "reward/near_s1"),
     ("losing-the-car-pays", "reward: {lost_target: -100}", "reward/lost_target"),
+    ("losing-the-car-pays-privileged", "reward: {form: privileged}", "reward/lost_target"),
+    ("losing-the-car-pays-x-weight", "reward: {change_weights: [3.0, 1.0]}",
+     "reward/lost_target"),
+    ("losing-the-car-pays-jerk", "reward: {change_of: acceleration}", "reward/lost_target"),
+    ("change-term-without-form", "reward: {form: paper, lost_target: -150, change_of: velocity}",
+     "reward/change_of"),
     ("gpu-with-cpu-runtime", "device: cuda", "detector/runtime"),
     ("unknown-key-px4-typo", "px4: {MPC_XY_VEL_P: 1.0}", "px4/MPC_XY_VEL_P"),
     ("unknown-key-top-level", "trajectorys: {}", "trajectorys"),
@@ -193,6 +199,7 @@ LOAD_CONFIG_ONLY = {
     "speed-above-px4-limit", "warmup-fills-training", "batch-above-nominal-batch",
     "torch-runtime-int8", "new-track-below-high", "td3-no-steps", "td3-batch-above-buffer",
     "increment-without-command", "near-beyond-far-state", "losing-the-car-pays",
+    "losing-the-car-pays-privileged", "losing-the-car-pays-x-weight", "losing-the-car-pays-jerk",
     "gpu-with-cpu-runtime",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]

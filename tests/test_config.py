@@ -80,6 +80,37 @@ def test_lost_target_bound_follows_the_largest_change_of_command():
         config_with(reward={**dense, "lost_target": -120.0}, td3=increment)
 
 
+@pytest.mark.parametrize(("reward", "bound"), [
+    # Per-axis command weights (3, 1), each axis at most 1/2: -(1 + 4 / 2) / 0.01.
+    ({"change_weights": [3.0, 1.0]}, -300.0),
+    # Measured velocity: at most (A dt)^2 = (10 m/s^2 x 0.1 s)^2 = 1 (m/s)^2 an axis.
+    ({"change_of": "velocity"}, -300.0),
+    # A = 5 m/s^2: 0.25 (m/s)^2 an axis, -(1 + 0.5) / 0.01.
+    ({"change_of": "velocity", "max_acceleration": 5.0}, -150.0),
+    # Jerk: at most (2 A / dt)^2 = 4e4 (m/s^3)^2 an axis, so Wc = 1e-4: -(1 + 8) / 0.01.
+    ({"change_of": "acceleration", "dense_weights": [1.0, 1e-4]}, -900.0),
+    # Privileged: (Wx + Wy) D = 0.05 x 40 m = 2, plus 2 Wc / 2 = 1: -(2 + 1) / 0.01.
+    ({"form": "privileged"}, -300.0),
+    ({"form": "privileged", "privileged_weights": [0.1, 0.0], "change_of": "velocity",
+      "change_weights": [0.0, 5.0]}, -900.0),
+])
+def test_lost_target_bound_follows_the_change_weights_and_terms(reward, bound):
+    """gamma 0.99, the study's residual actions (a command may jump across its range), We = 1:
+    a penalty just below the bound is accepted, one just above refused, naming the key and the
+    bound."""
+    assert config_with(reward={**reward, "lost_target": bound - 1.0}).reward.lost_target == (
+        bound - 1.0)
+    with pytest.raises(ConfigError, match=rf"reward/lost_target.*= {bound:.4g} for"):
+        config_with(reward={**reward, "lost_target": bound + 1.0})
+
+
+@pytest.mark.parametrize("reward", [{"change_of": "velocity"}, {"change_weights": [1.0, 2.0]}])
+def test_the_paper_form_pays_no_change_term_to_configure(reward):
+    key = next(iter(reward))
+    with pytest.raises(ConfigError, match=f"reward/{key}"):
+        config_with(reward={**reward, "form": "paper", "lost_target": -150.0})
+
+
 def test_user_can_add_a_trajectory_without_code():
     cfg = config_with(trajectories={"zigzag": {"waypoints": [[30, 100], [50, 120], [70, 100]]}},
                       evaluate=["zigzag"])
@@ -194,7 +225,8 @@ def test_every_pair_of_the_schema_is_a_range_or_one_value_per_axis():
     """A two-number array added to the schema must be sorted into one of these lists, so that a
     new [low, high] range is never left unchecked."""
     per_axis = {("pd", "kp"), ("pd", "kd"), ("pd", "beta"), ("td3", "caps_sigma"),
-                ("reward", "dense_weights")}
+                ("reward", "dense_weights"), ("reward", "change_weights"),
+                ("reward", "privileged_weights")}
     pairs = set()
     for section, node in model.SCHEMA["properties"].items():
         for key in node.get("properties", {}):

@@ -6,6 +6,7 @@ import math
 
 import gymnasium as gym
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import rendered_config_with
 from stable_baselines3.common.env_checker import check_env
@@ -205,6 +206,55 @@ def test_dense_reward_penalises_the_error_and_the_change_of_command():
     assert info1["Rchange"] == pytest.approx(-(0.5**2) / 8)  # from hover (zero) to 0.5 Max
     assert info2["Rchange"] == pytest.approx(-(1.0**2) / 8)  # from +0.5 to -0.5 Max
     assert r2 == pytest.approx(info2["Rerror"] + info2["Rchange"])
+
+
+def test_measured_terms_are_the_metrics_of_the_flight_they_price():
+    """Over an episode, the mean of -Rjitter and -Rjerk is JvX^2 + JvY^2 and JrmsX^2 + JrmsY^2,
+    and of -Rx and -Ry the Xdif and Ydif, of the drone's velocity and the car's and drone's
+    positions sampled at the log rate as a rollout logs them (the jerk's series starting at
+    rest before the first step, the errors' after the first command was set)."""
+    from vtd3.analysis.metrics import jerk_rms, tracking_metrics, velocity_jitter
+    from vtd3.loop.evaluation import make_training_perception
+
+    cfg = rendered_config_with(camera={"width": 320, "height": 180},
+                               env={"box": "projected", "box_noise": "none",
+                                    "moving_fraction": 1.0})
+    env = VisualTrackingEnv(cfg, make_training_perception(cfg, {}, seed=0))
+    samples, fly = [], env.flight.fly
+
+    def logged(vx, vy, on_sample):
+        fly(vx, vy, lambda sample: (samples.append(sample), on_sample(sample)))
+
+    env.flight.fly = logged
+    try:
+        env.reset(seed=6)
+        infos = []
+        for k in range(12):
+            *_, terminated, truncated, info = env.step(
+                np.array([0.6 * math.sin(k), 0.4 * math.cos(2 * k)], np.float32))
+            assert not (terminated or truncated)
+            infos.append(info)
+        samples.append(env.flight.sample())
+    finally:
+        env.close()
+    log = pd.DataFrame([(s.t, *s.drone.position, *s.drone.velocity[:2], s.car.x, s.car.y)
+                        for s in samples],
+                       columns=["t", "drone_x", "drone_y", "drone_z", "drone_vx", "drone_vy",
+                                "vehicle_x", "vehicle_y"])
+    mean = {term: -np.mean([info[term] for info in infos]) for term in ("Rjitter", "Rjerk",
+                                                                        "Rx", "Ry")}
+    dt = cfg.sim.log_period_s
+    jitter = sum(velocity_jitter(log[f"drone_v{axis}"].to_numpy()) ** 2 for axis in "xy")
+    at_rest = [np.concatenate([log[f"drone_v{axis}"].to_numpy()[:1],
+                               log[f"drone_v{axis}"].to_numpy()]) for axis in "xy"]
+    jerk = sum(jerk_rms(v, dt) ** 2 for v in at_rest)
+    after_start = tracking_metrics(log.iloc[1:].reset_index(drop=True),
+                                   distance=cfg.sim.desired_distance)
+    assert len(log) == 3 * 12 + 1 and jitter > 0.01 and jerk > 1.0
+    assert mean["Rjitter"] == pytest.approx(jitter, rel=1e-9)
+    assert mean["Rjerk"] == pytest.approx(jerk, rel=1e-9)
+    assert mean["Rx"] == pytest.approx(after_start["Xdif"], rel=1e-9)
+    assert mean["Ry"] == pytest.approx(after_start["Ydif"], rel=1e-9)
 
 
 def test_lost_target_terminates_with_the_penalty_and_the_last_state(env):

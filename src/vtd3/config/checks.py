@@ -263,7 +263,8 @@ RANGES: tuple[tuple[str, str], ...] = (
     ("pd_search", "kd_range"),
 )
 """The schema's [low, high] pairs, each drawn from or searched over. Its other pairs are one
-value per axis (pd.kp, pd.kd, td3.caps_sigma) or two weights (reward.dense_weights);
+value per axis (pd.kp, pd.kd, td3.caps_sigma) or two weights (reward.dense_weights,
+change_weights, privileged_weights);
 tests/test_config.py fails on a pair that is in neither list."""
 
 
@@ -480,26 +481,55 @@ def check_td3(cfg: Mapping[str, Any]) -> None:
 
 
 def check_reward(cfg: Mapping[str, Any]) -> None:
-    """On target is nearer than far off, and losing the car never pays."""
+    """On target is nearer than far off, a change term only where a form pays one, and losing
+    the car never pays."""
     rew, td3 = cfg["reward"], cfg["td3"]
     for key in ("near_s1", "near_s2"):
         if rew[key] >= rew["far_state"]:
             raise _err(("reward", key), f"{rew[key]} is not below reward/far_state "
                                         f"({rew['far_state']}): an axis would be on target and "
                                         "far off at once")
-    if rew["form"] == "dense":
-        # Rchange's floor: -1 when the command may jump across its range, -c^2 / 4 when it
-        # moves at most c = max_increment Max a step on each axis (td3.action: increment).
-        increment = td3["action"] == "increment"
-        change = min(td3["max_increment"], 2.0) ** 2 / 4 if increment else 1.0
-        we, wc = rew["dense_weights"]
-        worst = -(we + wc * change) / (1 - td3["gamma"])
-        bound = ("-(We + Wc max_increment^2 / 4) / (1 - gamma)" if increment
-                 else "-(We + Wc) / (1 - gamma)")
-    else:
+    if rew["form"] == "paper":
+        for key, default in (("change_weights", None), ("change_of", "command")):
+            if rew[key] != default:
+                raise _err(("reward", key), f"{rew[key]!r} prices the change term of the dense "
+                                            "and privileged forms, which reward.form paper "
+                                            "does not pay")
         worst = -(rew["weights"][1] + rew["weights"][2]) * rew["unit"] / (1 - td3["gamma"])
         bound = "-(W2 + W3) v / (1 - gamma)"
+        floor_note = ""
+    else:
+        floor, floor_text = change_floor(cfg)
+        weights = ((rew["dense_weights"][1],) * 2 if rew["change_weights"] is None
+                   else rew["change_weights"])
+        weights_text = "2 Wc" if rew["change_weights"] is None else "(Wc_x + Wc_y)"
+        if rew["form"] == "dense":
+            error, error_text = rew["dense_weights"][0], "We"
+        else:
+            error = sum(rew["privileged_weights"]) * cfg["sim"]["desired_distance"]
+            error_text = "(Wx + Wy) desired_distance"
+        worst = -(error + sum(weights) * floor) / (1 - td3["gamma"])
+        bound = f"-({error_text} + {weights_text} f) / (1 - gamma)"
+        floor_note = (f" and reward.change_of {rew['change_of']}, whose change term costs at "
+                      f"most f = {floor_text} = {floor:.4g} an axis")
     if rew["lost_target"] >= worst:
         raise _err(("reward", "lost_target"),
                    f"{rew['lost_target']} must be below {bound} = {worst:.4g} for reward.form "
-                   f"{rew['form']}, or losing the car would pay")
+                   f"{rew['form']}{floor_note}, or losing the car would pay")
+
+
+def change_floor(cfg: Mapping[str, Any]) -> tuple[float, str]:
+    """The most the change term of reward.change_of costs on one axis (its clip's square), and
+    that bound as a formula: a change of command of at most 2 Max, or c = max_increment Max a
+    step (td3.action: increment), over Max, squared over 8; a change of measured velocity of at
+    most A dt, a second difference of at most 2 A dt, over dt^2, squared (A =
+    reward.max_acceleration, dt = sim.log_period_s)."""
+    rew, td3 = cfg["reward"], cfg["td3"]
+    if rew["change_of"] == "command":
+        if td3["action"] == "increment":
+            return min(td3["max_increment"], 2.0) ** 2 / 8, "max_increment^2 / 8"
+        return 0.5, "2^2 / 8"
+    A, dt = rew["max_acceleration"], cfg["sim"]["log_period_s"]
+    if rew["change_of"] == "velocity":
+        return (A * dt) ** 2, "(max_acceleration log_period_s)^2"
+    return (2 * A / dt) ** 2, "(2 max_acceleration / log_period_s)^2"

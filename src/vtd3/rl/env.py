@@ -6,7 +6,10 @@ correction to the PD baseline's command for the same state: `control.td3.command
 which the rollouts' controller calls too), `Flight.fly` holds it for the period, the camera
 frame goes through the configured perception (oracle, yolo or yolo_raw, the same objects the
 rollouts use) and the box becomes the observation (s1, s2) of Eqs. (7)-(8). The reward is
-Eqs. (9)-(12) or the dense form (`rl/reward.py`).
+Eqs. (9)-(12), the dense form or the privileged one (`rl/reward.py`). Its terms in the
+metrics' units take what only the simulator knows, the drone's measured velocity and the car's
+true position at the log rate over the step (`StepTrack`, from `Flight.fly`'s samples): they go
+into the reward alone, never into the observation, so the actor sees the box whatever pays.
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
@@ -47,8 +50,8 @@ from vtd3.control.td3 import command_from_action, residual_base
 from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
 from vtd3.perception.base import Detection, PerceptionFactory
 from vtd3.perception.state import StateReference
-from vtd3.rl.reward import TERMS, TrackingReward
-from vtd3.sim.flight import CarMotion, Flight
+from vtd3.rl.reward import TERMS, StepTrack, TrackingReward
+from vtd3.sim.flight import CarMotion, Flight, Sample
 from vtd3.sim.trajectories import CarPath, CarPose, random_waypoints
 
 ENV_ID = "vtd3/VisualTracking-v0"
@@ -71,13 +74,14 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
             dtype=np.float32,
         )
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.reward = TrackingReward(cfg.reward, self.max_speed)
+        self.reward = TrackingReward(cfg.reward, self.max_speed, cfg.sim.desired_distance)
         self.flight = Flight(cfg)
         self.sensor = perception(self.flight)
         self.reference = StateReference(x_des=cfg.camera.width / 2, S_des=1.0)
         self.base = residual_base(cfg)
         self._state = np.zeros(2)
         self._command = np.zeros(2)
+        self._velocity_before = np.zeros(2)
         self._steps = 0
 
     def _place_car(self, rng: np.random.Generator) -> CarPose:
@@ -137,6 +141,8 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self._state = np.array(self.reference.state(detection.box))
         self._command = np.zeros(2)  # the drone hovers at the start
+        # The drone was at rest before its first step, as it is at the start.
+        self._velocity_before = np.array(self.flight.state().velocity[:2])
         if self.base is not None:
             self.base.reset()
         self._steps = 0
@@ -147,7 +153,9 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         base = None if self.base is None else self.base.act(tuple(self._state))
         command = command_from_action(action, self._command, self.max_speed, self.cfg.td3, base)
-        self.flight.fly(float(command[0]), float(command[1]))
+        samples: list[Sample] = []
+        self.flight.fly(float(command[0]), float(command[1]), samples.append)
+        track = self._track(samples)
         detection = self._observe()
         self._steps += 1
         truncated = self._steps >= self.cfg.env.relocate_steps
@@ -157,10 +165,21 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
             info.update(s1=math.nan, s2=math.nan, **dict.fromkeys(TERMS, math.nan))
             return self._state.astype(np.float32), self.cfg.reward.lost_target, True, False, info
         state = np.array(self.reference.state(detection.box))
-        terms = self.reward(self._state, prev_command, command, state)
+        terms = self.reward(self._state, prev_command, command, state, track)
         info.update(s1=state[0], s2=state[1], **{term: getattr(terms, term) for term in TERMS})
         self._state = state
         return state.astype(np.float32), terms.total, False, truncated, info
+
+    def _track(self, samples: list[Sample]) -> StepTrack:
+        """The step's measurements at the log rate from the samples `fly` took (its start and
+        every log period after) and the flight's end; keeps the velocity of the last sample,
+        which is the one before the next step."""
+        end = self.flight.sample()
+        velocity = [self._velocity_before, *(s.drone.velocity[:2] for s in (*samples, end))]
+        gap = [(s.car.x - s.drone.position[0], s.car.y - s.drone.position[1])
+               for s in (*samples[1:], end)]
+        self._velocity_before = np.array(samples[-1].drone.velocity[:2])
+        return StepTrack(np.array(velocity), np.array(gap), self.cfg.sim.log_period_s)
 
     def close(self) -> None:
         self.flight.close()

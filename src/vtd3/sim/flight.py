@@ -109,6 +109,10 @@ class Flight:
             raise RuntimeError(f"the car at {car} is not in view from {eye.tolist()}")
         return box.area
 
+    def sample(self) -> Sample:
+        """The car and the drone now, as `fly` samples them: after `fly`, the period's end."""
+        return Sample(self.time, self.car_motion(self.time), self.state())
+
     def fly(self, vx: float, vy: float, on_sample: Callable[[Sample], None] | None = None) -> None:
         """Hold the velocity setpoint for one control period, sampling at the log rate."""
         self.px4.set_velocity(vx, vy)
