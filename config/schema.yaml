@@ -60,7 +60,7 @@ properties:
   controllers:
     type: array
     description: Tracking controllers to evaluate.
-    items: {type: string, enum: [pd, pd_tuned, td3, td3_paper]}
+    items: {type: string, enum: [pd, pd_tuned, pi, td3, td3_paper]}
     minItems: 1
     uniqueItems: true
     default: [pd]
@@ -252,6 +252,16 @@ properties:
         maxItems: 2
         default: [0.0, 0.0]
         description: "First-order low-pass on the command of each axis (x, y): a_t = beta a_t-1 + (1 - beta) PD(s_t), what a control engineer tries first against a noisy box; 0 (the default, and the paper's PD) passes PD's command through. Not in the paper."
+
+  pi:
+    type: object
+    description: "A velocity-form PI on the state (s1, s2), controller pi (src/vtd3/control/pi.py): a_t = a_t-1 + ki s_t T + kp (s_t - s_t-1) per axis, T the control period, PD's signs, clipped to the max speed (the clipped command is the next step's a_t-1: no windup). The classical reference with memory: its integral removes the lag a PD keeps behind a car at constant speed. Not in the paper."
+    additionalProperties: false
+    default: {}
+    properties:
+      kp: {$ref: "#/definitions/nonneg_pair", default: [20.0, 20.0], description: "Proportional gains (m/s per unit of s1, s2), on the state's change: the hand PD's kp. A starting point, not in the paper."}
+      ki: {$ref: "#/definitions/nonneg_pair", default: [5.0, 5.0], description: "Integral gains (m/s per unit of s per second): about 0.2 and 0.25 m/s^2 per metre of error at 40 m, which with kp damps the loop about critically (ki = kp^2 / 4 in metres). A starting point, not in the paper."}
+      lost_target: {type: string, enum: [hover, hold], default: hover, description: "When no target is seen: hover (zero velocity) or hold (keep the last command); the state's change restarts when the car is seen again."}
 
   pd_search:
     type: object

@@ -399,6 +399,18 @@
     PD searched under the hand gains' jitter is a baseline no less smooth and at least as
     accurate on the tuning paths.
   when: {controllers: pd_tuned}
+- topic: A PI beside the PD
+  paper: One classical baseline, a PD.
+  ours: >-
+    Controller pi, a velocity-form PI on the same state, a_t = a_t-1 + ki s_t T + kp (s_t -
+    s_t-1) per axis, clipped to Max with the clipped command carried on (no windup), hovering
+    when the car is lost as PD does; its gains (config `pi`: kp 20, PD's, and ki 5 on both
+    axes) are a starting point, not searched.
+  reason: >-
+    A PD flies a car's constant speed only while it trails the car by v / kp; integral action
+    removes that lag, so a reader sees how much of what TD3 gains over PD a classical
+    controller with memory gains as well.
+  when: {controllers: pi}
 - topic: The paper's TD3 beside the study's
   paper: One TD3, trained end to end as Section 4.2 and Table 2 write it.
   ours: >-

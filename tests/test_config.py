@@ -193,8 +193,8 @@ def test_values_are_frozen_into_tuples_and_objects(cfg):
 def test_every_pair_of_the_schema_is_a_range_or_one_value_per_axis():
     """A two-number array added to the schema must be sorted into one of these lists, so that a
     new [low, high] range is never left unchecked."""
-    per_axis = {("pd", "kp"), ("pd", "kd"), ("pd", "beta"), ("td3", "caps_sigma"),
-                ("reward", "dense_weights")}
+    per_axis = {("pd", "kp"), ("pd", "kd"), ("pd", "beta"), ("pi", "kp"), ("pi", "ki"),
+                ("td3", "caps_sigma"), ("reward", "dense_weights")}
     pairs = set()
     for section, node in model.SCHEMA["properties"].items():
         for key in node.get("properties", {}):

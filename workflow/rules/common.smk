@@ -29,7 +29,7 @@ RECIPES = {c: recipe_config(CFG, c, workflow.basedir) for c in TD3_RUN}
 
 wildcard_constraints:
     trajectory="|".join(ROLLOUT_TRAJECTORIES),
-    controller="|".join(["pd", "pd_tuned", *TD3_CONTROLLERS]),
+    controller="|".join(["pd", "pd_tuned", "pi", *TD3_CONTROLLERS]),
     seed=r"\d+",
 
 

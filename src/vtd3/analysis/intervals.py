@@ -35,8 +35,8 @@ from vtd3.config import ReportParams
 
 BASELINES, CANDIDATE = ("pd", "pd_tuned"), "td3"
 # How tables, claims and figures name each controller.
-LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "td3": "TD3", "td3_paper": "TD3 (paper)",
-          "front": "PD's front"}
+LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "pi": "PI", "td3": "TD3",
+          "td3_paper": "TD3 (paper)", "front": "PD's front"}
 METHODS = ("BCa", "percentile", "basic")
 
 # Reduces per-pair improvements (pairs on axis 0, then any resample axes) to one statistic.

@@ -1,8 +1,8 @@
 """Build the controller and the perception a rollout job asks for, by name.
 
-The one place that maps the config's names (`pd`, `pd_tuned`, `td3`, `td3_paper`; `oracle`, `yolo`,
-`yolo_raw`; the training's `env.box`) to objects, so the jobs, the benchmarks and the tests pick
-them the same way.
+The one place that maps the config's names (`pd`, `pd_tuned`, `pi`, `td3`, `td3_paper`; `oracle`,
+`yolo`, `yolo_raw`; the training's `env.box`) to objects, so the jobs, the benchmarks and the tests
+pick them the same way.
 
 `device` is a torch device or the config's device name (auto, cpu, cuda, cuda:N): it is resolved
 here (vtd3.device.torch_device), and only for a controller or perception that runs torch, so
@@ -18,6 +18,7 @@ import numpy as np
 
 from vtd3.config import TD3_CONTROLLERS, Config, recipe_config
 from vtd3.control.pd import PDController, read_gains
+from vtd3.control.pi import PIController
 from vtd3.device import torch_device
 from vtd3.loop.rollout import Controller
 from vtd3.perception.base import PerceptionFactory
@@ -37,6 +38,8 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
                              "gains.json (rule tune_pd)")
         params = read_gains(gains).params(cfg.pd)
         return PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
+    if name == "pi":
+        return PIController(cfg.pi, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name in TD3_CONTROLLERS:
         # Imported here so that pd runs never import torch and stable-baselines3.
         from vtd3.control.td3 import TD3Controller, residual_base
@@ -47,7 +50,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
         recipe = recipe_config(cfg, name)  # td3_paper flies as the paper's recipe trained it
         return TD3Controller(model, cfg.sim.max_speed, recipe.td3, residual_base(recipe),
                              torch_device(device)).act
-    raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, "
+    raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, pi, "
                      f"{', '.join(TD3_CONTROLLERS)}")
 
 

@@ -3,7 +3,8 @@
 Each control step gives one frame: the drone's camera view with the box perception reported, its
 track id, the state (s1, s2) and the command, above a plan view of the car and the drone so far
 (walls, and the goal 40 m behind the car). Several runs of one trajectory play side by side (PD |
-TD3 | TD3 (paper)), in lockstep, since every rollout of a trajectory has the same number of control steps.
+TD3 | TD3 (paper)), in lockstep, since every rollout of a trajectory has the same number of
+control steps.
 
 The replay is the rollout's own loop (`control_steps` in src/vtd3/loop/rollout.py) with the same
 seed: its log must equal the rollout's CSV, or the video would show another flight than the one the
@@ -56,7 +57,7 @@ PRESET = "veryfast"
 _X, _Y = COLUMNS.index("drone_x"), COLUMNS.index("drone_y")
 _CAR_X, _CAR_Y = COLUMNS.index("vehicle_x"), COLUMNS.index("vehicle_y")
 _T = COLUMNS.index("t")
-LABELS = {"pd": "PD", "pd_tuned": "PD tuned", "td3": "TD3", "td3_paper": "TD3 (paper)"}
+LABELS = {"pd": "PD", "pd_tuned": "PD tuned", "pi": "PI", "td3": "TD3", "td3_paper": "TD3 (paper)"}
 
 
 class ReplayError(RuntimeError):
