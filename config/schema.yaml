@@ -312,6 +312,27 @@ properties:
         default: [0.0, 0.6]
         description: "Low-pass factors of the family (pd.beta: a_t = beta a_t-1 + (1 - beta) PD(s_t)); 0 is PD's command unfiltered."
 
+  pi_front:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "A family of PIs (every combination of kp and ki below, the same on both axes, the rest the config's `pi`) to place a PI on an accuracy-smoothness front as pd_front places PD (src/vtd3/analysis/front.py, pi_family); no rule flies it. Not in the paper."
+    properties:
+      kp:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [10.0, 20.0, 40.0]
+        description: "Proportional gains of the family (m/s per unit of s1, s2), pi's kp (20) among them."
+      ki:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [2.5, 5.0, 10.0]
+        description: "Integral gains of the family (m/s per unit of s per second), pi's ki (5) among them; 0 would make a member a P on the state's change."
+
   report:
     type: object
     additionalProperties: false

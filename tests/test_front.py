@@ -1,7 +1,7 @@
 """PD's front on each axis (analysis/front.py), the matched comparison against it
-(analysis/matched.py) and Fig. 18 (analysis/figures/front.py): the family, the envelope and its
-interpolation, by hand and on PDs flown in the loop, the matched numbers with the front moved by
-seed, and the figure's marks."""
+(analysis/matched.py) and Fig. 18 (analysis/figures/front.py): the families (PD's and a PI's),
+the envelope and its interpolation, by hand and on PDs flown in the loop, the matched numbers
+with the front moved by seed, and the figure's marks."""
 
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ from vtd3.analysis.front import (
     front_table,
     fronts,
     on_front,
+    pi_family,
     read_front_table,
 )
 from vtd3.analysis.intervals import Bootstrap
@@ -43,6 +44,17 @@ def test_the_family_is_every_combination_with_the_hand_pd_among_the_defaults(cfg
                                                                    (10.0, 3.0, 0.0)]
     assert all(m.kp[0] == m.kp[1] and m.beta[0] == m.beta[1] for m in small)
     assert all(m.lost_target == cfg.pd.lost_target for m in small)
+
+
+def test_a_pis_family_is_every_kp_and_ki_with_the_configs_pi_among_the_defaults(cfg):
+    family = pi_family(cfg)
+    assert len(family) == len(cfg.pi_front.kp) * len(cfg.pi_front.ki)
+    assert cfg.pi in family
+    small = pi_family(config_with(pi={"lost_target": "hold"},
+                                  pi_front={"kp": [10.0, 40.0], "ki": [0.0, 2.0, 8.0]}))
+    assert [(m.kp, m.ki) for m in small[2:4]] == [((10.0, 10.0), (8.0, 8.0)),
+                                                  ((40.0, 40.0), (0.0, 0.0))]
+    assert all(m.lost_target == "hold" for m in small)
 
 
 def test_the_envelope_keeps_the_points_no_smoother_point_beats():

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from conftest import config_with
 
+from vtd3.analysis.front import fly_point
 from vtd3.analysis.metrics import tracking_metrics
 from vtd3.config import ConfigError, PIParams
 from vtd3.control.pd import PDController
@@ -118,3 +119,7 @@ def test_in_the_loop_pi_removes_the_lag_pd_keeps_behind_a_car_at_constant_speed(
     assert 4.5 < lag["pd"] < 6.0
     assert abs(lag["pi"]) < 1.0
     assert xdif["pi"] < 0.7 * xdif["pd"]
+    # A PI member of a family flies as the pi controller does, its point naming kp and ki.
+    point = fly_point(cfg, cfg.pi, ["leg"], perception, seed=0)
+    assert set(point) == {"kp", "ki", "seed", "metrics"} and point["ki"] == [5.0, 5.0]
+    assert point["metrics"]["leg"]["Xdif"] == pytest.approx(xdif["pi"])

@@ -23,6 +23,9 @@ jitter than any member shows) every member qualifies, so it stays at the family'
 beyond its softest point (more error than any member shows) it stays at the family's least
 jitter. Only smoother than its softest point and closer than its stiffest is it unknown, and
 `error_at` and `jitter_at` say NaN there rather than extrapolate.
+
+A PI (control/pi.py) is placed the same way, by a family of its own (config `pi_front`,
+`pi_family`) whose members `fly_point` flies as it flies PD's; no rule flies it.
 """
 
 from __future__ import annotations
@@ -40,8 +43,9 @@ import numpy as np
 import pandas as pd
 
 from vtd3.analysis.metrics import tracking_metrics
-from vtd3.config import Config, PDParams
+from vtd3.config import Config, PDParams, PIParams
 from vtd3.control.pd import GainsFileError, PDController, gains_of
+from vtd3.control.pi import PIController
 from vtd3.jobs import read_checked_csv
 
 if TYPE_CHECKING:
@@ -62,21 +66,32 @@ def front_family(cfg: Config) -> list[PDParams]:
             for kp, kd, beta in itertools.product(family.kp, family.kd, family.beta)]
 
 
-def fly_point(cfg: Config, params: PDParams, trajectories: Sequence[str],
+def pi_family(cfg: Config) -> list[PIParams]:
+    """A PI's family, the config's `pi` with each (kp, ki) of pi_front's lists, the same on both
+    axes, kp-major (member i of kp k, ki j is k * n_ki + j)."""
+    family = cfg.pi_front
+    return [dataclasses.replace(cfg.pi, kp=(kp, kp), ki=(ki, ki))
+            for kp, ki in itertools.product(family.kp, family.ki)]
+
+
+def fly_point(cfg: Config, params: PDParams | PIParams, trajectories: Sequence[str],
               perception: PerceptionFactory, seed: int) -> dict[str, Any]:
-    """One member of the family flown on each of `trajectories` at `seed`, with its gains and
-    its metrics per trajectory (as the rollout and metrics jobs compute them)."""
+    """One member of a family (a PD's or a PI's) flown on each of `trajectories` at `seed`,
+    with its gains (each pair of its params: kp, kd, beta or kp, ki) and its metrics per
+    trajectory (as the rollout and metrics jobs compute them)."""
     # Imported here so that the tables and claims, which read the front, never load the
     # simulator.
     from vtd3.loop.rollout import run_rollout
 
+    kind = PIController if isinstance(params, PIParams) else PDController
     metrics = {}
     for name in trajectories:
-        pd_ = PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed)
-        log = run_rollout(cfg, name, pd_.act, perception, seed, progress=False)
+        controller = kind(params, cfg.sim.control_period_s, cfg.sim.max_speed)
+        log = run_rollout(cfg, name, controller.act, perception, seed, progress=False)
         metrics[name] = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
-    return {"kp": list(params.kp), "kd": list(params.kd), "beta": list(params.beta),
-            "seed": seed, "metrics": metrics}
+    gains = {key: list(value) for key, value in dataclasses.asdict(params).items()
+             if isinstance(value, tuple)}
+    return {**gains, "seed": seed, "metrics": metrics}
 
 
 def _beta(point: Mapping[str, Any], path: Path) -> tuple[float, float]:
