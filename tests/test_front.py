@@ -1,7 +1,7 @@
 """PD's front on each axis (analysis/front.py), the matched comparison against it
-(analysis/matched.py) and Fig. 18 (analysis/figures/front.py): the family, the envelope and its
-interpolation, by hand and on PDs flown in the loop, the matched numbers with the front moved by
-seed, and the figure's marks."""
+(analysis/matched.py) and Fig. 18 (analysis/figures/front.py): the families (PD's and a PI's),
+the envelope and its interpolation, by hand and on PDs flown in the loop, the matched numbers
+with the front moved by seed, and the figure's marks."""
 
 from __future__ import annotations
 

@@ -40,8 +40,9 @@ import numpy as np
 import pandas as pd
 
 from vtd3.analysis.metrics import tracking_metrics
-from vtd3.config import Config, PDParams
+from vtd3.config import Config, PDParams, PIParams
 from vtd3.control.pd import GainsFileError, PDController, gains_of
+from vtd3.control.pi import PIController
 from vtd3.jobs import read_checked_csv
 
 if TYPE_CHECKING:
@@ -62,21 +63,24 @@ def front_family(cfg: Config) -> list[PDParams]:
             for kp, kd, beta in itertools.product(family.kp, family.kd, family.beta)]
 
 
-def fly_point(cfg: Config, params: PDParams, trajectories: Sequence[str],
+def fly_point(cfg: Config, params: PDParams | PIParams, trajectories: Sequence[str],
               perception: PerceptionFactory, seed: int) -> dict[str, Any]:
-    """One member of the family flown on each of `trajectories` at `seed`, with its gains and
-    its metrics per trajectory (as the rollout and metrics jobs compute them)."""
+    """One member of a family (a PD's or a PI's) flown on each of `trajectories` at `seed`,
+    with its gains (each pair of its params: kp, kd, beta or kp, ki) and its metrics per
+    trajectory (as the rollout and metrics jobs compute them)."""
     # Imported here so that the tables and claims, which read the front, never load the
     # simulator.
     from vtd3.loop.rollout import run_rollout
 
+    kind = PIController if isinstance(params, PIParams) else PDController
     metrics = {}
     for name in trajectories:
-        pd_ = PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed)
-        log = run_rollout(cfg, name, pd_.act, perception, seed, progress=False)
+        controller = kind(params, cfg.sim.control_period_s, cfg.sim.max_speed)
+        log = run_rollout(cfg, name, controller.act, perception, seed, progress=False)
         metrics[name] = tracking_metrics(log, cfg.sim.desired_distance, cfg.px4.altitude_sp)
-    return {"kp": list(params.kp), "kd": list(params.kd), "beta": list(params.beta),
-            "seed": seed, "metrics": metrics}
+    gains = {key: list(value) for key, value in dataclasses.asdict(params).items()
+             if isinstance(value, tuple)}
+    return {**gains, "seed": seed, "metrics": metrics}
 
 
 def _beta(point: Mapping[str, Any], path: Path) -> tuple[float, float]:
