@@ -143,7 +143,8 @@ def _improvement(matched: Matched, metric: str, boot: Bootstrap) -> tuple[float,
     front = matched.front[metric]
     note = matched.outside.get(metric, "")
     if note or np.isnan(front).any():
-        return math.nan, Interval(math.nan, math.nan, math.nan, note or "smoother or closer than every member")
+        why = note or "smoother or closer than every member"
+        return math.nan, Interval(math.nan, math.nan, math.nan, why)
     return float(front.mean()), pair_interval(Paired(front, matched.ours[metric]), boot,
                                               "the front")
 
