@@ -4,6 +4,7 @@ whose intervals are known."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -252,6 +253,14 @@ def test_each_td3_is_checked_against_the_front_at_equal_smoothness():
                              ("td3_paper", "front")]
     by = {key: {r.claim.id: r for r in rs} for key, rs in results.items()}
     assert by[("td3", "front")]["abstract-altitude"].verdict == NOT_EVALUATED
+    # The count of better pairs over the 24 the front has, shown but not a verdict: Zdif is
+    # not on the front, so "better on all 28" cannot be decided there.
+    [count] = by[("td3", "front")]["abstract-outperforms"].checks
+    assert count.verdict == NOT_EVALUATED
+    assert re.fullmatch(r"better on \d+ of 24, worse on \d+, undecided on \d+.*; "
+                        r"Zdif: no PD's front value", count.ours)
+    [against_pd] = by[("td3", "pd")]["abstract-outperforms"].checks
+    assert against_pd.ours.startswith("better on ") and " of 28," in against_pd.ours
     assert by[("td3_paper", "pd")]["abstract-xy-error"].verdict == FAILS
     # The front's Xdif at TD3's jitter j on seed i: 10 + 1 - 2 (j - d_i - 0.1) / 9.9 + d_i,
     # with d_i the hand PD's change from seed 0.

@@ -24,14 +24,15 @@ bootstrapped as one statistic, its pairs sharing each resample of the seeds. A c
 all its checks hold, does not hold when all do not, is undecided when none holds even partly
 and some are undecided, and holds partly otherwise. A check that needs a trajectory or
 controller we did not run is "not evaluated", and so is its claim: a verdict is never drawn from
-part of the evidence.
+part of the evidence. A count of better pairs against a baseline that lacks a metric everywhere
+(PD's front has no Zdif) still shows the count over the metrics it has, unevaluated.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -368,15 +369,26 @@ def _scope(paper: PaperClaims, check: Check) -> tuple[list[str], list[str]]:
 def _evaluate(paper: PaperClaims, check: Check, ours: Pairs, tol: float, boot: Bootstrap,
               against: str) -> CheckResult:
     desc, expected = _describe(paper, check, against)
-    table = _table(ours, *_scope(paper, check), against)
+    metrics, trajectories = _scope(paper, check)
+    # Where a count of better pairs reads a metric the baseline has nowhere (PD's front has no
+    # Zdif), the count over the others is still shown, but the check is not evaluated.
+    absent = ([m for m in metrics if not any((m, t) in ours for t in trajectories)]
+              if check.kind == "better_everywhere" else [])
+    if len(absent) < len(metrics):
+        metrics = [m for m in metrics if m not in absent]
+    table = _table(ours, metrics, trajectories, against)
     if isinstance(table, str):
         return CheckResult(check, NOT_EVALUATED, desc, expected, table)
-    return {
+    result = {
         "better_everywhere": _better_everywhere,
         "improvement": _improvement,
         "largest_metric": _largest_metric,
         "largest_trajectory": _largest_trajectory,
     }[check.kind](paper, check, table, tol, boot, desc, expected)
+    if absent:
+        result = replace(result, verdict=NOT_EVALUATED,
+                         ours=f"{result.ours}; {', '.join(absent)}: no {against} value")
+    return result
 
 
 def _describe(paper: PaperClaims, check: Check, against: str) -> tuple[str, str]:
