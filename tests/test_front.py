@@ -225,6 +225,13 @@ def test_fig18_marks_the_front_the_hand_pd_and_each_td3_seed(front_csv, tmp_path
     by_gid = {a.get_gid(): a for ax in fig.axes for a in (*ax.lines, *ax.collections)}
     line = by_gid["front/y/square"]
     assert line.get_xdata().tolist() == [0.2, 0.3] and line.get_ydata().tolist() == [2.0, 1.5]
+    # Held at its ends: the y front's least error (1.5) right of its stiffest point (0.3), its
+    # least jitter (0.2) above its softest point (2.0 m).
+    held = by_gid["front_held/stiff/y/square"]
+    assert held.get_xdata()[0] == 0.3 and held.get_ydata().tolist() == [1.5, 1.5]
+    up = by_gid["front_held/soft/y/square"]
+    assert up.get_xdata().tolist() == [0.2, 0.2] and up.get_ydata()[0] == 2.0
+    assert up.get_ydata()[1] > 3.0  # to the panel's top, above the paper's TD3 at 3 m
     np.testing.assert_allclose(by_gid["td3/x/square"].get_offsets(), [[0.15, 4.5], [0.16, 4.4]])
     np.testing.assert_allclose(by_gid["td3_paper/y/square"].get_offsets(), [[0.6, 3.0]] * 2)
     assert len(by_gid["pd/x/square"].get_offsets()) == 2
