@@ -116,13 +116,15 @@ CURVE_BLOCK = 1000  # training steps per row of curve.csv
 
 
 def learning_curve(log: pd.DataFrame, block: int = CURVE_BLOCK) -> pd.DataFrame:
-    """The training log's means per `block` steps: the reward, each of its terms and |s1|, |s2|
-    (steps that lost the car excluded), and the steps that lost it, per block."""
+    """The training log's means per `block` steps: the reward, each of its terms the log has
+    (a log written before a term existed lacks it) and |s1|, |s2| (steps that lost the car
+    excluded), and the steps that lost it, per block."""
     from vtd3.rl.reward import TERMS
 
+    terms = [term for term in TERMS if term in log.columns]
     blocks = log.assign(abs_s1=log["s1"].abs(), abs_s2=log["s2"].abs(),
                         lost=~log["detected"].astype(bool)).groupby(log["step"] // block)
-    curve = blocks[["reward", *TERMS, "abs_s1", "abs_s2"]].mean()
+    curve = blocks[["reward", *terms, "abs_s1", "abs_s2"]].mean()
     curve.insert(0, "stage", blocks["stage"].max())
     curve.insert(0, "step_end", blocks["step"].max() + 1)
     curve["lost"] = blocks["lost"].sum()
