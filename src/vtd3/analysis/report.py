@@ -44,7 +44,7 @@ FIGURE_TITLES = {
     "fig10_td3_paper_training": "Fig. 10 of the paper's TD3 (td3_paper): its training reward",
     "fig11_trajectories": "Fig. 11: the car's four trajectories (red) and the walls (gray)",
     "fig12_tracking": "Fig. 12: x, y, z, vx and vy over time; car red, TD3 blue, the paper's "
-                      "TD3 purple, PD green, tuned PD orange",
+                      "TD3 purple, PD green (the tuned PD, where flown, orange)",
     "fig17_policy_map": "Fig. 17 (ours): each TD3 policy's command over (s1, s2)",
     "fig17_td3_paper_policy_map": "Fig. 17 (ours) of the paper's TD3 (td3_paper): each "
                                   "policy's command over (s1, s2)",
