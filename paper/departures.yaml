@@ -419,10 +419,13 @@
     action, the reward of Eqs. (9)-(12), Table 2's networks and stages, every training frame
     rendered and seen by YOLOv8 + BoT-SORT, the car parked; the loop, the detector, the tracker
     and the seeds are the study's. Table 2's MAX_STEPS 2000 is read as 2000 steps (Fig. 10's
-    2000 "episodes", stages at 1000 and 1500, are one step each). The other reading, 2000
-    episodes of up to env.relocate_steps (100) steps, up to 200,000 steps, is not measured: at
-    the paper's 500 gradient steps every 50 (ten per step) it is a hundred times this training's
-    updates, beyond what two CPU cores give a study.
+    2000 "episodes", stages at 1000 and 1500, are one step each); it took 2.8 to 3.2 min per
+    seed on the 2-vCPU host, every frame rendered. The other reading, 2000 episodes of up to
+    env.relocate_steps (100) steps, up to 200,000 steps, is not measured: at the paper's 500
+    gradient steps every 50 (ten per step) it costs 25.8 s per 1000 steps even on the fast path
+    (projected boxes, no frame rendered; benchmarks/bench_td3_training.py --recipe td3_paper),
+    about 86 min per seed on one core, 7.2 core-hours for the five seeds, beyond what two CPU
+    cores give a study.
   reason: >-
     The study's td3 is PD with a learnt correction; without the paper's own recipe in the same
     tables a reader cannot tell what the paper's method does here. Fig. 10's axis fixes the
