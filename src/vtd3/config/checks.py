@@ -461,7 +461,9 @@ def check_pd_search(cfg: Mapping[str, Any]) -> None:
 
 def check_td3(cfg: Mapping[str, Any]) -> None:
     """A training with steps, a minibatch the replay buffer can hold, an actor that sees the
-    command it changes, and a spatial CAPS noise that can be found."""
+    command it changes, a base command observed only where there is one, CAPS on the command
+    only where its PD part can be read from the observation and a weight prices it, and a
+    spatial CAPS noise that can be found."""
     td3 = cfg["td3"]
     if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
         raise _err(("td3",), "the three training stages add up to 0 steps")
@@ -472,6 +474,19 @@ def check_td3(cfg: Mapping[str, Any]) -> None:
     if td3["action"] == "increment" and not td3["observe_command"]:
         raise _err(("td3", "action"), "increment changes the last command, so the actor must "
                                       "see it: set td3.observe_command: true")
+    if td3["observe_base_command"] and td3["action"] != "residual":
+        raise _err(("td3", "observe_base_command"),
+                   f"observes the PD command a residual corrects, and td3.action "
+                   f"{td3['action']} corrects none: set td3.action: residual")
+    if td3["caps_on"] == "command":
+        if not td3["observe_base_command"]:
+            raise _err(("td3", "caps_on"),
+                       "command smooths PD's command plus the correction, and reads PD's part "
+                       "from the observation: set td3.observe_base_command: true")
+        if td3["caps_temporal"] == 0:
+            raise _err(("td3", "caps_on"),
+                       "command chooses what CAPS' temporal term smooths, and "
+                       "td3.caps_temporal 0 pays no temporal term")
     if td3["caps_spatial"] > 0 and td3["caps_sigma"] is None and (
             cfg["env"]["box"] != "projected" or cfg["env"]["box_noise"] != "detector"):
         raise _err(("td3", "caps_sigma"),
