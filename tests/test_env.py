@@ -118,6 +118,30 @@ def test_residual_action_corrects_the_pd_command_for_the_state_the_actor_saw():
     assert np.ptp(np.array(commands)[:, 0]) > 0.5  # PD's part moves: not a constant offset
 
 
+def test_the_info_holds_the_state_and_the_residual_base_for_it():
+    """At a reset and after each step: s1 and s2 in full precision (the observation is their
+    float32) and PD's command for that state, which a zero output flies next."""
+    e = make(td3={"action": "residual", "max_residual": 0.5})
+    shadow = PDController(e.cfg.pd, e.cfg.sim.control_period_s, e.cfg.sim.max_speed)
+    try:
+        obs, info = e.reset(seed=3)
+        for _ in range(5):
+            np.testing.assert_array_equal(obs, np.float32([info["s1"], info["s2"]]))
+            base = shadow.act((info["s1"], info["s2"]))
+            np.testing.assert_array_equal(info["base"], base)
+            obs, _, terminated, _, info = e.step(np.zeros(2, np.float32))
+            assert not terminated
+            np.testing.assert_array_equal(info["command"], base)
+    finally:
+        e.close()
+    absolute = make()
+    try:
+        assert absolute.reset(seed=3)[1]["base"] is None
+        assert absolute.step(np.zeros(2, np.float32))[4]["base"] is None
+    finally:
+        absolute.close()
+
+
 def test_episode_is_truncated_after_relocate_steps():
     env = make(env={"relocate_steps": 4})
     try:

@@ -208,7 +208,8 @@ def test_previous_command_is_observed_in_training_and_in_rollouts(tmp_path):
     np.testing.assert_allclose(controller.act(b), expected([*b, *first / cfg.sim.max_speed]),
                                atol=1e-5)
     # A config that expects another layout (here two stacked frames) refuses the model.
-    with pytest.raises(ModelFileError, match="observes 4 numbers.*observe_command=True make 8"):
+    with pytest.raises(ModelFileError, match=r"observes 4 numbers.*frame_stack=2 frames of "
+                                              r"\(state, command\) make 8"):
         TD3Controller(tmp_path / "model.zip", cfg.sim.max_speed, short_cfg(frame_stack=2,
                       observe_command=True).td3)
 

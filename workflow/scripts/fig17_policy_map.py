@@ -11,4 +11,4 @@ with job_log(sm.log[0]):
     cfg = recipe_config(load_config(sm.config), sm.params.recipe)
     models = dict(zip((int(s) for s in sm.params.seeds), sm.input.models, strict=True))
     fig17_policy_map(models, cfg.td3, cfg.sim.max_speed, sm.output.png, sm.output.pdf,
-                     residual_base(cfg))
+                     residual_base(cfg), cfg.sim.control_period_s)

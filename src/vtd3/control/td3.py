@@ -6,9 +6,10 @@ The actor's tanh output in [-1, 1]^2 becomes a velocity setpoint in one of three
 state (residual): `command_from_action`. The training env (`vtd3.rl.env`) flies its actions
 through the same function, so a policy flies in rollouts exactly as it was trained.
 
-What the actor sees is the paper's state (s1, s2), optionally with the previous command
-appended (td3.observe_command) and the last few of those stacked (td3.frame_stack);
-`TD3Controller` builds the vector that training's wrappers built (`vtd3.rl.training`).
+What the actor sees is the paper's state (s1, s2) and the parts td3.observe_* append, one
+frame that `control.observation.Observer` builds, the last few of those stacked
+(td3.frame_stack); `TD3Controller` builds the vector that training's wrappers built
+(`vtd3.rl.training`), with the same `Observer` fed the same history.
 """
 
 from __future__ import annotations
@@ -20,18 +21,13 @@ import numpy as np
 from stable_baselines3 import TD3
 
 from vtd3.config import Config, TD3Params
+from vtd3.control.observation import Observer, frame_parts
 from vtd3.control.pd import PDController
 
 
 class ModelFileError(RuntimeError):
     """A TD3 model file is missing, cannot be read, or observes another layout than the config
     asks for; the message names the file."""
-
-
-def observed_state_dims(params: TD3Params) -> list[int]:
-    """Where (s1, s2) sit in the observation: first in every stacked frame."""
-    frame = 4 if params.observe_command else 2
-    return [k * frame + i for k in range(params.frame_stack) for i in (0, 1)]
 
 
 def residual_base(cfg: Config) -> PDController | None:
@@ -100,19 +96,21 @@ def load_model(path: str | os.PathLike[str], device: str = "cpu") -> TD3:
 class TD3Controller:
     """(s1, s2) -> (vx, vy) with the trained actor, deterministically (no exploration noise).
 
-    The actor sees what it saw in training (`params` = cfg.td3): the state, with the previous
-    command / Max appended if `observe_command`, the last `frame_stack` of those oldest first
-    and zeros before the first (VecFrameStack's layout). After a loss the stack restarts as at
-    an episode start, since training ends an episode there. When perception reports no target,
-    `lost_target` decides as for the PD baseline: `hover` commands zero velocity, `hold` keeps
-    the last command. With td3.action residual the actor corrects `base`, the PD baseline
-    (`env.residual_base`), which sees every state the actor sees, as in training. The actor
-    runs on torch `device`.
+    The actor sees what it saw in training (`params` = cfg.td3): the frame `Observer` builds
+    from the states seen, the commands flown and PD's command for each state (`base`'s), the
+    last `frame_stack` of those oldest first and zeros before the first (VecFrameStack's
+    layout). After a loss the stack and the history restart as at an episode start, since
+    training ends an episode there. When perception reports no target, `lost_target` decides
+    as for the PD baseline: `hover` commands zero velocity, `hold` keeps the last command.
+    With td3.action residual the actor corrects `base`, the PD baseline
+    (`env.residual_base`), which sees every state the actor sees, as in training. `period_s`
+    is the control period, which td3.observe_integral integrates over. The actor runs on
+    torch `device`.
     """
 
     def __init__(self, model_path: str | os.PathLike[str], max_speed: float,
                  params: TD3Params, base: PDController | None = None,
-                 device: str = "cpu") -> None:
+                 device: str = "cpu", period_s: float | None = None) -> None:
         if params.action == "residual" and base is None:
             raise ValueError("td3.action residual corrects the PD baseline's command: pass "
                              "base=env.residual_base(cfg)")
@@ -121,29 +119,36 @@ class TD3Controller:
         self.max_speed = max_speed
         self.params = params
         self.lost_target = params.lost_target
-        self.observe_command = params.observe_command
-        self.frame = 4 if params.observe_command else 2
-        size = self.frame * params.frame_stack
+        self.observer = Observer(params, max_speed, period_s)
+        size = self.observer.size * params.frame_stack
         if self.model.observation_space.shape != (size,):
             raise ModelFileError(
                 f"TD3 model file {model_path} observes {self.model.observation_space.shape[0]} "
-                f"numbers, but td3.frame_stack={params.frame_stack} and "
-                f"td3.observe_command={params.observe_command} make {size}: it was trained "
-                "with other settings"
+                f"numbers, but td3.frame_stack={params.frame_stack} frames of "
+                f"({', '.join(frame_parts(params))}) make {size} (td3.observe_command="
+                f"{params.observe_command}, observe_previous_state="
+                f"{params.observe_previous_state}, observe_base_command="
+                f"{params.observe_base_command}, observe_integral={params.observe_integral}): "
+                "it was trained with other settings"
             )
         self.reset()
 
     def reset(self, at: tuple[float, float] | None = None) -> None:
         """A fresh flight: no command yet, and a stack of zeros; or, with `at`, a stack of
-        that state with the drone at rest, as if it had hovered there (the policy map's
-        steady point, where a zero history would read as a jump of the state)."""
+        the frame of a drone that has hovered at that state (`Observer.settle`: the policy
+        map's steady point, where a zero history would read as a jump of the state)."""
         self._last = np.zeros(2)
         self._stack = np.zeros(self.model.observation_space.shape, dtype=np.float32)
+        self.observer.restart()
         if self.base is not None:
             self.base.reset()
         if at is not None:
-            frame = [*at, 0.0, 0.0] if self.observe_command else list(at)
-            self._stack[:] = np.tile(np.asarray(frame, dtype=np.float32), self.params.frame_stack)
+            # PD's first command at `at`, the one the next act(at) flies from the fresh PD too.
+            base = None
+            if self.base is not None:
+                base = self.base.act(at)
+                self.base.reset()
+            self._stack[:] = np.tile(self.observer.settle(at, base), self.params.frame_stack)
 
     @property
     def observation(self) -> np.ndarray:
@@ -158,15 +163,16 @@ class TD3Controller:
     def act(self, state: tuple[float, float] | None) -> np.ndarray:
         if state is None:
             self._stack[:] = 0.0
+            self.observer.restart()
             if self.base is not None:
                 self.base.act(None)  # its derivative restarts after the loss
             if self.lost_target == "hover":
                 self._last = np.zeros(2)
             return self._last.copy()
-        frame = [*state, *(self._last / self.max_speed)] if self.observe_command else state
-        self._stack = np.roll(self._stack, -self.frame)
-        self._stack[-self.frame:] = frame
-        action, _ = self.model.predict(self._stack, deterministic=True)
         base = None if self.base is None else self.base.act(state)
+        size = self.observer.size
+        self._stack = np.roll(self._stack, -size)
+        self._stack[-size:] = self.observer.see(state, self._last, base)
+        action, _ = self.model.predict(self._stack, deterministic=True)
         self._last = command_from_action(action, self._last, self.max_speed, self.params, base)
         return self._last.copy()

@@ -49,7 +49,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
             raise ValueError(f"controller {name!r} needs inputs['model'], the trained model.zip")
         recipe = recipe_config(cfg, name)  # td3_paper flies as the paper's recipe trained it
         return TD3Controller(model, cfg.sim.max_speed, recipe.td3, residual_base(recipe),
-                             torch_device(device)).act
+                             torch_device(device), cfg.sim.control_period_s).act
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, pi, "
                      f"{', '.join(TD3_CONTROLLERS)}")
 

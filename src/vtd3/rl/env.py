@@ -5,7 +5,9 @@ the setpoint (vx, vy) (or, with td3.action increment, as its change, and with re
 correction to the PD baseline's command for the same state: `control.td3.command_from_action`,
 which the rollouts' controller calls too), `Flight.fly` holds it for the period, the camera
 frame goes through the configured perception (oracle, yolo or yolo_raw, the same objects the
-rollouts use) and the box becomes the observation (s1, s2) of Eqs. (7)-(8). The reward is
+rollouts use) and the box becomes the observation (s1, s2) of Eqs. (7)-(8); what else the actor
+sees (its last command, PD's command for the state, ...) `rl.training.Observed` adds from the
+info, as `control.observation` lays it out. The reward is
 Eqs. (9)-(12), the dense form or the privileged one (`rl/reward.py`). Its terms in the
 metrics' units take what only the simulator knows, the drone's measured velocity and the car's
 true position at the log rate over the step (`StepTrack`, from `Flight.fly`'s samples): they go
@@ -34,6 +36,12 @@ No target. When perception reports no target the episode terminates: the observa
 last state that was seen (the only one the drone has), the reward is `reward.lost_target`, a
 penalty below the worst return of going on, and the next reset places the car anew. The info
 then holds NaN for s1, s2 and the reward terms, which are undefined without a box.
+
+The residual's base. With td3.action residual the env's PD sees each state once, as it is
+observed (at a reset and after each step that sees the car), and its command for the state is
+in the info as `base`: the command a zero output flies on the next step (None for the other
+action modes). The info of a reset, as of a step, holds the state returned as s1 and s2 in
+full precision; the observation is its float32.
 """
 
 from __future__ import annotations
@@ -46,6 +54,7 @@ import gymnasium as gym
 import numpy as np
 
 from vtd3.config import Config, Trajectory
+from vtd3.control.observation import STATE_HIGH, STATE_LOW
 from vtd3.control.td3 import command_from_action, residual_base
 from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
 from vtd3.perception.base import Detection, PerceptionFactory
@@ -67,12 +76,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, cfg: Config, perception: PerceptionFactory) -> None:
         self.cfg = cfg
         self.max_speed = cfg.sim.max_speed
-        # s1 is the box centre's offset in half image widths, so it lies in [-1, 1]; s2 >= -1
-        # because a seen box has a positive area, and it has no upper bound (a close car).
-        self.observation_space = gym.spaces.Box(
-            low=np.array([-1.0, -1.0], np.float32), high=np.array([1.0, np.inf], np.float32),
-            dtype=np.float32,
-        )
+        self.observation_space = gym.spaces.Box(STATE_LOW, STATE_HIGH, dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.reward = TrackingReward(cfg.reward, self.max_speed, cfg.sim.desired_distance)
         self.flight = Flight(cfg)
@@ -80,6 +84,7 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.reference = StateReference(x_des=cfg.camera.width / 2, S_des=1.0)
         self.base = residual_base(cfg)
         self._state = np.zeros(2)
+        self._base: np.ndarray | None = None
         self._command = np.zeros(2)
         self._velocity_before = np.zeros(2)
         self._steps = 0
@@ -145,21 +150,24 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         self._velocity_before = np.array(self.flight.state().velocity[:2])
         if self.base is not None:
             self.base.reset()
+        self._base = self._base_for(self._state)
         self._steps = 0
-        return self._state.astype(np.float32), {"car": car}
+        info = {"car": car, "s1": self._state[0], "s2": self._state[1], "base": self._base}
+        return self._state.astype(np.float32), info
 
     def step(
         self, action: np.ndarray
     ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        base = None if self.base is None else self.base.act(tuple(self._state))
-        command = command_from_action(action, self._command, self.max_speed, self.cfg.td3, base)
+        command = command_from_action(action, self._command, self.max_speed, self.cfg.td3,
+                                      self._base)
         samples: list[Sample] = []
         self.flight.fly(float(command[0]), float(command[1]), samples.append)
         track = self._track(samples)
         detection = self._observe()
         self._steps += 1
         truncated = self._steps >= self.cfg.env.relocate_steps
-        info: dict[str, Any] = {"command": command, "detected": detection is not None}
+        info: dict[str, Any] = {"command": command, "detected": detection is not None,
+                                "base": self._base}
         prev_command, self._command = self._command, command
         if detection is None:
             info.update(s1=math.nan, s2=math.nan, **dict.fromkeys(TERMS, math.nan))
@@ -168,7 +176,12 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         terms = self.reward(self._state, prev_command, command, state, track)
         info.update(s1=state[0], s2=state[1], **{term: getattr(terms, term) for term in TERMS})
         self._state = state
+        self._base = info["base"] = self._base_for(state)
         return state.astype(np.float32), terms.total, False, truncated, info
+
+    def _base_for(self, state: np.ndarray) -> np.ndarray | None:
+        """The residual base's command for the state just observed (None without one)."""
+        return None if self.base is None else self.base.act(tuple(state))
 
     def _track(self, samples: list[Sample]) -> StepTrack:
         """The step's measurements at the log rate from the samples `fly` took (its start and

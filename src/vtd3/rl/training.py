@@ -18,8 +18,10 @@ correction of the PD baseline's command: `command_from_action`).
 `VecCheckNan` stops training on a NaN or inf in an observation, reward or action.
 
 What the actor and the critics see is the paper's state (s1, s2), optionally with the previous
-command appended (`PreviousCommand`, td3.observe_command) and the last few of those stacked
-(SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds the same vector in rollouts.
+command, the previous state, PD's command for the state and a leaky integral of the state
+appended (td3.observe_*), one frame that `Observed` builds with `control.observation.Observer`,
+and the last few of those stacked (SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds
+the same vector in rollouts with the same `Observer`.
 
 SB3's logger records each update round's actor and critic losses (`Training.progress`,
 progress.csv beside training.csv). A tqdm bar over the steps (`StepBar`) shows the training's
@@ -53,7 +55,7 @@ from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
-from vtd3.control.td3 import observed_state_dims
+from vtd3.control.observation import Observer, observed_state_dims
 from vtd3.jobs import atomic_path
 from vtd3.perception.base import PerceptionFactory
 from vtd3.rl.env import VisualTrackingEnv
@@ -116,44 +118,42 @@ class StagedGaussianNoise(ActionNoise):
         """Episode ends do not restart the per-step decay."""
 
 
-class PreviousCommand(gym.ObservationWrapper):
-    """Appends the previous command (vx, vy) / Max to the state: (s1, s2, a1, a2).
+class Observed(gym.Wrapper):
+    """The training env's observation as the actor sees it: the frame `Observer` builds from
+    the states the env returns, the commands it flew (not the actions: they differ where the
+    action is a change or a correction) and its residual base for each state (info `base`).
 
-    The velocity loop lags the setpoint by about a second, so the box alone cannot tell a drone
-    at rest from one about to overshoot; its own last command, which is no sensor reading, can.
-    Zero after a reset, where the drone hovers.
+    The history restarts at every reset, where the drone hovers (no command yet); a step that
+    loses the car ends the episode with the last frame and the command just flown.
     """
 
-    def __init__(self, env: gym.Env) -> None:
+    def __init__(self, env: gym.Env, cfg: Config) -> None:
         super().__init__(env)
-        low, high = env.observation_space.low, env.observation_space.high
-        self.observation_space = gym.spaces.Box(
-            np.concatenate([low, -np.ones(2, np.float32)]),
-            np.concatenate([high, np.ones(2, np.float32)]), dtype=np.float32)
-        self._command = np.zeros(2, np.float32)
+        self.observer = Observer(cfg.td3, cfg.sim.max_speed, cfg.sim.control_period_s)
+        self.observation_space = gym.spaces.Box(*self.observer.bounds, dtype=np.float32)
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
-        self._command = np.zeros(2, np.float32)
-        return super().reset(**kwargs)
+        state, info = self.env.reset(**kwargs)
+        self.observer.restart()
+        return self.observer.see(state, np.zeros(2), info["base"]), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        observation, reward, terminated, truncated, info = self.env.step(action)
-        # The command the env flew, not the action: they differ where the action is its change.
-        self._command = (info["command"] / self.env.unwrapped.max_speed).astype(np.float32)
-        return self.observation(observation), reward, terminated, truncated, info
-
-    def observation(self, observation: np.ndarray) -> np.ndarray:
-        return np.concatenate([observation, self._command]).astype(np.float32)
+        state, reward, terminated, truncated, info = self.env.step(action)
+        if info["detected"]:
+            frame = self.observer.see(state, info["command"], info["base"])
+        else:
+            frame = self.observer.unseen(info["command"])
+        return frame, reward, terminated, truncated, info
 
 
 def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
-    """The training env as the agent sees it: state, optional command, stacked, NaN-checked."""
+    """The training env as the agent sees it: the observed frame, stacked, NaN-checked."""
 
     def make() -> gym.Env:
         env = VisualTrackingEnv(cfg, perception)
         if cfg.td3.warmup == "pd" or cfg.td3.pd_share > 0:
             env = PDDemonstrator(env, cfg)
-        return PreviousCommand(env) if cfg.td3.observe_command else env
+        return Observed(env, cfg)
 
     return VecCheckNan(VecFrameStack(DummyVecEnv([make]), cfg.td3.frame_stack),
                        raise_exception=True)

@@ -31,11 +31,12 @@ S2 = np.linspace(-0.8, 0.8, 81)  # the training placements' -0.75 to +0.78 with 
 
 
 def policy_map(model_path: str | os.PathLike[str], params: TD3Params, max_speed: float,
-               base: PDController | None = None) -> np.ndarray:
+               base: PDController | None = None, period_s: float | None = None) -> np.ndarray:
     """(2, len(S2), len(S1)): the command / Max on each axis over the grid, from a controller
-    reset at each point (previous command zero, stacked frames the same state); `base` is
-    the PD a td3.action residual corrects (`control.td3.residual_base`)."""
-    controller = TD3Controller(model_path, max_speed, params, base)
+    reset at each point (previous command zero, stacked frames those of a drone hovering
+    there); `base` is the PD a td3.action residual corrects (`control.td3.residual_base`),
+    `period_s` the control period a td3.observe_integral integrates over."""
+    controller = TD3Controller(model_path, max_speed, params, base, period_s=period_s)
     out = np.empty((2, len(S2), len(S1)))
     for i, s2 in enumerate(S2):
         for j, s1 in enumerate(S1):
@@ -46,7 +47,8 @@ def policy_map(model_path: str | os.PathLike[str], params: TD3Params, max_speed:
 
 def fig17_policy_map(models: Mapping[int, str | os.PathLike[str]], params: TD3Params,
                      max_speed: float, png: str | os.PathLike[str],
-                     pdf: str | os.PathLike[str], base: PDController | None = None) -> None:
+                     pdf: str | os.PathLike[str], base: PDController | None = None,
+                     period_s: float | None = None) -> None:
     """Draw the policy maps of the seeds' models (keyed by seed)."""
     if not models:
         raise ValueError("Fig. 17 needs at least one trained model")
@@ -54,7 +56,7 @@ def fig17_policy_map(models: Mapping[int, str | os.PathLike[str]], params: TD3Pa
     fig, axes = plt.subplots(2, len(seeds), figsize=(2.6 * len(seeds) + 1.2, 5.2),
                              squeeze=False, sharex=True, sharey=True)
     for col, seed in enumerate(seeds):
-        grid = policy_map(models[seed], params, max_speed, base)
+        grid = policy_map(models[seed], params, max_speed, base, period_s)
         for row, name in enumerate(("vx", "vy")):
             ax = axes[row, col]
             image = ax.pcolormesh(S1, S2, grid[row], cmap="RdBu_r", vmin=-1, vmax=1,
