@@ -101,6 +101,64 @@ def test_temporal_pairs_that_end_an_episode_are_masked():
     assert float(temporal) > 0.0
 
 
+def test_on_the_command_the_temporal_term_is_the_change_of_pd_plus_the_correction():
+    """caps_on command: the observation's last two entries are PD's command / Max here."""
+    model = CapsTD3("MlpPolicy", StateEnv(), caps_temporal=1.0, caps_on_command=((2, 3), 0.5),
+                    device="cpu", seed=0)
+    # PD's 0.8 plus half of a full correction flies Max; -0.2 plus half of 0.5 flies 0.05.
+    flown = model.flown(torch.tensor([[0.0, 0.0, 0.8, -0.2]]), torch.tensor([[1.0, 0.5]]))
+    np.testing.assert_allclose(flown.numpy(), [[1.0, 0.05]], atol=1e-7)
+    rng = np.random.default_rng(1)
+    obs = torch.as_tensor(rng.uniform(-1, 1, (6, 4)), dtype=torch.float32)
+    nxt = torch.as_tensor(rng.uniform(-1, 1, (6, 4)), dtype=torch.float32)
+    dones = torch.tensor([[0.0], [1.0], [0.0], [0.0], [0.0], [0.0]])
+    temporal, _ = model.smoothness(obs, nxt, dones)
+    with torch.no_grad():
+        def command(x):
+            return (x[:, 2:] + 0.5 * model.actor(x)).clamp(-1, 1)
+        step = torch.linalg.vector_norm(command(obs) - command(nxt), dim=1)
+    np.testing.assert_allclose(float(temporal.detach()), float(step[[0, 2, 3, 4, 5]].mean()),
+                               rtol=1e-6)
+
+
+def kicks(model: TD3, n: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    """A fixed batch in which PD's command (the last two entries, / Max) kicks by a std of 0.2
+    between successive states while the state moves by 0.05."""
+    rng = np.random.default_rng(0)
+    obs = rng.uniform(-1, 1, (n, 4)).astype(np.float32)
+    obs[:, 2:] *= 0.4
+    nxt = np.concatenate([np.clip(obs[:, :2] + rng.normal(0, 0.05, (n, 2)), -1, 1),
+                          np.clip(obs[:, 2:] + rng.normal(0, 0.2, (n, 2)), -0.4, 0.4)],
+                         axis=1).astype(np.float32)
+    actions = rng.uniform(-1, 1, (n, 2)).astype(np.float32)
+    rewards = (np.sin(8 * obs[:, 0]) * actions[:, 0] + rng.normal(0, 0.1, n)).astype(np.float32)
+    for i in range(n):
+        model.replay_buffer.add(obs[i:i + 1], nxt[i:i + 1], actions[i:i + 1], rewards[i:i + 1],
+                                np.zeros(1, np.float32), [{}])
+    return obs, nxt
+
+
+def test_caps_on_the_command_cancels_pds_kicks():
+    """The same weight on the correction leaves PD's kicks in the command; on the command the
+    actor learns to answer them, so the command that flies changes far less."""
+    torch.set_num_threads(1)
+    changes = {}
+    for on_command in (None, ((2, 3), 0.5)):
+        torch.manual_seed(0)
+        model = CapsTD3("MlpPolicy", StateEnv(), caps_temporal=1.0, caps_on_command=on_command,
+                        learning_rate=1e-3, batch_size=64, seed=3, device="cpu",
+                        policy_kwargs={"net_arch": [64, 64]})
+        model.set_logger(Logger(folder=None, output_formats=[]))
+        obs, nxt = kicks(model)
+        model.train(gradient_steps=400, batch_size=64)
+        with torch.no_grad():
+            flown = [(torch.from_numpy(x[:, 2:]) + 0.5 * model.actor(torch.from_numpy(x)))
+                     .clamp(-1, 1) for x in (obs, nxt)]
+        changes[on_command is not None] = float(
+            torch.linalg.vector_norm(flown[0] - flown[1], dim=1).mean())
+    assert changes[True] < changes[False] / 3, changes
+
+
 # The stable-baselines3 whose TD3.train CapsTD3.train mirrors, and the SHA-256 of that train()'s
 # normalised source (`normalised` below).
 SB3_MIRRORED = ("2.9.2", "48383b6660ec86a68e3f4f93df8268386b47f597e80c5f43991d168dd4398829")

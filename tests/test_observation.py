@@ -136,12 +136,13 @@ def test_training_and_the_controller_see_the_same_vectors(tmp_path):
     (a fresh flight) and lost cars (an episode end in training, a restart in rollouts)."""
     cfg = config_with(env={"box": "projected", "box_noise": "none", "relocate_steps": 6},
                       td3={"observe_previous_state": True, "observe_base_command": True,
-                           "observe_integral": 0.5, "frame_stack": 2,
+                           "observe_integral": 0.5, "frame_stack": 2, "caps_on": "command",
                            "caps_sigma": EXACT_BOXES_CAPS_SIGMA})
     projected = make_training_perception(cfg, {}, seed=0)
     vec = make_training_env(cfg, lambda flight: Dropping(projected(flight), 11))
     model = build_model(cfg, vec, seed=0)
     assert model.observation_space.shape == (20,)
+    assert model.caps_on_command == ([16, 17], 0.5)  # PD's command in the last frame
     model.save(tmp_path / "model.zip")
     controller = TD3Controller(tmp_path / "model.zip", MAX, cfg.td3, residual_base(cfg),
                                period_s=T)

@@ -12,8 +12,14 @@ two terms to the actor loss:
 episode: SB3's replay buffer stores each transition's own successor (on a truncation the real
 last observation, never the next reset's), and transitions that end in a loss (`dones`) are
 masked out, because their successor is the stale last state, not a state the policy acted in.
-The spatial noise touches the (s1, s2) entries of the observation only (of every stacked frame),
-not the previous command the actor also sees, which has no sensor noise.
+The spatial noise touches the box's readings in the observation only, (s1, s2) and, where it
+is observed, the previous state, of every stacked frame: not the previous command, PD's command
+or the integral the actor may also see, which are no sensor readings of this frame.
+
+With td3.caps_on command (td3.action residual) the temporal term is on the command that flies,
+in units of Max, c(s) = clip(b(s) + max_residual pi(s), -1, 1), b(s) PD's command for the state
+as the observation holds it (td3.observe_base_command), instead of on pi(s): PD's own change
+between two states then costs the actor unless its correction cancels it.
 
 `train` is SB3's TD3 update (clipped double-Q critics with target policy smoothing, a delayed
 actor step and Polyak-averaged targets), its text mirrored with the two terms added to the actor
@@ -37,12 +43,17 @@ class CapsTD3(TD3):
 
     def __init__(self, *args: Any, caps_temporal: float = 0.0, caps_spatial: float = 0.0,
                  caps_sigma: Sequence[float] = (0.0, 0.0), state_dims: Sequence[int] = (0, 1),
+                 caps_on_command: tuple[Sequence[int], float] | None = None,
                  **kwargs: Any) -> None:
+        """`state_dims`: the entries the spatial noise perturbs. `caps_on_command`: where PD's
+        command sits in the observation and max_residual, given to smooth the command that
+        flies (td3.caps_on command) instead of the actor's output."""
         super().__init__(*args, **kwargs)
         self.caps_temporal = caps_temporal
         self.caps_spatial = caps_spatial
-        # The std of the spatial noise on each observation entry: sigma on the state entries
-        # (s1, s2 of every stacked frame), zero on the previous command's.
+        self.caps_on_command = caps_on_command
+        # The std of the spatial noise on each observation entry: sigma on the box's readings
+        # (state_dims, s1 and s2 in turn), zero on every other entry.
         sigma = np.zeros(self.observation_space.shape[0], np.float32)
         for k, dim in enumerate(state_dims):
             sigma[dim] = caps_sigma[k % 2]
@@ -52,14 +63,26 @@ class CapsTD3(TD3):
                    dones: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
         """(L_T, L_S) of the current actor on one batch."""
         actions = self.actor(observations)
+        next_actions = self.actor(next_observations)
+        if self.caps_on_command is None:
+            change = actions - next_actions
+        else:
+            change = self.flown(observations, actions) - self.flown(next_observations,
+                                                                    next_actions)
         keep = 1.0 - dones.view(-1)
-        step = th.linalg.vector_norm(actions - self.actor(next_observations), dim=1)
+        step = th.linalg.vector_norm(change, dim=1)
         temporal = (step * keep).sum() / keep.sum().clamp(min=1.0)
         # The std stays a CPU tensor, so that a model saved from a GPU loads on any host.
         std = self.caps_noise_std.to(observations.device)
         noisy = observations + th.randn_like(observations) * std
         spatial = th.linalg.vector_norm(actions - self.actor(noisy), dim=1).mean()
         return temporal, spatial
+
+    def flown(self, observations: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """The command (in units of Max) that the actor's `actions` fly on `observations`: PD's
+        observed command plus the correction, clipped as `command_from_action` clips it."""
+        base_dims, max_residual = self.caps_on_command
+        return (observations[:, list(base_dims)] + max_residual * actions).clamp(-1.0, 1.0)
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         """SB3's `TD3.train` statement for statement, plus the CAPS terms in the actor loss: SB3

@@ -55,7 +55,7 @@ from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
 from vtd3.control.caps import CapsTD3
-from vtd3.control.observation import Observer, observed_state_dims
+from vtd3.control.observation import Observer, base_command_dims, observed_state_dims
 from vtd3.jobs import atomic_path
 from vtd3.perception.base import PerceptionFactory
 from vtd3.rl.env import VisualTrackingEnv
@@ -243,6 +243,8 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
     if p.caps_temporal > 0 or p.caps_spatial > 0:
         caps = {"caps_temporal": p.caps_temporal, "caps_spatial": p.caps_spatial,
                 "caps_sigma": caps_sigma or (0.0, 0.0), "state_dims": observed_state_dims(p)}
+        if p.caps_on == "command":
+            caps["caps_on_command"] = (base_command_dims(p), p.max_residual)
     guided = p.warmup == "pd" or p.pd_share > 0
     algorithm = {(False, False): TD3, (True, False): CapsTD3, (False, True): PDGuidedTD3,
                  (True, True): PDGuidedCapsTD3}[(bool(caps), guided)]
