@@ -141,7 +141,9 @@ def test_training_and_the_controller_see_the_same_vectors(tmp_path):
     projected = make_training_perception(cfg, {}, seed=0)
     vec = make_training_env(cfg, lambda flight: Dropping(projected(flight), 11))
     model = build_model(cfg, vec, seed=0)
-    assert model.observation_space.shape == (20,)
+    low, high = Observer(cfg.td3, MAX, T).bounds  # the frame's bounds, for both frames
+    np.testing.assert_array_equal(model.observation_space.low, np.tile(low, 2))
+    np.testing.assert_array_equal(model.observation_space.high, np.tile(high, 2))
     assert model.caps_on_command == ([16, 17], 0.5)  # PD's command in the last frame
     model.save(tmp_path / "model.zip")
     controller = TD3Controller(tmp_path / "model.zip", MAX, cfg.td3, residual_base(cfg),

@@ -155,8 +155,15 @@ def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
             env = PDDemonstrator(env, cfg)
         return Observed(env, cfg)
 
-    return VecCheckNan(VecFrameStack(DummyVecEnv([make]), cfg.td3.frame_stack),
-                       raise_exception=True)
+    vec = DummyVecEnv([make])
+    stacked = VecFrameStack(vec, cfg.td3.frame_stack)
+    # SB3 repeats each bound of a frame in place (np.repeat), but lays the frames end to end:
+    # the stacked bounds are the frame's, tiled.
+    frame = vec.observation_space
+    stacked.observation_space = gym.spaces.Box(np.tile(frame.low, cfg.td3.frame_stack),
+                                               np.tile(frame.high, cfg.td3.frame_stack),
+                                               dtype=np.float32)
+    return VecCheckNan(stacked, raise_exception=True)
 
 
 class TrainingLog(BaseCallback):
