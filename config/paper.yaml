@@ -35,6 +35,9 @@ td3:
   policy_steps: 500
   gradient_steps: 500
   observe_command: false
+  observe_previous_state: false
+  observe_base_command: false
+  observe_integral: null
   frame_stack: 1
   action: absolute
   caps_temporal: 0.0

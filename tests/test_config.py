@@ -153,6 +153,8 @@ def test_the_paper_overlay_puts_the_papers_td3_back():
     cfg = load_config(read_yaml(ROOT / "config" / "config.yaml", ROOT / "config" / "paper.yaml"))
     assert (cfg.env.box, cfg.env.moving_fraction) == ("perception", 0.0)
     assert (cfg.td3.observe_command, cfg.td3.frame_stack, cfg.td3.action) == (False, 1, "absolute")
+    assert (cfg.td3.observe_previous_state, cfg.td3.observe_base_command) == (False, False)
+    assert cfg.td3.observe_integral is None
     assert cfg.td3.caps_temporal == cfg.td3.caps_spatial == 0.0
     assert cfg.reward.form == "paper"
 
