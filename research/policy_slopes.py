@@ -86,7 +86,7 @@ def main() -> None:
         model = args.models / args.variant / f"seed{seed}" / "model.zip"
         if not model.is_file():
             raise SystemExit(f"no model {model}: train it with python -m research.td3_variant")
-        grid = policy_map(model, cfg.td3, max_speed, residual_base(cfg))
+        grid = policy_map(model, cfg.td3, max_speed, residual_base(cfg), cfg.sim.control_period_s)
         rows[f"seed {seed}"] = summary(grid, pd, max_speed)
     keys = list(rows["PD"])
     print(f"{args.variant} (td3.action {cfg.td3.action}), m/s; window |s1| <= {WINDOW[0]}, "

@@ -238,7 +238,8 @@ def main() -> None:
     inputs = {"box_noise": args.box_noise}
     controllers = {
         "pd": PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed),
-        "td3": TD3Controller(model, cfg.sim.max_speed, cfg.td3),
+        "td3": TD3Controller(model, cfg.sim.max_speed, cfg.td3,
+                             period_s=cfg.sim.control_period_s),
     }
     print(f"variant {args.variant}, model {model}, {args.episodes} episodes of at most "
           f"{cfg.env.relocate_steps} steps from seed {args.seed}, reward {cfg.reward.form}")
