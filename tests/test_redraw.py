@@ -106,8 +106,8 @@ def test_a_redraw_plans_its_own_jobs_alone(published):
     planned = job_counts(snakemake(published, "-n", *targets))
     assert planned == {"redraw_fig12_tracking": 1, "redraw_fig_bars": 1}
     # `redraw` draws what the published files allow: Fig. 11 (the config's alone), Figs. 12 to
-    # 16 and the tables; not Figs. 8, 10, 17, 18, the claims (checked against PD's front too)
-    # or the ablation, whose files this tree lacks.
+    # 16 and the tables; not Figs. 8, 10, 17, 18, the claims (checked against PD's front too),
+    # the matched table or the ablation, whose files this tree lacks.
     every = job_counts(snakemake(published, "-n", "redraw"))
     assert every == {"redraw": 1, "redraw_fig11_trajectories": 1, "redraw_fig12_tracking": 1,
                      "redraw_fig_bars": 4, "redraw_tables": 1}

@@ -33,6 +33,17 @@ use rule fig10_td3_training as redraw_fig10_td3_training with:
         redrawn(rules.fig10_td3_training.benchmark)
 
 
+use rule fig10_td3_paper_training as redraw_fig10_td3_paper_training with:
+    input:
+        training_csv=[published(p) for p in rules.fig10_td3_paper_training.input.training_csv],
+    output:
+        **redrawn_outputs(rules.fig10_td3_paper_training),
+    log:
+        redrawn(rules.fig10_td3_paper_training.log[0]),
+    benchmark:
+        redrawn(rules.fig10_td3_paper_training.benchmark)
+
+
 use rule fig11_trajectories as redraw_fig11_trajectories with:
     output:
         **redrawn_outputs(rules.fig11_trajectories),
@@ -75,6 +86,17 @@ use rule fig17_policy_map as redraw_fig17_policy_map with:
         redrawn(rules.fig17_policy_map.benchmark)
 
 
+use rule fig17_td3_paper_policy_map as redraw_fig17_td3_paper_policy_map with:
+    input:
+        models=[published(p) for p in rules.fig17_td3_paper_policy_map.input.models],
+    output:
+        **redrawn_outputs(rules.fig17_td3_paper_policy_map),
+    log:
+        redrawn(rules.fig17_td3_paper_policy_map.log[0]),
+    benchmark:
+        redrawn(rules.fig17_td3_paper_policy_map.benchmark)
+
+
 use rule fig18_pd_front as redraw_fig18_pd_front with:
     input:
         front=published(rules.fig18_pd_front.input.front),
@@ -85,6 +107,18 @@ use rule fig18_pd_front as redraw_fig18_pd_front with:
         redrawn(rules.fig18_pd_front.log[0]),
     benchmark:
         redrawn(rules.fig18_pd_front.benchmark)
+
+
+use rule matched as redraw_matched with:
+    input:
+        front=published(rules.matched.input.front),
+        metrics_csv=published(rules.matched.input.metrics_csv),
+    output:
+        **redrawn_outputs(rules.matched),
+    log:
+        redrawn(rules.matched.log[0]),
+    benchmark:
+        redrawn(rules.matched.benchmark)
 
 
 use rule tables as redraw_tables with:

@@ -15,6 +15,7 @@ def redrawn_outputs(study_rule):
 REDRAW_RULES = {
     "redraw_fig08_detector_training": "png",
     "redraw_fig10_td3_training": "png",
+    "redraw_fig10_td3_paper_training": "png",
     "redraw_fig11_trajectories": "png",
     "redraw_fig12_tracking": "png",
     "redraw_fig_bars": "png",
@@ -22,6 +23,8 @@ REDRAW_RULES = {
     "redraw_tables": "summary_md",
     "redraw_claims_check": "csv",
     "redraw_fig17_policy_map": "png",
+    "redraw_fig17_td3_paper_policy_map": "png",
+    "redraw_matched": "md",
     "redraw_ablation_perception": "md",
 }
 
