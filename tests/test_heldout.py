@@ -26,7 +26,8 @@ def legs(waypoints) -> np.ndarray:
 def test_heldout_are_configured_and_never_evaluated(cfg):
     assert cfg.heldout == ("circle", "polyline")
     assert not set(cfg.heldout) & set(cfg.evaluate)
-    assert "pd_tuned" in cfg.controllers
+    # Every controller of the study flies them, the paper's TD3 included.
+    assert {"pd", "td3", "td3_paper"} <= set(cfg.controllers)
 
 
 @pytest.mark.parametrize("name", ["circle", "polyline"])
