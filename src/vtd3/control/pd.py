@@ -30,13 +30,18 @@ import numpy as np
 
 from vtd3.config import PDParams
 
+# vx follows +s1 (car right of centre), vy follows -s2 (box too small: car too far).
+SIGNS = np.array([1.0, -1.0])
 
-class PDController:
-    def __init__(self, params: PDParams, period_s: float, max_speed: float) -> None:
-        self.kp = np.array(params.kp) * np.array([1.0, -1.0])
-        self.kd = np.array(params.kd) * np.array([1.0, -1.0])
-        self.lost_target = params.lost_target
-        self.beta = np.array(params.beta, dtype=float)
+
+class StateFeedback:
+    """What a classical controller on (s1, s2) does around its law (PD's here, PI's in pi.py):
+    the lost-target policy (`hover` commands zero, `hold` keeps the last command), the previous
+    state forgotten after a loss so that a difference restarts instead of spanning the gap, and
+    the last command kept, which the law may read (PD's low-pass, PI's velocity form)."""
+
+    def __init__(self, lost_target: str, period_s: float, max_speed: float) -> None:
+        self.lost_target = lost_target
         self.period = period_s
         self.max_speed = max_speed
         self.reset()
@@ -52,13 +57,29 @@ class PDController:
                 self._last = np.zeros(2)
             return self._last.copy()
         s = np.asarray(state, dtype=float)
-        ds = np.zeros(2) if self._prev is None else (s - self._prev) / self.period
-        self._prev = s
+        prev, self._prev = self._prev, s
+        self._last = self.command(s, prev)
+        return self._last.copy()
+
+    def command(self, s: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
+        """The law's command for state `s` after `prev` (None: the first state, or the first
+        after a loss)."""
+        raise NotImplementedError
+
+
+class PDController(StateFeedback):
+    def __init__(self, params: PDParams, period_s: float, max_speed: float) -> None:
+        self.kp = np.array(params.kp) * SIGNS
+        self.kd = np.array(params.kd) * SIGNS
+        self.beta = np.array(params.beta, dtype=float)
+        super().__init__(params.lost_target, period_s, max_speed)
+
+    def command(self, s: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
+        ds = np.zeros(2) if prev is None else (s - prev) / self.period
         command = np.clip(self.kp * s + self.kd * ds, -self.max_speed, self.max_speed)
         if self.beta.any():  # exactly PD's command where there is no filter
             command = self.beta * self._last + (1.0 - self.beta) * command
-        self._last = command
-        return self._last.copy()
+        return command
 
 
 class GainsFileError(ValueError):

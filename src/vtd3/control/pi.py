@@ -24,33 +24,16 @@ from __future__ import annotations
 import numpy as np
 
 from vtd3.config import PIParams
-
-# vx follows +s1 (car right of centre), vy follows -s2 (box too small: car too far).
-SIGNS = np.array([1.0, -1.0])
+from vtd3.control.pd import SIGNS, StateFeedback
 
 
-class PIController:
+class PIController(StateFeedback):
     def __init__(self, params: PIParams, period_s: float, max_speed: float) -> None:
         self.kp = np.array(params.kp) * SIGNS
         self.ki = np.array(params.ki) * SIGNS
-        self.lost_target = params.lost_target
-        self.period = period_s
-        self.max_speed = max_speed
-        self.reset()
+        super().__init__(params.lost_target, period_s, max_speed)
 
-    def reset(self) -> None:
-        self._prev: np.ndarray | None = None
-        self._last = np.zeros(2)
-
-    def act(self, state: tuple[float, float] | None) -> np.ndarray:
-        if state is None:
-            self._prev = None
-            if self.lost_target == "hover":
-                self._last = np.zeros(2)
-            return self._last.copy()
-        s = np.asarray(state, dtype=float)
-        change = np.zeros(2) if self._prev is None else s - self._prev
-        self._prev = s
+    def command(self, s: np.ndarray, prev: np.ndarray | None) -> np.ndarray:
+        change = np.zeros(2) if prev is None else s - prev
         step = self.ki * s * self.period + self.kp * change
-        self._last = np.clip(self._last + step, -self.max_speed, self.max_speed)
-        return self._last.copy()
+        return np.clip(self._last + step, -self.max_speed, self.max_speed)
