@@ -38,6 +38,7 @@ td3:
   observe_previous_state: false
   observe_base_command: false
   observe_integral: null
+  privileged_critic: false
   frame_stack: 1
   action: absolute
   caps_temporal: 0.0

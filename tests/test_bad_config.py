@@ -91,6 +91,9 @@ BAD_CONFIGS: list[tuple[str, str, str]] = [
     ("caps-on-command-without-temporal",
      "td3: {caps_on: command, observe_base_command: true, caps_temporal: 0.0}", "td3/caps_on"),
     ("integral-that-never-leaks", "td3: {observe_integral: 1.0}", "td3/observe_integral"),
+    ("privileged-critic-car-faster-than-max",
+     "{td3: {privileged_critic: true}, env: {leg_length: [20.0, 80.0]}}",
+     "td3/privileged_critic"),
     ("near-beyond-far-state", "reward: {near_s1: 2.0}", "reward/near_s1"),
     ("losing-the-car-pays", "reward: {lost_target: -100}", "reward/lost_target"),
     ("losing-the-car-pays-privileged", "reward: {form: privileged}", "reward/lost_target"),
@@ -208,7 +211,7 @@ LOAD_CONFIG_ONLY = {
     "caps-on-command-without-base", "caps-on-command-without-temporal",
     "integral-that-never-leaks", "near-beyond-far-state", "losing-the-car-pays",
     "losing-the-car-pays-privileged", "losing-the-car-pays-x-weight", "losing-the-car-pays-jerk",
-    "gpu-with-cpu-runtime",
+    "gpu-with-cpu-runtime", "privileged-critic-car-faster-than-max",
 }
 DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 

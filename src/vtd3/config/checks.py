@@ -462,8 +462,9 @@ def check_pd_search(cfg: Mapping[str, Any]) -> None:
 def check_td3(cfg: Mapping[str, Any]) -> None:
     """A training with steps, a minibatch the replay buffer can hold, an actor that sees the
     command it changes, a base command observed only where there is one, CAPS on the command
-    only where its PD part can be read from the observation and a weight prices it, and a
-    spatial CAPS noise that can be found."""
+    only where its PD part can be read from the observation and a weight prices it, a spatial
+    CAPS noise that can be found, and privileged critics whose relative velocity stays within
+    its bounds."""
     td3 = cfg["td3"]
     if td3["random_steps"] + td3["noise_steps"] + td3["policy_steps"] < 1:
         raise _err(("td3",), "the three training stages add up to 0 steps")
@@ -493,6 +494,18 @@ def check_td3(cfg: Mapping[str, Any]) -> None:
                    "null takes the spatial CAPS noise from the fitted detector box noise, which "
                    "needs env.box: projected and env.box_noise: detector; give the std of s1 "
                    "and s2 as a pair instead")
+    if td3["privileged_critic"] and cfg["env"]["moving_fraction"] > 0:
+        vehicle, longest = cfg["vehicle"], cfg["env"]["leg_length"][1]
+        cruise = longest / (vehicle["segment_s"] - vehicle["accel_s"])
+        max_speed = cfg["sim"]["max_speed"]
+        if cruise > max_speed:
+            raise _err(("td3", "privileged_critic"),
+                       f"the critics see the car's velocity relative to the drone over "
+                       f"sim.max_speed, within [-2, 2] for a car no faster than the drone, and "
+                       f"env.leg_length's longest leg ({longest:g} m in a "
+                       f"{vehicle['segment_s']:g} s segment) drives at {cruise:.3g} m/s, above "
+                       f"sim.max_speed ({max_speed:g} m/s): shorten env.leg_length or set "
+                       "td3.privileged_critic: false")
 
 
 def check_reward(cfg: Mapping[str, Any]) -> None:

@@ -17,6 +17,9 @@ VecFrameStack in training, `TD3Controller` in rollouts). The history restarts at
 after a loss, where training starts a new episode: s_t-1 is then s_t (the drone at rest, as
 PD's derivative restarts) and I_t-1 zero. The state enters as the float32 the actor reads, so
 a float64 state gives the frame its float32 observation gives.
+
+With td3.privileged_critic the training observation has one more block after the stacked frames,
+the critics' alone (`control.asymmetric`): no frame here holds it, and the actor never reads it.
 """
 
 from __future__ import annotations
@@ -40,6 +43,11 @@ def frame_parts(params: TD3Params) -> tuple[str, ...]:
              "base_command": params.observe_base_command,
              "integral": params.observe_integral is not None}
     return tuple(part for part in PARTS if asked[part])
+
+
+def observation_size(params: TD3Params) -> int:
+    """How many numbers the actor sees: td3.frame_stack frames of two per part."""
+    return 2 * len(frame_parts(params)) * params.frame_stack
 
 
 def _dims(params: TD3Params, parts: tuple[str, ...], frames: range) -> list[int]:

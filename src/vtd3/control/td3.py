@@ -9,7 +9,9 @@ through the same function, so a policy flies in rollouts exactly as it was train
 What the actor sees is the paper's state (s1, s2) and the parts td3.observe_* append, one
 frame that `control.observation.Observer` builds, the last few of those stacked
 (td3.frame_stack); `TD3Controller` builds the vector that training's wrappers built
-(`vtd3.rl.training`), with the same `Observer` fed the same history.
+(`vtd3.rl.training`), with the same `Observer` fed the same history. A policy trained with
+td3.privileged_critic flies from that vector too: its actor drops the critics' block
+(`control.asymmetric`), which a rollout fills with zeros.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import numpy as np
 from stable_baselines3 import TD3
 
 from vtd3.config import Config, TD3Params
-from vtd3.control.observation import Observer, frame_parts
+from vtd3.control.asymmetric import PRIVILEGED_SIZE
+from vtd3.control.observation import Observer, frame_parts, observation_size
 from vtd3.control.pd import PDController
 
 
@@ -99,9 +102,11 @@ class TD3Controller:
     The actor sees what it saw in training (`params` = cfg.td3): the frame `Observer` builds
     from the states seen, the commands flown and PD's command for each state (`base`'s), the
     last `frame_stack` of those oldest first and zeros before the first (VecFrameStack's
-    layout). After a loss the stack and the history restart as at an episode start, since
-    training ends an episode there. When perception reports no target, `lost_target` decides
-    as for the PD baseline: `hover` commands zero velocity, `hold` keeps the last command.
+    layout), then, for a policy trained with td3.privileged_critic, zeros where its critics saw
+    the privileged block (its actor drops them; no rollout knows the truth). After a loss the
+    stack and the history restart as at an episode start, since training ends an episode
+    there. When perception reports no target, `lost_target` decides as for the PD baseline:
+    `hover` commands zero velocity, `hold` keeps the last command.
     With td3.action residual the actor corrects `base`, the PD baseline
     (`env.residual_base`), which sees every state the actor sees, as in training. `period_s`
     is the control period, which td3.observe_integral integrates over. The actor runs on
@@ -120,13 +125,15 @@ class TD3Controller:
         self.params = params
         self.lost_target = params.lost_target
         self.observer = Observer(params, max_speed, period_s)
-        size = self.observer.size * params.frame_stack
-        if self.model.observation_space.shape != (size,):
+        self._unknown = np.zeros(PRIVILEGED_SIZE if params.privileged_critic else 0, np.float32)
+        size = observation_size(params)
+        if self.model.observation_space.shape != (size + self._unknown.size,):
             raise ModelFileError(
                 f"TD3 model file {model_path} observes {self.model.observation_space.shape[0]} "
                 f"numbers, but td3.frame_stack={params.frame_stack} frames of "
-                f"({', '.join(frame_parts(params))}) make {size} (td3.observe_command="
-                f"{params.observe_command}, observe_previous_state="
+                f"({', '.join(frame_parts(params))}) make {size} and "
+                f"td3.privileged_critic={params.privileged_critic} adds {self._unknown.size} "
+                f"(td3.observe_command={params.observe_command}, observe_previous_state="
                 f"{params.observe_previous_state}, observe_base_command="
                 f"{params.observe_base_command}, observe_integral={params.observe_integral}): "
                 "it was trained with other settings"
@@ -138,7 +145,7 @@ class TD3Controller:
         the frame of a drone that has hovered at that state (`Observer.settle`: the policy
         map's steady point, where a zero history would read as a jump of the state)."""
         self._last = np.zeros(2)
-        self._stack = np.zeros(self.model.observation_space.shape, dtype=np.float32)
+        self._stack = np.zeros(observation_size(self.params), dtype=np.float32)
         self.observer.restart()
         if self.base is not None:
             self.base.reset()
@@ -152,7 +159,8 @@ class TD3Controller:
 
     @property
     def observation(self) -> np.ndarray:
-        """What the actor saw on the last `act`: the vector its critic scores too."""
+        """What the actor saw on the last `act`: the vector its critic scores too, but for the
+        privileged block a td3.privileged_critic's critics also read, which no rollout knows."""
         return self._stack.copy()
 
     def flew(self, command: np.ndarray) -> None:
@@ -173,6 +181,7 @@ class TD3Controller:
         size = self.observer.size
         self._stack = np.roll(self._stack, -size)
         self._stack[-size:] = self.observer.see(state, self._last, base)
-        action, _ = self.model.predict(self._stack, deterministic=True)
+        action, _ = self.model.predict(np.concatenate([self._stack, self._unknown]),
+                                       deterministic=True)
         self._last = command_from_action(action, self._last, self.max_speed, self.params, base)
         return self._last.copy()

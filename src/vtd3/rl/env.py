@@ -12,6 +12,10 @@ Eqs. (9)-(12), the dense form or the privileged one (`rl/reward.py`). Its terms 
 metrics' units take what only the simulator knows, the drone's measured velocity and the car's
 true position at the log rate over the step (`StepTrack`, from `Flight.fly`'s samples): they go
 into the reward alone, never into the observation, so the actor sees the box whatever pays.
+The info of every reset and step also holds `privileged`, the truth at its end as the critics
+of td3.privileged_critic see it (`control.asymmetric.privileged_state`: the true offsets to the
+car and its velocity relative to the drone); only training's critic wrapper reads it
+(`rl.privileged`), so it never reaches the actor's observation either.
 
 Episodes. The paper moves the car to a new random place in the drone's field of view every 100
 steps. Here one placement is one episode: `reset` puts the drone back at its (jittered) start,
@@ -54,6 +58,7 @@ import gymnasium as gym
 import numpy as np
 
 from vtd3.config import Config, Trajectory
+from vtd3.control.asymmetric import privileged_state
 from vtd3.control.observation import STATE_HIGH, STATE_LOW
 from vtd3.control.td3 import command_from_action, residual_base
 from vtd3.ground import GROUND_CENTRE, GROUND_HALF_SIZE
@@ -152,7 +157,8 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
             self.base.reset()
         self._base = self._base_for(self._state)
         self._steps = 0
-        info = {"car": car, "s1": self._state[0], "s2": self._state[1], "base": self._base}
+        info = {"car": car, "s1": self._state[0], "s2": self._state[1], "base": self._base,
+                "privileged": self._privileged(self.flight.sample())}
         return self._state.astype(np.float32), info
 
     def step(
@@ -162,12 +168,13 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
                                       self._base)
         samples: list[Sample] = []
         self.flight.fly(float(command[0]), float(command[1]), samples.append)
-        track = self._track(samples)
+        end = self.flight.sample()
+        track = self._track(samples, end)
         detection = self._observe()
         self._steps += 1
         truncated = self._steps >= self.cfg.env.relocate_steps
         info: dict[str, Any] = {"command": command, "detected": detection is not None,
-                                "base": self._base}
+                                "base": self._base, "privileged": self._privileged(end)}
         prev_command, self._command = self._command, command
         if detection is None:
             info.update(s1=math.nan, s2=math.nan, **dict.fromkeys(TERMS, math.nan))
@@ -183,11 +190,18 @@ class VisualTrackingEnv(gym.Env[np.ndarray, np.ndarray]):
         """The residual base's command for the state just observed (None without one)."""
         return None if self.base is None else self.base.act(tuple(state))
 
-    def _track(self, samples: list[Sample]) -> StepTrack:
+    def _privileged(self, sample: Sample) -> np.ndarray:
+        """The truth at `sample` as td3.privileged_critic's critics see it."""
+        car, drone = sample.car, sample.drone
+        gap = (car.x - drone.position[0], car.y - drone.position[1])
+        relative = (car.speed * math.cos(car.yaw) - drone.velocity[0],
+                    car.speed * math.sin(car.yaw) - drone.velocity[1])
+        return privileged_state(gap, relative, self.cfg.sim.desired_distance, self.max_speed)
+
+    def _track(self, samples: list[Sample], end: Sample) -> StepTrack:
         """The step's measurements at the log rate from the samples `fly` took (its start and
-        every log period after) and the flight's end; keeps the velocity of the last sample,
+        every log period after) and the flight's `end`; keeps the velocity of the last sample,
         which is the one before the next step."""
-        end = self.flight.sample()
         velocity = [self._velocity_before, *(s.drone.velocity[:2] for s in (*samples, end))]
         gap = [(s.car.x - s.drone.position[0], s.car.y - s.drone.position[1])
                for s in (*samples[1:], end)]

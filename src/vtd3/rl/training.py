@@ -21,7 +21,10 @@ What the actor and the critics see is the paper's state (s1, s2), optionally wit
 command, the previous state, PD's command for the state and a leaky integral of the state
 appended (td3.observe_*), one frame that `Observed` builds with `control.observation.Observer`,
 and the last few of those stacked (SB3 VecFrameStack, td3.frame_stack); `TD3Controller` builds
-the same vector in rollouts with the same `Observer`.
+the same vector in rollouts with the same `Observer`. With td3.privileged_critic the critics
+also see the truth the simulator knows (`VecPrivileged` appends it after the stacked frames) and
+the actor's view drops it (`control.asymmetric.AsymmetricTD3Policy`), so the actor's inputs, and
+every rollout's, are the same box-only vector.
 
 SB3's logger records each update round's actor and critic losses (`Training.progress`,
 progress.csv beside training.csv). A tqdm bar over the steps (`StepBar`) shows the training's
@@ -54,12 +57,19 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecEnv, V
 from tqdm import tqdm
 
 from vtd3.config import Config, TD3Params
+from vtd3.control.asymmetric import AsymmetricTD3Policy
 from vtd3.control.caps import CapsTD3
-from vtd3.control.observation import Observer, base_command_dims, observed_state_dims
+from vtd3.control.observation import (
+    Observer,
+    base_command_dims,
+    observation_size,
+    observed_state_dims,
+)
 from vtd3.jobs import atomic_path
 from vtd3.perception.base import PerceptionFactory
 from vtd3.rl.env import VisualTrackingEnv
 from vtd3.rl.pd_guided import PDDemonstrator, PDGuidedCapsTD3, PDGuidedTD3
+from vtd3.rl.privileged import VecPrivileged
 from vtd3.rl.reward import TERMS
 
 LOG_COLUMNS = ["step", "stage", "episode", "reward", *TERMS, "s1", "s2", "action_vx",
@@ -147,7 +157,8 @@ class Observed(gym.Wrapper):
 
 
 def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
-    """The training env as the agent sees it: the observed frame, stacked, NaN-checked."""
+    """The training env as the agent sees it: the observed frame, stacked, the critics'
+    privileged block after it where td3.privileged_critic asks for it, NaN-checked."""
 
     def make() -> gym.Env:
         env = VisualTrackingEnv(cfg, perception)
@@ -163,7 +174,8 @@ def make_training_env(cfg: Config, perception: PerceptionFactory) -> VecEnv:
     stacked.observation_space = gym.spaces.Box(np.tile(frame.low, cfg.td3.frame_stack),
                                                np.tile(frame.high, cfg.td3.frame_stack),
                                                dtype=np.float32)
-    return VecCheckNan(stacked, raise_exception=True)
+    seen = VecPrivileged(stacked) if cfg.td3.privileged_critic else stacked
+    return VecCheckNan(seen, raise_exception=True)
 
 
 class TrainingLog(BaseCallback):
@@ -242,7 +254,8 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
     """SB3 TD3 with the paper's Table 2 (and SB3's TD3 defaults where the paper says nothing) on
     torch `device`; `CapsTD3` when a CAPS weight is set, with `caps_sigma` the std of its noise
     on (s1, s2); either with the PD baseline in the behaviour policy where td3.warmup is pd or
-    td3.pd_share is set."""
+    td3.pd_share is set; with td3.privileged_critic an actor that sees the leading
+    `observation_size` entries alone."""
     p = cfg.td3
     noise_seed, share_seed = np.random.SeedSequence(seed).spawn(2)
     noise_rng = np.random.default_rng(noise_seed)
@@ -255,8 +268,14 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
     guided = p.warmup == "pd" or p.pd_share > 0
     algorithm = {(False, False): TD3, (True, False): CapsTD3, (False, True): PDGuidedTD3,
                  (True, True): PDGuidedCapsTD3}[(bool(caps), guided)]
+    # torch's fused Adam: one kernel per tensor instead of a loop of small ops each, which on
+    # networks this small is a share of every gradient step (docs/performance.md).
+    policy = {"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU,
+              "optimizer_kwargs": {"fused": True}}
+    if p.privileged_critic:
+        policy["actor_dims"] = observation_size(p)
     model = algorithm(
-        "MlpPolicy",
+        AsymmetricTD3Policy if p.privileged_critic else "MlpPolicy",
         env,
         learning_rate=p.learning_rate,
         buffer_size=p.buffer_size,
@@ -270,10 +289,7 @@ def build_model(cfg: Config, env: VecEnv, seed: int,
         policy_delay=p.policy_delay,
         target_policy_noise=p.target_policy_noise,
         target_noise_clip=p.target_noise_clip,
-        # torch's fused Adam: one kernel per tensor instead of a loop of small ops each, which
-        # on networks this small is a share of every gradient step (docs/performance.md).
-        policy_kwargs={"net_arch": list(p.net_arch), "activation_fn": torch.nn.ReLU,
-                       "optimizer_kwargs": {"fused": True}},
+        policy_kwargs=policy,
         seed=seed,
         device=device,
         **caps,
