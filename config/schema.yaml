@@ -312,6 +312,27 @@ properties:
         default: [0.0, 0.6]
         description: "Low-pass factors of the family (pd.beta: a_t = beta a_t-1 + (1 - beta) PD(s_t)); 0 is PD's command unfiltered."
 
+  pi_front:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "PI's accuracy-smoothness front on each axis, found as PD's is (src/vtd3/analysis/front.py; not in rule all, target results/tables/pi_vs_pd.md): a family of velocity-form PIs (controller pi), every combination of kp and ki below, the same on both axes, the rest the config's `pi`, each flown with the study's perception on every evaluation trajectory at the first seed (one job per member, 4 rollouts of about 20 s each). Its points are results/pi_front/point{i}.json and results/tables/pi_front.csv; each member on its front is compared with PD's front at equal smoothness and at equal accuracy (results/tables/pi_vs_pd.csv), what integral action alone buys over a PD. Not in the paper."
+    properties:
+      kp:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [10.0, 20.0, 40.0]
+        description: "Proportional gains of the family (m/s per unit of s1, s2, on the state's change), the hand PD's and pi's kp (20) among them: the middle of PD's front (kp 10 to 80), since the integral adds the stiffness at low frequency that a PD buys with kp."
+      ki:
+        type: array
+        items: {type: number, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [2.0, 5.0, 15.0]
+        description: "Integral gains of the family (m/s per unit of s per second), pi's ki (5) among them. The loop is about critically damped at ki = kp^2 / 4 in metres (pi.ki), about 1.2, 5 and 19 for kp 10, 20 and 40 at 40 m: so each kp is flown below, near and above its critical ki, from a slow integral (damping ratio 3) to a ringing one (0.3). 0 would make a member a P on the state's change."
+
   report:
     type: object
     additionalProperties: false

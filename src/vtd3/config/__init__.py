@@ -15,6 +15,7 @@ from vtd3.config.model import (
     PDFrontParams,
     PDParams,
     PDSearchParams,
+    PIFrontParams,
     PIParams,
     PX4Params,
     ReportParams,
@@ -37,7 +38,7 @@ from vtd3.config.recipes import TD3_CONTROLLERS, recipe_config
 __all__ = [
     "ConfigError", "AblationParams", "CameraParams", "Config", "DatasetParams",
     "DetectorParams", "DroneParams", "EnvParams", "load_config", "merge", "PDFrontParams",
-    "PDParams", "PDSearchParams", "PIParams", "PX4Params", "read_yaml",
+    "PDParams", "PDSearchParams", "PIFrontParams", "PIParams", "PX4Params", "read_yaml",
     "ReportParams", "RewardParams", "recipe_config", "SCHEMA_PATH", "SimParams",
     "TD3_CONTROLLERS", "TD3Params", "TD3PaperParams", "TrackerParams", "Trajectory", "validate",
     "validate_schema", "VehicleParams", "Wall",
