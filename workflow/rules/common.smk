@@ -4,7 +4,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
-from vtd3.analysis.front import front_family  # noqa: E402
+from vtd3.analysis.front import FAMILIES, PD_FRONT, PI_FRONT, front_family  # noqa: E402
 from vtd3.config import TD3_CONTROLLERS, load_config, recipe_config  # noqa: E402
 from vtd3.perception import DETECTOR_PERCEPTIONS  # noqa: E402
 from vtd3.perception.export import model_path  # noqa: E402
@@ -42,14 +42,26 @@ def all_rollouts():
     )
 
 
-# PD's front (src/vtd3/analysis/front.py): one point per member of the pd_front family, flown at
-# the first seed.
+# The fronts (src/vtd3/analysis/front.py): one point per member of a family, PD's (pd_front) or a
+# PI's (pi_front), flown at the first seed.
 FRONT_SEED = SEEDS[0]
-FRONT_SIZE = len(front_family(CFG))
 
 
-def front_points():
-    return expand(f"{RESULTS}/pd_front/point{{point}}.json", point=range(FRONT_SIZE))
+def front_members(family=PD_FRONT):
+    return range(len(front_family(CFG, family)))
+
+
+def front_points(family=PD_FRONT):
+    return expand(f"{RESULTS}/{family.section}/point{{point}}.json", point=front_members(family))
+
+
+def front_settings(wildcards):
+    """What a point of the family `wildcards.family` depends on beyond its gains (the family's
+    lists, its controller's section, the loop), so that Snakemake flies it again when one
+    changes."""
+    family = FAMILIES[wildcards.family]
+    return {key: CFG.raw[key] for key in (family.section, family.controller, "sim", "camera",
+                                          "drone", "px4", "vehicle", "tracker")}
 
 
 def all_metrics():

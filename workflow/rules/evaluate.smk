@@ -44,40 +44,46 @@ rule metrics:
         "../scripts/metrics.py"
 
 
-# PD's front on each axis (src/vtd3/analysis/front.py): one job per member of the pd_front family,
-# flown on every evaluation trajectory with the study's perception at the first seed.
+# A family's front on each axis (src/vtd3/analysis/front.py): one job per member, flown on every
+# evaluation trajectory with the study's perception at the first seed. PD's (pd_front) is in rule
+# all; a PI's (pi_front) is the same rules on its own family, built for results/tables/pi_vs_pd.md.
 rule pd_front_point:
     input:
         unpack(perception_inputs),
     output:
-        json=f"{RESULTS}/pd_front/point{{point}}.json",
+        json=f"{RESULTS}/{{family}}/point{{point}}.json",
     log:
-        f"{RESULTS}/logs/pd_front/point{{point}}.log",
+        f"{RESULTS}/logs/{{family}}/point{{point}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/pd_front/point{{point}}.tsv"
+        f"{RESULTS}/benchmarks/{{family}}/point{{point}}.tsv"
     wildcard_constraints:
+        family=PD_FRONT.section,
         point=r"\d+",
     threads: 1
     resources:
         mem_mb=job_mem_mb,
-        runtime=pd_front_runtime,
-        gpu=lambda wildcards: gpu_ask(["pd"], CFG.perception),
+        runtime=front_point_runtime,
+        gpu=lambda wildcards: gpu_ask([FAMILIES[wildcards.family].controller], CFG.perception),
     conda:
         "../envs/vtd3.yaml"
     params:
         perception=CFG.perception,
         trajectories=TRAJECTORIES,
         seed=FRONT_SEED,
-        # What a point depends on beyond its gains, so that Snakemake flies it again.
-        settings={key: CFG.raw[key] for key in ("pd_front", "pd", "sim", "camera", "drone",
-                                                "px4", "vehicle", "tracker")},
+        settings=front_settings,
     script:
-        "../scripts/pd_front_point.py"
+        "../scripts/front_point.py"
+
+
+use rule pd_front_point as pi_front_point with:
+    wildcard_constraints:
+        family=PI_FRONT.section,
+        point=r"\d+",
 
 
 rule pd_front:
     input:
-        points=front_points(),
+        points=front_points(PD_FRONT),
     output:
         csv=report(
             f"{RESULTS}/tables/front.csv",
@@ -96,4 +102,15 @@ rule pd_front:
     conda:
         "../envs/vtd3.yaml"
     script:
-        "../scripts/pd_front.py"
+        "../scripts/front_table.py"
+
+
+use rule pd_front as pi_front with:
+    input:
+        points=front_points(PI_FRONT),
+    output:
+        csv=f"{RESULTS}/tables/pi_front.csv",
+    log:
+        f"{RESULTS}/logs/pi_front/front.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/pi_front/front.tsv"

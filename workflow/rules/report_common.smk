@@ -158,7 +158,8 @@ def job_cost_inputs(wildcards):
             single.append("fit_box_noise")
     if "pd_tuned" in CONTROLLERS:
         single.append("tune_pd")
-    costs["pd_front_point"] = expand(rules.pd_front_point.benchmark, point=range(FRONT_SIZE))
+    costs["pd_front_point"] = expand(rules.pd_front_point.benchmark, family=PD_FRONT.section,
+                                     point=front_members())
     single.append("pd_front")
     single += ["matched"] if TD3_RUN else []
     if "ablation_perception" in built_optional_tables():

@@ -198,7 +198,8 @@ def tune_pd_runtime(wildcards, attempt):
     return _minutes(search.trials * search.paths * tuning_steps() * step, attempt)
 
 
-def pd_front_runtime(wildcards, attempt):
-    """One member of PD's front: a rollout on every evaluation trajectory with the perception."""
+def front_point_runtime(wildcards, attempt):
+    """One member of a front (PD's or a PI's): a rollout on every evaluation trajectory with the
+    perception."""
     step = PHYSICS_S + _perception_step_s(CFG.perception)
     return _minutes(sum(rollout_steps(t) for t in TRAJECTORIES) * step, attempt)

@@ -1,5 +1,5 @@
-"""Snakemake job: PD's front on each axis from the family's point files
--> results/tables/front.csv"""
+"""Snakemake job: a family's front on each axis from its point files (the points say which
+family) -> results/tables/front.csv (PD's) or pi_front.csv (a PI's)"""
 
 from vtd3.analysis.front import front_table
 from vtd3.jobs import atomic_path, job_log

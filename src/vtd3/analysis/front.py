@@ -1,5 +1,5 @@
 """PD's accuracy-smoothness front on each axis: the family of PDs behind Fig. 18 and the matched
-comparison (matched.py).
+comparison (matched.py); and a PI's front, found the same way (pi_vs_pd.py).
 
 The paper gives no PD gains, so one PD is one point of a trade-off, not "PD": a stiffer PD
 tracks closer and jitters more. A TD3 policy is better than PD only where it tracks closer than
@@ -23,6 +23,12 @@ jitter than any member shows) every member qualifies, so it stays at the family'
 beyond its softest point (more error than any member shows) it stays at the family's least
 jitter. Only smoother than its softest point and closer than its stiffest is it unknown, and
 `error_at` and `jitter_at` say NaN there rather than extrapolate.
+
+A velocity-form PI (control/pi.py) gets a front of its own the same way (config `pi_front`: every
+combination of its kp and ki), so that it is compared with PD's as a family, not as one gain set.
+A `Family` says what tells the two apart: the config sections a member is built from and the
+gains its point file and its table name. Everything past the gains (the envelope, its
+interpolation) is the same code for both.
 """
 
 from __future__ import annotations
@@ -41,7 +47,7 @@ import pandas as pd
 
 from vtd3.analysis.metrics import tracking_metrics
 from vtd3.config import Config, PDParams, PIParams
-from vtd3.control.pd import GainsFileError, PDController, gains_of
+from vtd3.control.pd import GainsFileError, PDController, gain_pair
 from vtd3.control.pi import PIController
 from vtd3.jobs import read_checked_csv
 
@@ -50,17 +56,40 @@ if TYPE_CHECKING:
 
 # Each axis's error and jitter metric, and its jerk beside them (Fig. 18 and front.csv).
 AXES = {"x": ("Xdif", "JvX", "JrmsX"), "y": ("Ydif", "JvY", "JrmsY")}
-FRONT_COLUMNS = ("point", "kp", "kd", "beta", "seed", "trajectory", "axis", "error", "jitter",
-                 "jerk", "on_front")
 
 
-def front_family(cfg: Config) -> list[PDParams]:
-    """The family's members, the config's `pd` with each (kp, kd, beta) of pd_front's lists,
-    the same on both axes, kp-major (member i of kp k, kd d, beta b is
-    ((k * n_kd) + d) * n_beta + b)."""
-    family = cfg.pd_front
-    return [dataclasses.replace(cfg.pd, kp=(kp, kp), kd=(kd, kd), beta=(beta, beta))
-            for kp, kd, beta in itertools.product(family.kp, family.kd, family.beta)]
+@dataclasses.dataclass(frozen=True)
+class Family:
+    """A family of classical controllers laid out as a front: the config section listing its
+    gains (every combination is a member), the controller section each member starts from, and
+    the gains each member names (pairs in its point file, a column each in its table, in this
+    order)."""
+
+    section: str
+    controller: str
+    gains: tuple[str, ...]
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """Its table's columns: the point, its gains, then what it flew and on which front."""
+        return ("point", *self.gains, "seed", "trajectory", "axis", "error", "jitter", "jerk",
+                "on_front")
+
+
+PD_FRONT = Family("pd_front", "pd", ("kp", "kd", "beta"))
+PI_FRONT = Family("pi_front", "pi", ("kp", "ki"))
+FAMILIES = {family.section: family for family in (PD_FRONT, PI_FRONT)}
+FRONT_COLUMNS = PD_FRONT.columns
+
+
+def front_family(cfg: Config, family: Family = PD_FRONT) -> list[PDParams | PIParams]:
+    """The family's members, its controller's config section with each combination of its
+    gain lists, the same on both axes, the first gain slowest (PD's member i of kp k, kd d,
+    beta b is ((k * n_kd) + d) * n_beta + b; a PI's of kp k, ki j is k * n_ki + j)."""
+    lists, base = getattr(cfg, family.section), getattr(cfg, family.controller)
+    return [dataclasses.replace(base, **{g: (v, v) for g, v in zip(family.gains, values,
+                                                                    strict=True)})
+            for values in itertools.product(*(getattr(lists, g) for g in family.gains))]
 
 
 def fly_point(cfg: Config, params: PDParams | PIParams, trajectories: Sequence[str],
@@ -92,14 +121,29 @@ def _beta(point: Mapping[str, Any], path: Path) -> tuple[float, float]:
     return float(value[0]), float(value[1])
 
 
+def _family_of(point: Mapping[str, Any], path: Path) -> Family:
+    """The family whose gains a point names (every key but its seed and metrics)."""
+    if not isinstance(point, dict):
+        raise GainsFileError(f"front point {path} holds {type(point).__name__}, not an object")
+    named = set(point) - {"seed", "metrics"}
+    for family in FAMILIES.values():
+        if named == set(family.gains):
+            return family
+    known = "; ".join(f"{', '.join(f.gains)} ({f.section})" for f in FAMILIES.values())
+    raise GainsFileError(f"front point {path} names the gains {', '.join(sorted(named))}, "
+                         f"those of no family: {known}")
+
+
 def read_point(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """A point file as `fly_point` wrote it, refusing one it cannot have written (not JSON,
-    gains that are no pairs, a metric missing or not finite) with the file named."""
+    """A point file as `fly_point` wrote it, with its family (told by the gains it names),
+    refusing one it cannot have written (not JSON, gains of no family or that are no pairs, a
+    metric missing or not finite) with the file named."""
     path = Path(path)
     try:
         point = json.loads(path.read_text())
-        gains = gains_of(point, path)
-        beta = _beta(point, path)
+        family = _family_of(point, path)
+        gains = {g: _beta(point, path) if g == "beta" else gain_pair(point, g, path)
+                 for g in family.gains}
         metrics = {str(t): {k: float(m[k]) for axis in AXES.values() for k in axis}
                    for t, m in point["metrics"].items()}
         seed = int(point["seed"])
@@ -111,7 +155,7 @@ def read_point(path: str | os.PathLike[str]) -> dict[str, Any]:
                              f"{err!r}") from err
     if not metrics or not all(math.isfinite(v) for m in metrics.values() for v in m.values()):
         raise GainsFileError(f"front point {path} has no metrics or non-finite ones")
-    return {"kp": gains.kp, "kd": gains.kd, "beta": beta, "seed": seed, "metrics": metrics}
+    return {"family": family, **gains, "seed": seed, "metrics": metrics}
 
 
 def on_front(error: np.ndarray, jitter: np.ndarray) -> np.ndarray:
@@ -127,18 +171,25 @@ def on_front(error: np.ndarray, jitter: np.ndarray) -> np.ndarray:
 
 
 def front_table(paths: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
-    """front.csv: one row per (point, trajectory, axis) of the point files, in their order,
-    with the axis's error, jitter and jerk and whether the point is on that front."""
+    """A family's table (front.csv for PD's, pi_front.csv for a PI's): one row per (point,
+    trajectory, axis) of the point files, in their order, with the member's gains on that
+    axis, the axis's error, jitter and jerk and whether the point is on that front. The points
+    say which family they are, and must all be of one."""
+    points = [read_point(path) for path in paths]
+    families = {point["family"] for point in points}
+    if len(families) != 1:
+        raise GainsFileError(f"front points {', '.join(map(str, paths))} are of "
+                             f"{len(families)} families, not one")
+    [family] = families
     rows = []
-    for index, path in enumerate(paths):
-        point = read_point(path)
+    for index, point in enumerate(points):
         for trajectory, metrics in point["metrics"].items():
             for a, (axis, (error, jitter, jerk)) in enumerate(AXES.items()):
-                rows.append({"point": index, "kp": point["kp"][a], "kd": point["kd"][a],
-                             "beta": point["beta"][a], "seed": point["seed"],
-                             "trajectory": trajectory, "axis": axis, "error": metrics[error],
-                             "jitter": metrics[jitter], "jerk": metrics[jerk]})
-    table = pd.DataFrame(rows, columns=list(FRONT_COLUMNS[:-1]))
+                rows.append({"point": index, **{g: point[g][a] for g in family.gains},
+                             "seed": point["seed"], "trajectory": trajectory, "axis": axis,
+                             "error": metrics[error], "jitter": metrics[jitter],
+                             "jerk": metrics[jerk]})
+    table = pd.DataFrame(rows, columns=list(family.columns[:-1]))
     table["on_front"] = False
     for _, group in table.groupby(["trajectory", "axis"], sort=False):
         keep = on_front(group["error"].to_numpy(), group["jitter"].to_numpy())
@@ -148,8 +199,8 @@ def front_table(paths: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
 
 @dataclasses.dataclass(frozen=True)
 class Front:
-    """The lower envelope of one (trajectory, axis): jitter ascending, error descending, and
-    the jerk of each of its points."""
+    """The lower envelope of one (trajectory, axis) of a family: jitter ascending, error
+    descending, and the jerk of each of its points."""
 
     jitter: np.ndarray
     error: np.ndarray
@@ -167,7 +218,7 @@ class Front:
         return self._at_error(self.jitter, error)
 
     def jerk_at(self, error: float | np.ndarray) -> np.ndarray:
-        """The jerk of the front's PD at `error`, read as `jitter_at` reads the jitter."""
+        """The jerk of the front's member at `error`, read as `jitter_at` reads the jitter."""
         return self._at_error(self.jerk, error)
 
     def _at_error(self, values: np.ndarray, error: float | np.ndarray) -> np.ndarray:
@@ -178,7 +229,7 @@ class Front:
 
 
 def fronts(table: pd.DataFrame) -> dict[tuple[str, str], Front]:
-    """The front of each (trajectory, axis) of front.csv."""
+    """The front of each (trajectory, axis) of a family's table (front.csv, pi_front.csv)."""
     out = {}
     for (trajectory, axis), group in table[table["on_front"].astype(bool)].groupby(
             ["trajectory", "axis"], sort=False):
@@ -188,6 +239,7 @@ def fronts(table: pd.DataFrame) -> dict[tuple[str, str], Front]:
     return out
 
 
-def read_front_table(path: str | os.PathLike[str]) -> pd.DataFrame:
-    """front.csv as the pd_front job wrote it; a missing or damaged file raises naming it."""
-    return read_checked_csv(path, "front table", FRONT_COLUMNS, GainsFileError)
+def read_front_table(path: str | os.PathLike[str], family: Family = PD_FRONT) -> pd.DataFrame:
+    """A family's table as its job wrote it (front.csv for PD's); a missing or damaged file
+    raises naming it."""
+    return read_checked_csv(path, f"{family.section} table", family.columns, GainsFileError)

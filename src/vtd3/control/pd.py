@@ -101,7 +101,9 @@ class Gains:
         return {"kp": list(self.kp), "kd": list(self.kd)}
 
 
-def _pair(data: Mapping[str, Any], key: str, path: Path) -> tuple[float, float]:
+def gain_pair(data: Mapping[str, Any], key: str, path: Path) -> tuple[float, float]:
+    """The gain `key` of a gains or front-point file as a pair (x, y), refusing one that is not
+    a pair of finite non-negative numbers with the file named."""
     value = data.get(key)
     if (not isinstance(value, list) or len(value) != 2
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
@@ -111,12 +113,6 @@ def _pair(data: Mapping[str, Any], key: str, path: Path) -> tuple[float, float]:
         raise GainsFileError(f"gains file {path}: {key!r} must be finite and non-negative, got "
                              f"{value!r}")
     return float(value[0]), float(value[1])
-
-
-def gains_of(data: Mapping[str, Any], path: Path) -> Gains:
-    """The kp and kd pairs of a gains or front-point file, refusing any that is not a pair of
-    finite non-negative numbers with the file named."""
-    return Gains(kp=_pair(data, "kp", path), kd=_pair(data, "kd", path))
 
 
 def read_gains(path: str | os.PathLike[str]) -> Gains:
@@ -131,4 +127,4 @@ def read_gains(path: str | os.PathLike[str]) -> Gains:
         raise GainsFileError(f"gains file {path} is not readable JSON: {err}") from err
     if not isinstance(data, dict):
         raise GainsFileError(f"gains file {path} holds {type(data).__name__}, not an object")
-    return gains_of(data, path)
+    return Gains(kp=gain_pair(data, "kp", path), kd=gain_pair(data, "kd", path))
