@@ -277,6 +277,29 @@ rule matched:
         "../scripts/matched.py"
 
 
+
+# PI's front against PD's at equal smoothness and equal accuracy (src/vtd3/analysis/pi_vs_pd.py):
+# not in rule all, since PI's family adds its own rollouts to the study (config pi_front).
+rule pi_vs_pd:
+    input:
+        front=rules.pd_front.output.csv,
+        pi_front=rules.pi_front.output.csv,
+    output:
+        csv=f"{RESULTS}/tables/pi_vs_pd.csv",
+        md=f"{RESULTS}/tables/pi_vs_pd.md",
+        provenance=f"{RESULTS}/tables/pi_vs_pd.provenance.json",
+    log:
+        f"{RESULTS}/logs/report/pi_vs_pd.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report/pi_vs_pd.tsv"
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/pi_vs_pd.py"
 rule fig18_pd_front:
     input:
         front=rules.pd_front.output.csv,
