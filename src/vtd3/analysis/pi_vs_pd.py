@@ -37,11 +37,11 @@ def _against(pd_front: Front | None, value: float, at: str) -> tuple[float, str]
     if pd_front is None:
         return math.nan, "no PD front on this trajectory"
     if at == "jitter":
-        read, least = float(pd_front.error_at(value)), pd_front.jitter[0]
+        read, least, beyond = float(pd_front.error_at(value)), pd_front.jitter[0], "smoother"
     else:
-        read, least = float(pd_front.jitter_at(value)), pd_front.error[-1]
+        read, least, beyond = float(pd_front.jitter_at(value)), pd_front.error[-1], "closer"
     if math.isnan(read):
-        return math.nan, f"below PD's least {at} {least:.3g}"
+        return math.nan, f"{beyond} than every PD, whose least {at} is {least:.3g}"
     return read, ""
 
 
