@@ -277,7 +277,6 @@ rule matched:
         "../scripts/matched.py"
 
 
-
 # PI's front against PD's at equal smoothness and equal accuracy (src/vtd3/analysis/pi_vs_pd.py):
 # not in rule all, since PI's family adds its own rollouts to the study (config pi_front).
 rule pi_vs_pd:
@@ -300,6 +299,8 @@ rule pi_vs_pd:
         "../envs/vtd3.yaml"
     script:
         "../scripts/pi_vs_pd.py"
+
+
 rule fig18_pd_front:
     input:
         front=rules.pd_front.output.csv,
