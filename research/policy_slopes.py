@@ -2,8 +2,11 @@
 
     python -m research.policy_slopes --variant NAME [--seeds 0 1 2 3 4]
         [--variants research/td3_variants.yaml] [--models results/variants]
+    python -m research.policy_slopes --config config/config.yaml OVERLAY.yaml \
+        [--controller td3|td3_paper] --models results/controller/td3 [--seeds 0 1 2 3 4]
 
-For each seed's model (MODELS/NAME/seed{N}/model.zip, as research/td3_variant.py leaves it)
+For each seed's model (MODELS/NAME/seed{N}/model.zip, as research/td3_variant.py leaves it;
+with --config, the workflow's config files merged in order, MODELS/seed{N}/model.zip)
 the policy map of Fig. 17 (src/vtd3/analysis/figures/policy_map.py: the command over a grid of
 (s1, s2) from rest) and, for the same grid, PD's command from rest (the pd section's gains).
 Printed per seed, in m/s:
@@ -29,7 +32,9 @@ import numpy as np
 
 from research.kept import read_variants
 from research.td3_variant import variant_config
+from research.training_env_return import workflow_config
 from vtd3.analysis.figures.policy_map import S1, S2, policy_map
+from vtd3.config import TD3_CONTROLLERS
 from vtd3.control.pd import PDController
 from vtd3.control.td3 import residual_base
 
@@ -69,27 +74,37 @@ def summary(grid: np.ndarray, pd: np.ndarray, max_speed: float) -> dict[str, flo
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--variant", required=True)
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--variant", help="a variant of --variants")
+    source.add_argument("--config", type=Path, nargs="+",
+                        help="the workflow's config files, merged in order")
+    parser.add_argument("--controller", choices=TD3_CONTROLLERS, default="td3",
+                        help="with --config: whose recipe the models were trained with")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
     parser.add_argument("--models", type=Path, default=ROOT / "results/variants")
     args = parser.parse_args()
-    sets = {v["name"]: v["set"] for v in read_variants(args.variants)}
-    if args.variant not in sets:
-        raise SystemExit(f"variant {args.variant!r} is not in {args.variants}; expected one of "
-                         f"{', '.join(sets)}")
-    cfg = variant_config(sets[args.variant], "oracle")
+    if args.config:
+        cfg, label = workflow_config(args.config, args.controller), args.controller
+        models = args.models
+    else:
+        sets = {v["name"]: v["set"] for v in read_variants(args.variants)}
+        if args.variant not in sets:
+            raise SystemExit(f"variant {args.variant!r} is not in {args.variants}; expected one "
+                             f"of {', '.join(sets)}")
+        cfg, label = variant_config(sets[args.variant], "oracle"), args.variant
+        models = args.models / args.variant
     max_speed = cfg.sim.max_speed
     pd = pd_map(cfg)
     rows = {"PD": summary(pd, pd, max_speed)}
     for seed in args.seeds:
-        model = args.models / args.variant / f"seed{seed}" / "model.zip"
+        model = models / f"seed{seed}" / "model.zip"
         if not model.is_file():
             raise SystemExit(f"no model {model}: train it with python -m research.td3_variant")
         grid = policy_map(model, cfg.td3, max_speed, residual_base(cfg), cfg.sim.control_period_s)
         rows[f"seed {seed}"] = summary(grid, pd, max_speed)
     keys = list(rows["PD"])
-    print(f"{args.variant} (td3.action {cfg.td3.action}), m/s; window |s1| <= {WINDOW[0]}, "
+    print(f"{label} (td3.action {cfg.td3.action}), m/s; window |s1| <= {WINDOW[0]}, "
           f"|s2| <= {WINDOW[1]}, from rest")
     print(f"{'':8s}" + "".join(f"{k:>10s}" for k in keys))
     for name, row in rows.items():

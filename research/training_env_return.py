@@ -4,6 +4,8 @@ is higher under the reward TD3 was trained on?
     nice -n 10 python -m research.training_env_return --variant G_moving_dense_caps_stack2 \
         [--variants research/td3_variants.yaml] [--model results/variants/NAME/seed0/model.zip]
         [--episodes 40] [--seed 0]
+    nice -n 10 python -m research.training_env_return --config config/config.yaml OVERLAY.yaml \
+        [--controller td3|td3_paper] --model results/controller/td3/seed0/model.zip
 
 This separates the two ways TD3 can lose to PD. If PD's return in the training env is higher
 than the policy's, TD3 did not find what its reward asks for (an optimisation failure: more
@@ -14,7 +16,11 @@ moving cars' paths are the same; the projected boxes draw their noise from the s
 
 The variant's config is the one research/td3_variant.py trains it with (research.kept's
 read_variants and its variant_config: config/config.yaml, the variants file's base, the
-variant's set). Printed per controller: the mean undiscounted and discounted (td3.gamma) return
+variant's set), or, with --config, the workflow's: the files merged in order as Snakemake's
+--configfile merges them, and the recipe `--controller` trains with (`recipe_config`). For a
+residual policy (td3.action residual) PD's action is the zero correction, which flies PD's own
+command; a td3.privileged_critic's critics are read with the env's truth appended, as they were
+trained. Printed per controller: the mean undiscounted and discounted (td3.gamma) return
 per episode, the episodes that lost the car, the mean of the dense reward's terms and of |s1|
 and |s2|.
 
@@ -44,8 +50,9 @@ import torch
 
 from research.kept import read_variants
 from research.td3_variant import variant_config
+from vtd3.config import TD3_CONTROLLERS, load_config, merge, read_yaml, recipe_config
 from vtd3.control.pd import PDController
-from vtd3.control.td3 import TD3Controller, action_for_command
+from vtd3.control.td3 import TD3Controller, action_for_command, residual_base
 from vtd3.loop.evaluation import make_training_perception
 from vtd3.rl.env import VisualTrackingEnv
 
@@ -60,24 +67,45 @@ def variant_of(variants: Path, name: str):
     return variant_config(by_name[name], "oracle")
 
 
-def action_of(command: np.ndarray, last: np.ndarray, cfg) -> np.ndarray:
-    """The env action that makes it fly `command` (m/s) after `last`, in either action mode."""
-    return action_for_command(command, last, cfg.sim.max_speed, cfg.td3)
+def workflow_config(files: list[Path], controller: str):
+    """The config the workflow trains `controller` with from `files` merged in order."""
+    raw: dict = {}
+    for path in files:
+        raw = merge(raw, read_yaml(path))
+    return recipe_config(load_config(raw), controller, ROOT)
+
+
+def action_of(command: np.ndarray, last: np.ndarray, cfg, base: np.ndarray) -> np.ndarray:
+    """The env action that makes it fly `command` (m/s) after `last`, in any action mode;
+    `base` is PD's command for the state, which a residual action corrects."""
+    return action_for_command(command, last, cfg.sim.max_speed, cfg.td3, base)
+
+
+def critic_input(cfg, observation: np.ndarray, info: dict) -> np.ndarray:
+    """What the policy's critics read for `observation`: with td3.privileged_critic the env's
+    truth (`info`'s) after it."""
+    if not cfg.td3.privileged_critic:
+        return observation
+    return np.concatenate([observation, info["privileged"]]).astype(np.float32)
 
 
 def episodes(cfg, controller, inputs: dict, seed: int, count: int) -> dict[str, float]:
     """Fly `controller` through `count` training episodes; the means over them."""
     env = VisualTrackingEnv(cfg, make_training_perception(cfg, inputs, seed))
+    base = PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed)
     gamma = cfg.td3.gamma
     returns, discounted, lost, rows = [], [], 0, []
     for k in range(count):
         state, _ = env.reset(seed=seed + k)
         controller.reset()
+        base.reset()
         last = np.zeros(2)
         total = value = 0.0
         for t in range(cfg.env.relocate_steps):
-            command = controller.act(tuple(float(s) for s in state))
-            state, reward, terminated, truncated, info = env.step(action_of(command, last, cfg))
+            seen = tuple(float(s) for s in state)
+            command = controller.act(seen)
+            state, reward, terminated, truncated, info = env.step(
+                action_of(command, last, cfg, base.act(seen)))
             last = info["command"]
             total += reward
             value += gamma ** t * reward
@@ -114,17 +142,17 @@ def critic_check(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: 
     observations, own, pds, to_go = [], [], [], []
     tails = []  # (first index of the episode, its length, the observation after its last step)
     for k in range(count):
-        state, _ = env.reset(seed=seed + k)
+        state, info = env.reset(seed=seed + k)
         td3.reset()
         pd.reset()
         last = np.zeros(2)
         rewards, start, tail = [], len(observations), None
         for _ in range(cfg.env.relocate_steps):
             seen = tuple(float(s) for s in state)
-            command = td3.act(seen)
-            observations.append(td3.observation)
-            own.append(action_of(command, last, cfg))
-            pds.append(action_of(pd.act(seen), last, cfg))
+            command, pd_command = td3.act(seen), pd.act(seen)
+            observations.append(critic_input(cfg, td3.observation, info))
+            own.append(action_of(command, last, cfg, pd_command))
+            pds.append(action_of(pd_command, last, cfg, pd_command))
             state, reward, terminated, truncated, info = env.step(own[-1])
             last = info["command"]
             rewards.append(reward)
@@ -132,7 +160,7 @@ def critic_check(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed: 
                 break
             if truncated:
                 td3.act(tuple(float(s) for s in state))
-                tail = td3.observation
+                tail = critic_input(cfg, td3.observation, info)
                 break
         returns = np.zeros(len(rewards))
         running = 0.0
@@ -162,7 +190,7 @@ def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed:
     that step. A truncated episode's tail is the critic's value. None where the car is lost
     before that step."""
     env = VisualTrackingEnv(cfg, make_training_perception(cfg, inputs, seed))
-    state, _ = env.reset(seed=seed)
+    state, info = env.reset(seed=seed)
     td3.reset()
     pd.reset()
     last = np.zeros(2)
@@ -171,11 +199,14 @@ def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed:
         seen = tuple(float(s) for s in state)
         command, pd_command = td3.act(seen), pd.act(seen)
         if t == deviate_at:
-            at = (td3.observation, action_of(command, last, cfg), action_of(pd_command, last, cfg))
+            at = (critic_input(cfg, td3.observation, info),
+                  action_of(command, last, cfg, pd_command),
+                  action_of(pd_command, last, cfg, pd_command))
         if (t < deviate_at and lead == "pd") or (t == deviate_at and take_pd):
             command = pd_command
             td3.flew(command)
-        state, reward, terminated, truncated, info = env.step(action_of(command, last, cfg))
+        state, reward, terminated, truncated, info = env.step(
+            action_of(command, last, cfg, pd_command))
         last = info["command"]
         if t >= deviate_at:
             value += gamma ** (t - deviate_at) * reward
@@ -183,7 +214,8 @@ def branch_return(cfg, td3: TD3Controller, pd: PDController, inputs: dict, seed:
             break
         if truncated:
             td3.act(tuple(float(s) for s in state))
-            value += gamma ** (t + 1 - deviate_at) * float(q_value(td3, td3.observation[None])[0])
+            tail = critic_input(cfg, td3.observation, info)
+            value += gamma ** (t + 1 - deviate_at) * float(q_value(td3, tail[None])[0])
             break
     env.close()
     if at is None:
@@ -217,7 +249,12 @@ def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
-    parser.add_argument("--variant", required=True)
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--variant", help="a variant of --variants")
+    source.add_argument("--config", type=Path, nargs="+",
+                        help="the workflow's config files, merged in order")
+    parser.add_argument("--controller", choices=TD3_CONTROLLERS, default="td3",
+                        help="with --config: whose recipe the model was trained with")
     parser.add_argument("--model", type=Path, help="default: results/variants/VARIANT/seedN")
     parser.add_argument("--episodes", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
@@ -226,23 +263,25 @@ def main() -> None:
     parser.add_argument("--box-noise", default=str(ROOT / "results/detector/box_noise.json"))
     args = parser.parse_args()
 
-    cfg = variant_of(args.variants, args.variant)
+    if args.config:
+        if args.model is None:
+            raise SystemExit("--config needs --model, the trained model.zip")
+        cfg, label = workflow_config(args.config, args.controller), args.controller
+    else:
+        cfg, label = variant_of(args.variants, args.variant), args.variant
     if cfg.env.box != "projected":
-        raise SystemExit(f"variant {args.variant} trains on rendered frames (env.box "
-                         f"{cfg.env.box!r}); this check flies the fast path only")
-    if cfg.td3.action == "residual":
-        raise SystemExit(f"variant {args.variant} corrects PD (td3.action residual), whose own "
-                         "action is zero there; this check compares PD's action with the "
-                         "policy's in the absolute and increment modes only")
+        raise SystemExit(f"{label} trains on rendered frames (env.box {cfg.env.box!r}); this "
+                         "check flies the fast path only")
     model = args.model or ROOT / f"results/variants/{args.variant}/seed{args.seed}/model.zip"
     inputs = {"box_noise": args.box_noise}
     controllers = {
         "pd": PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed),
-        "td3": TD3Controller(model, cfg.sim.max_speed, cfg.td3,
+        "td3": TD3Controller(model, cfg.sim.max_speed, cfg.td3, residual_base(cfg),
                              period_s=cfg.sim.control_period_s),
     }
-    print(f"variant {args.variant}, model {model}, {args.episodes} episodes of at most "
-          f"{cfg.env.relocate_steps} steps from seed {args.seed}, reward {cfg.reward.form}")
+    print(f"{label} (td3.action {cfg.td3.action}), model {model}, {args.episodes} episodes of "
+          f"at most {cfg.env.relocate_steps} steps from seed {args.seed}, reward "
+          f"{cfg.reward.form}")
     for name, controller in controllers.items():
         m = episodes(cfg, controller, inputs, args.seed, args.episodes)
         print(f"{name:4s} return {m['return']:9.2f}  discounted {m['discounted']:9.2f}  "
