@@ -59,8 +59,8 @@ properties:
     default: [0, 1, 2]
   controllers:
     type: array
-    description: Tracking controllers to evaluate.
-    items: {type: string, enum: [pd, pd_tuned, pi, td3, td3_paper]}
+    description: "Tracking controllers to evaluate: pd (the hand PD gains, `pd`), pd_tuned (the searched ones, rule tune_pd), pi (the velocity-form PI of `pi`), pi_tuned (that PI with the gains picked from PI's front against PD's, rule tune_pi: see `pi_front`), td3 (the study's recipe) and td3_paper (the paper's)."
+    items: {type: string, enum: [pd, pd_tuned, pi, pi_tuned, td3, td3_paper]}
     minItems: 1
     uniqueItems: true
     default: [pd]
@@ -255,7 +255,7 @@ properties:
 
   pi:
     type: object
-    description: "A velocity-form PI on the state (s1, s2), controller pi (src/vtd3/control/pi.py): a_t = a_t-1 + ki s_t T + kp (s_t - s_t-1) per axis, T the control period, PD's signs, clipped to the max speed (the clipped command is the next step's a_t-1: no windup). The classical reference with memory: its integral removes the lag a PD keeps behind a car at constant speed. Not in the paper."
+    description: "A velocity-form PI on the state (s1, s2), controller pi (src/vtd3/control/pi.py): a_t = a_t-1 + ki s_t T + kp (s_t - s_t-1) per axis, T the control period, PD's signs, clipped to the max speed (the clipped command is the next step's a_t-1: no windup). The classical reference with memory: its integral removes the lag a PD keeps behind a car at constant speed. Controller pi flies kp and ki below; pi_tuned flies the gains picked from PI's front by the rule of `pi_front`, with lost_target below. Not in the paper."
     additionalProperties: false
     default: {}
     properties:
@@ -316,7 +316,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: "PI's accuracy-smoothness front on each axis, found as PD's is (src/vtd3/analysis/front.py; not in rule all, target results/tables/pi_vs_pd.md): a family of velocity-form PIs (controller pi), every combination of kp and ki below, the same on both axes, the rest the config's `pi`, each flown with the study's perception on every evaluation trajectory at the first seed (one job per member, 4 rollouts of about 20 s each). Its points are results/pi_front/point{i}.json and results/tables/pi_front.csv; each member on its front is compared with PD's front at equal smoothness and at equal accuracy (results/tables/pi_vs_pd.csv), what integral action alone buys over a PD. Not in the paper."
+    description: "PI's accuracy-smoothness front on each axis, found as PD's is (src/vtd3/analysis/front.py; not in rule all, target results/tables/pi_vs_pd.md): a family of velocity-form PIs (controller pi), every combination of kp and ki below, the same on both axes, the rest the config's `pi`, each flown with the study's perception on every evaluation trajectory at the first seed (one job per member, 4 rollouts of about 20 s each). Its points are results/pi_front/point{i}.json and results/tables/pi_front.csv; each member on its front is compared with PD's front at equal smoothness and at equal accuracy (results/tables/pi_vs_pd.csv), what integral action alone buys over a PD. Controller pi_tuned flies the front's pick (rule tune_pi, results/controller/pi_tuned/gains.json; src/vtd3/analysis/pi_vs_pd.py), per axis independently: every member of the family (on PI's front or not) is read against PD's front at its own jitter on each evaluation trajectory, accuracy at equal smoothness 100 (F_E(J) - E) / F_E(J); a member undefined on any trajectory (smoother than every PD) is not eligible; the pick is the eligible member of highest mean accuracy over the trajectories, its kp and ki pi_tuned's on that axis. Not in the paper."
     properties:
       kp:
         type: array

@@ -1,7 +1,8 @@
 """PI's own front (analysis/front.py on the pi_front family) and its comparison with PD's
 (analysis/pi_vs_pd.py): the family's members in order, pi_front.csv from point files, the
 percentages against a hand-made PD front worked out by hand, and the DAG: pi_vs_pd.md builds on
-request, outside rule all."""
+request, outside rule all. Controller pi_tuned: the pick of its gains from the family by hand,
+its gains.json and the PI it flies, and the DAG that picks them before its rollouts."""
 
 from __future__ import annotations
 
@@ -11,10 +12,11 @@ import os
 import re
 import subprocess
 
+import numpy as np
 import pandas as pd
 import pytest
 from conftest import config_with
-from test_cluster import SNAKEMAKE, parse_dry_run
+from test_cluster import SNAKEMAKE, ancestors, parse_dry_run
 from test_workflow import copy_repo
 
 from vtd3.analysis.front import (
@@ -25,8 +27,17 @@ from vtd3.analysis.front import (
     front_table,
     read_front_table,
 )
-from vtd3.analysis.pi_vs_pd import pi_vs_pd_markdown, pi_vs_pd_table, write_pi_vs_pd
+from vtd3.analysis.pi_vs_pd import (
+    pi_vs_pd_markdown,
+    pi_vs_pd_table,
+    pick_pi_gains,
+    write_pi_gains,
+    write_pi_vs_pd,
+)
+from vtd3.config import PIParams
 from vtd3.control.pd import GainsFileError
+from vtd3.control.pi import PIController, read_pi_gains
+from vtd3.loop.evaluation import make_controller
 
 
 def test_the_pi_family_is_every_kp_and_ki_kp_major_with_the_configs_pi_among_them(cfg):
@@ -184,10 +195,149 @@ def test_fronts_flown_at_different_seeds_are_not_compared(pd_table, tmp_path):
                            seed=1)
     with pytest.raises(ValueError, match=r"seeds \[0, 1\], not at one"):
         pi_vs_pd_table(pd_table, front_table([point]))
+    with pytest.raises(ValueError, match=r"seeds \[0, 1\], not at one"):
+        pick_pi_gains(pd_table, front_table([point]))
 
 
-def dry_run(repo, *targets):
-    proc = subprocess.run([SNAKEMAKE, *targets, "-n", "--cores", "2"], cwd=repo,
+# ----------------------------------------------------------------------------- pi_tuned
+
+# PD's front, the same on the square and the circle: x (JvX, Xdif) (0.1, 6), (0.2, 4), (0.4, 3);
+# y (JvY, Ydif) (0.1, 2), (0.2, 1), (0.4, 0.8).
+PD_BOTH_AXES = [(10.0, (6.0, 0.1, 2.0, 0.1)), (20.0, (4.0, 0.2, 1.0, 0.2)),
+                (40.0, (3.0, 0.4, 0.8, 0.4))]
+# Three PI members, (Xdif, JvX, Ydif, JvY) on the square and on the circle.
+PI_FAMILY = [
+    (10.0, 2.0, {"square": (4.0, 0.15, 1.5, 0.15), "circle": (3.6, 0.2, 1.35, 0.15)}),
+    (20.0, 2.0, {"square": (1.8, 0.4, 0.8, 0.2), "circle": (2.0, 0.05, 1.0, 0.2)}),
+    (40.0, 5.0, {"square": (3.15, 0.3, 0.855, 0.3), "circle": (2.7, 0.5, 0.48, 0.4)}),
+]
+
+
+@pytest.fixture
+def family_tables(tmp_path):
+    pd_points = [write_pd_point(tmp_path / f"pd{i}.json", kp,
+                                {t: axis_metrics(*m) for t in ("square", "circle")})
+                 for i, (kp, m) in enumerate(PD_BOTH_AXES)]
+    pi_points = [write_pi_point(tmp_path / f"pi{i}.json", kp, ki,
+                                {t: axis_metrics(*m) for t, m in metrics.items()})
+                 for i, (kp, ki, metrics) in enumerate(PI_FAMILY)]
+    return front_table(pd_points), front_table(pi_points)
+
+
+def test_pi_tuned_picks_each_axis_best_mean_accuracy_among_members_defined_everywhere(
+        family_tables):
+    """Accuracy at equal smoothness, 100 (F_E(J) - E) / F_E(J), by hand.
+    x: member 0 at 0.15 on the square, F = 5 (halfway from 6 to 4): +20 %; at 0.2 on the circle,
+    F = 4: +10 %; mean +15. Member 1 at 0.4 on the square, F = 3: +40 %, the best there, but at
+    0.05 on the circle it is smoother than every PD: undefined, so not eligible. Member 2 at 0.3
+    on the square, F = 3.5: +10 %; at 0.5 on the circle, F = 3: +10 %; mean +10.
+    y: member 0 at 0.15, F = 1.5: 0 % and +10 %, mean +5; member 1 at 0.2, F = 1: +20 % and 0 %,
+    mean +10; member 2 at 0.3 on the square, F = 0.9: +5 %; at 0.4 on the circle, F = 0.8:
+    +40 %; mean +22.5, though member 1 beats it on the square (less jitter, less error)."""
+    pd_table, pi_table = family_tables
+    off_front = pi_table[(pi_table["point"] == 2) & (pi_table["trajectory"] == "square")
+                         & (pi_table["axis"] == "y")]
+    assert not off_front["on_front"].item()  # picked all the same: every member is read
+    pick = pick_pi_gains(pd_table, pi_table)
+    x, y = pick.axes["x"], pick.axes["y"]
+    assert (x.point, x.kp, x.ki) == (0, 10.0, 2.0)
+    assert x.accuracy_pct == pytest.approx(15.0)
+    assert (y.point, y.kp, y.ki) == (2, 40.0, 5.0)
+    assert y.accuracy_pct == pytest.approx(22.5)
+    assert pick.kp == (10.0, 40.0) and pick.ki == (2.0, 5.0) and pick.seed == 0
+    # Without the circle, member 1's +40 % on the square is defined and best in x.
+    square = pick_pi_gains(pd_table, pi_table[pi_table["trajectory"] == "square"])
+    assert square.axes["x"].point == 1
+    assert square.axes["x"].accuracy_pct == pytest.approx(40.0)
+
+
+def test_pi_tuned_has_no_gains_on_an_axis_where_no_member_is_defined_everywhere(pd_table,
+                                                                                 tmp_path):
+    """PD's y front on the square is the one point (0.2, 1.0); every PI member jitters 0.1 in y,
+    smoother than every PD, while in x each has PD's front to be read against."""
+    points = [write_pi_point(tmp_path / f"pi{i}.json", kp, 2.0,
+                             {"square": axis_metrics(4.0, 0.2, 1.0, 0.1)})
+              for i, kp in enumerate((10.0, 20.0))]
+    with pytest.raises(ValueError, match="on the y axis: pi_tuned has no gains"):
+        pick_pi_gains(pd_table, front_table(points))
+
+
+def test_pi_tuned_gains_json_round_trip_and_damaged_files(family_tables, tmp_path):
+    pick = pick_pi_gains(*family_tables)
+    path = tmp_path / "pi_tuned" / "gains.json"
+    write_pi_gains(path, pick)
+    data = json.loads(path.read_text())
+    assert (data["kp"], data["ki"]) == ([10.0, 40.0], [2.0, 5.0])
+    assert data["x"]["point"] == 0 and data["x"]["accuracy_pct"] == pytest.approx(15.0)
+    assert data["y"]["point"] == 2 and data["y"]["accuracy_pct"] == pytest.approx(22.5)
+    assert not list(path.parent.glob(".*"))  # no temporary file left beside it
+    base = PIParams(kp=(20.0, 20.0), ki=(5.0, 5.0), lost_target="hold")
+    assert read_pi_gains(path, base) == PIParams(kp=(10.0, 40.0), ki=(2.0, 5.0),
+                                                 lost_target="hold")
+
+    missing = tmp_path / "none.json"
+    with pytest.raises(GainsFileError, match=re.escape(f"gains file {missing} does not exist")):
+        read_pi_gains(missing, base)
+    damaged = tmp_path / "damaged.json"
+    damaged.write_text('{"kp": [10, 40], "ki": [2,')
+    with pytest.raises(GainsFileError, match=re.escape(f"gains file {damaged} is not readable")):
+        read_pi_gains(damaged, base)
+    for body, error in (('{"kp": [10, 40], "ki": [2, -5]}', "'ki' must be finite and non-neg"),
+                        ('{"kp": [10, 40], "kd": [2, 5]}', "'ki' must be a pair of numbers"),
+                        ('[10, 40]', "holds list, not an object")):
+        damaged.write_text(body)
+        with pytest.raises(GainsFileError, match=re.escape(f"gains file {damaged}")
+                           + ".*" + re.escape(error)):
+            read_pi_gains(damaged, base)
+
+
+def test_make_controller_pi_tuned_flies_the_gains_files_pi(tmp_path):
+    cfg = config_with(pi={"lost_target": "hold"})
+    gains = tmp_path / "gains.json"
+    gains.write_text('{"kp": [10, 40], "ki": [2, 5]}')
+    act = make_controller(cfg, "pi_tuned", {"gains": str(gains)})
+    by_hand = PIController(PIParams(kp=(10.0, 40.0), ki=(2.0, 5.0), lost_target="hold"),
+                           cfg.sim.control_period_s, cfg.sim.max_speed)
+    states = [(0.1, -0.1), (0.2, -0.1), None, (0.05, 0.02), (0.1, 0.0)]
+    flown = np.array([act(s) for s in states])
+    np.testing.assert_allclose(flown, [by_hand.act(s) for s in states], atol=1e-12)
+    # ki s T with T 0.3 s: 2 x 0.1 x 0.3 and 5 x 0.1 x 0.3; then kp on the change, 10 x 0.1 in
+    # x; then the car lost, the command held.
+    np.testing.assert_allclose(flown[:3], [[0.06, 0.15], [1.18, 0.3], [1.18, 0.3]], atol=1e-12)
+    pi = make_controller(cfg, "pi", {})  # the config's kp 20, ki 5: another flight
+    assert not np.allclose([pi(s) for s in states], flown)
+    with pytest.raises(ValueError, match=r"'pi_tuned' needs inputs\['gains'\].*rule tune_pi"):
+        make_controller(cfg, "pi_tuned", {})
+
+
+def test_pi_tuned_rollouts_wait_for_the_gains_picked_from_pis_front(tmp_path, cfg):
+    repo = copy_repo(tmp_path)
+    overlay = tmp_path / "pi_tuned.yaml"
+    overlay.write_text("controllers: [pd, pi_tuned]\n")
+    jobs = dry_run(repo, "--configfile", "config/config.yaml", str(overlay))
+    [tune] = [j for j in jobs if j.rule == "tune_pi"]
+    assert tune.inputs == ["results/tables/front.csv", "results/tables/pi_front.csv"]
+    assert "results/controller/pi_tuned/gains.json" in tune.outputs
+    index = {id(j): i for i, j in enumerate(jobs)}
+    before = ancestors(jobs)
+    points = {index[id(j)] for j in jobs if j.rule == "pi_front_point"}
+    assert len(points) == len(cfg.pi_front.kp) * len(cfg.pi_front.ki) == 9
+    [pi_front] = [index[id(j)] for j in jobs if j.rule == "pi_front"]
+    tuned = [j for j in jobs if j.rule == "rollout" and j.wildcards["controller"] == "pi_tuned"]
+    assert len(tuned) == len(cfg.evaluate + cfg.heldout) * len(cfg.seeds)
+    for rollout in tuned:
+        assert "results/controller/pi_tuned/gains.json" in rollout.inputs
+        assert {index[id(tune)], pi_front, *points} <= before[index[id(rollout)]]
+    pd_rollouts = [j for j in jobs if j.rule == "rollout" and j.wildcards["controller"] == "pd"]
+    assert pd_rollouts and not any(index[id(tune)] in before[index[id(j)]] for j in pd_rollouts)
+    # The report's cost table lists the pick and PI's front with the rest of the run.
+    [report] = [j for j in jobs if j.rule == "report"]
+    assert {"results/benchmarks/tune_pi/tune_pi.tsv",
+            "results/benchmarks/pi_front/front.tsv"} <= set(report.inputs)
+
+
+def dry_run(repo, *args):
+    proc = subprocess.run([SNAKEMAKE, *args, "-n", "--cores", "2"], cwd=repo,
                           env={**os.environ, "PYTHONPATH": str(repo / "src")},
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-4000:]
@@ -196,7 +346,8 @@ def dry_run(repo, *targets):
 
 def test_pi_vs_pd_builds_on_request_and_rule_all_flies_no_pi(tmp_path, cfg):
     repo = copy_repo(tmp_path)
-    assert not {"pi_front_point", "pi_front", "pi_vs_pd"} & {j.rule for j in dry_run(repo)}
+    assert not ({"pi_front_point", "pi_front", "pi_vs_pd", "tune_pi"}
+                & {j.rule for j in dry_run(repo)})
     jobs = dry_run(repo, "results/tables/pi_vs_pd.md")
     points = sorted((j for j in jobs if j.rule == "pi_front_point"),
                     key=lambda j: int(j.wildcards["point"]))

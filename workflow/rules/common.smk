@@ -29,7 +29,7 @@ RECIPES = {c: recipe_config(CFG, c, workflow.basedir) for c in TD3_RUN}
 
 wildcard_constraints:
     trajectory="|".join(ROLLOUT_TRAJECTORIES),
-    controller="|".join(["pd", "pd_tuned", "pi", *TD3_CONTROLLERS]),
+    controller="|".join(["pd", "pd_tuned", "pi", "pi_tuned", *TD3_CONTROLLERS]),
     seed=r"\d+",
 
 
@@ -135,10 +135,9 @@ def training_perception(td3):
 
 def controller_inputs(wildcards, rollouts=f"{RESULTS}/rollouts"):
     """Files a rollout needs for its controller: the TD3 policy of that controller trained with
-    the same seed, or
-    the searched PD gains and, beside pd, pd's log of the same run under `rollouts` (the
-    folder of the same perception's rollouts), which it copies where the search kept the hand
-    gains."""
+    the same seed; the searched PD gains and, beside pd, pd's log of the same run under
+    `rollouts` (the folder of the same perception's rollouts), which it copies where the search
+    kept the hand gains; or the PI gains picked from PI's front (rule tune_pi)."""
     if wildcards.controller in TD3_CONTROLLERS:
         policy = f"{wildcards.controller}/seed{wildcards.seed}"
         return {"model": f"{RESULTS}/controller/{policy}/model.zip"}
@@ -149,6 +148,8 @@ def controller_inputs(wildcards, rollouts=f"{RESULTS}/rollouts"):
             # (scripts/rollout.py) instead of flying the same PD again.
             inputs["pd_log"] = f"{rollouts}/{wildcards.trajectory}/pd/seed{wildcards.seed}.csv"
         return inputs
+    if wildcards.controller == "pi_tuned":
+        return {"gains": f"{RESULTS}/controller/pi_tuned/gains.json"}
     return {}
 
 

@@ -46,7 +46,8 @@ rule metrics:
 
 # A family's front on each axis (src/vtd3/analysis/front.py): one job per member, flown on every
 # evaluation trajectory with the study's perception at the first seed. PD's (pd_front) is in rule
-# all; a PI's (pi_front) is the same rules on its own family, built for results/tables/pi_vs_pd.md.
+# all; a PI's (pi_front) is the same rules on its own family, built for results/tables/pi_vs_pd.md
+# and for controller pi_tuned (rule tune_pi).
 rule pd_front_point:
     input:
         unpack(perception_inputs),
@@ -114,3 +115,28 @@ use rule pd_front as pi_front with:
         f"{RESULTS}/logs/pi_front/front.log",
     benchmark:
         f"{RESULTS}/benchmarks/pi_front/front.tsv"
+
+
+# Controller pi_tuned's gains (src/vtd3/analysis/pi_vs_pd.py, pick_pi_gains): per axis, the member
+# of PI's family of highest mean accuracy at equal smoothness against PD's front over the
+# evaluation trajectories, among those defined on every one. Here, not in controller.smk, since it
+# reads the fronts, whose rules this file defines.
+rule tune_pi:
+    input:
+        front=rules.pd_front.output.csv,
+        pi_front=rules.pi_front.output.csv,
+    output:
+        gains=f"{RESULTS}/controller/pi_tuned/gains.json",
+        provenance=f"{RESULTS}/controller/pi_tuned/provenance.json",
+    log:
+        f"{RESULTS}/logs/tune_pi/tune_pi.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/tune_pi/tune_pi.tsv"
+    threads: 1
+    resources:
+        mem_mb=job_mem_mb,
+        runtime=light_runtime,
+    conda:
+        "../envs/vtd3.yaml"
+    script:
+        "../scripts/tune_pi.py"

@@ -139,8 +139,9 @@ def trained_with_box_noise():
 def job_cost_inputs(wildcards):
     """The Snakemake benchmark file of every job behind the report, by rule: the rollouts and
     their metrics, the trainings and the PD search the config uses, the tables and the
-    figures, PD's front, and the jobs of the perception ablation once built. Declared as
-    inputs, so the report's cost table lists exactly this run's jobs, each one finished."""
+    figures, PD's front, PI's front and the pick of pi_tuned's gains where it runs, and the
+    jobs of the perception ablation once built. Declared as inputs, so the report's cost table
+    lists exactly this run's jobs, each one finished."""
     runs = metrics_runs()
     zipped = {"trajectory": [r[0] for r in runs], "controller": [r[1] for r in runs],
               "seed": [r[2] for r in runs]}
@@ -162,6 +163,10 @@ def job_cost_inputs(wildcards):
                                      point=front_members())
     single.append("pd_front")
     single += ["matched"] if TD3_RUN else []
+    if "pi_tuned" in CONTROLLERS:
+        costs["pi_front_point"] = expand(rules.pi_front_point.benchmark,
+                                         family=PI_FRONT.section, point=front_members(PI_FRONT))
+        single += ["pi_front", "tune_pi"]
     if "ablation_perception" in built_optional_tables():
         single.append("ablation_perception")
         flown = [r for r in ablation_runs() if r[0] != CFG.perception]
@@ -215,9 +220,9 @@ def published_sources():
     from there without flying anything (redraw.smk): every rollout log and its metrics, the
     detector's training log and metrics where the rollouts ran it, each seed's TD3 training
     log and policy, the PD search's gains and trials, the detector box noise TD3 trained with,
-    PD's front (its points and front.csv) and the matched table, and, once built, the
-    perception ablation's metrics. Not the dataset's
-    images, the detector's weights or the videos."""
+    PD's front (its points and front.csv) and the matched table, PI's front (its points and
+    pi_front.csv) and pi_tuned's gains where it runs, and, once built, the perception
+    ablation's metrics. Not the dataset's images, the detector's weights or the videos."""
     files = [
         f"{RESULTS}/report/reproduction.md",
         *report_figures(),
@@ -246,6 +251,9 @@ def published_sources():
         files += [rules.fit_box_noise.output.json, rules.fit_box_noise.output.errors]
     if "pd_tuned" in CONTROLLERS:
         files += [rules.tune_pd.output.gains, rules.tune_pd.output.trials]
+    if "pi_tuned" in CONTROLLERS:
+        files += [rules.tune_pi.output.gains, rules.pi_front.output.csv,
+                  *front_points(PI_FRONT)]
     if "ablation_perception" in built_optional_tables():
         files += ablation_metrics_files()  # the study's own among them, listed once below
     return list(dict.fromkeys(files))

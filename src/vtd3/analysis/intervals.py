@@ -35,7 +35,7 @@ from vtd3.config import ReportParams
 
 BASELINES, CANDIDATE = ("pd", "pd_tuned"), "td3"
 # How tables, claims and figures name each controller.
-LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "pi": "PI", "td3": "TD3",
+LABELS = {"pd": "PD", "pd_tuned": "PD (tuned)", "pi": "PI", "pi_tuned": "PI (tuned)", "td3": "TD3",
           "td3_paper": "TD3 (paper)", "front": "PD's front"}
 METHODS = ("BCa", "percentile", "basic")
 

@@ -115,10 +115,9 @@ def gain_pair(data: Mapping[str, Any], key: str, path: Path) -> tuple[float, flo
     return float(value[0]), float(value[1])
 
 
-def read_gains(path: str | os.PathLike[str]) -> Gains:
-    """The tuned gains of a gains.json, refusing a file the search cannot have written (none,
-    empty, not JSON, without kp and kd as pairs of finite non-negative numbers)."""
-    path = Path(path)
+def gains_file(path: Path) -> dict[str, Any]:
+    """The object of a gains.json (pd_tuned's or pi_tuned's), refusing a file no job can have
+    written (none, empty, not JSON, not an object) with the file named."""
     if not path.is_file():
         raise GainsFileError(f"gains file {path} does not exist")
     try:
@@ -127,4 +126,12 @@ def read_gains(path: str | os.PathLike[str]) -> Gains:
         raise GainsFileError(f"gains file {path} is not readable JSON: {err}") from err
     if not isinstance(data, dict):
         raise GainsFileError(f"gains file {path} holds {type(data).__name__}, not an object")
+    return data
+
+
+def read_gains(path: str | os.PathLike[str]) -> Gains:
+    """The tuned gains of a gains.json, refusing a file the search cannot have written (none,
+    empty, not JSON, without kp and kd as pairs of finite non-negative numbers)."""
+    path = Path(path)
+    data = gains_file(path)
     return Gains(kp=gain_pair(data, "kp", path), kd=gain_pair(data, "kd", path))

@@ -17,14 +17,21 @@ And it is bumpless: the difference s_t - s_t-1 restarts after a reset or a loss 
 step back adds the integral term alone), so the command never jumps on (re)acquiring the car.
 When perception reports no target, `lost_target` decides as PD's does: `hover` sets the
 command to zero, `hold` keeps the last one.
+
+Controller `pi` flies the config's gains; `pi_tuned` flies those picked from PI's own front
+(analysis/pi_vs_pd.py, rule tune_pi), which `read_pi_gains` reads back from their gains.json.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import os
+from pathlib import Path
+
 import numpy as np
 
 from vtd3.config import PIParams
-from vtd3.control.pd import SIGNS, StateFeedback
+from vtd3.control.pd import SIGNS, StateFeedback, gain_pair, gains_file
 
 
 class PIController(StateFeedback):
@@ -37,3 +44,14 @@ class PIController(StateFeedback):
         change = np.zeros(2) if prev is None else s - prev
         step = self.ki * s * self.period + self.kp * change
         return np.clip(self._last + step, -self.max_speed, self.max_speed)
+
+
+def read_pi_gains(path: str | os.PathLike[str], base: PIParams) -> PIParams:
+    """Controller pi_tuned's PI: the config's `pi` (`base`, whose lost_target it keeps) with kp
+    and ki of the gains.json rule tune_pi writes, refusing a file it cannot have written (none,
+    not JSON, kp or ki not pairs of finite non-negative numbers) with the file named
+    (GainsFileError)."""
+    path = Path(path)
+    data = gains_file(path)
+    return dataclasses.replace(base, kp=gain_pair(data, "kp", path),
+                               ki=gain_pair(data, "ki", path))

@@ -1,8 +1,9 @@
 """Build the controller and the perception a rollout job asks for, by name.
 
-The one place that maps the config's names (`pd`, `pd_tuned`, `pi`, `td3`, `td3_paper`; `oracle`,
-`yolo`, `yolo_raw`; the training's `env.box`) to objects, so the jobs, the benchmarks and the tests
-pick them the same way.
+The one place that maps the config's names (`pd`, `pd_tuned`, `pi`, `pi_tuned`, `td3`,
+`td3_paper`; `oracle`, `yolo`, `yolo_raw`; the training's `env.box`) to objects, so the jobs, the
+benchmarks and the tests pick them the same way. pd_tuned and pi_tuned fly the config's `pd` and
+`pi` with the gains of their gains.json (rules tune_pd and tune_pi).
 
 `device` is a torch device or the config's device name (auto, cpu, cuda, cuda:N): it is resolved
 here (vtd3.device.torch_device), and only for a controller or perception that runs torch, so
@@ -18,7 +19,7 @@ import numpy as np
 
 from vtd3.config import TD3_CONTROLLERS, Config, recipe_config
 from vtd3.control.pd import PDController, read_gains
-from vtd3.control.pi import PIController
+from vtd3.control.pi import PIController, read_pi_gains
 from vtd3.device import torch_device
 from vtd3.loop.rollout import Controller
 from vtd3.perception.base import PerceptionFactory
@@ -26,20 +27,32 @@ from vtd3.perception.box_noise import BoxNoise, load_box_noise
 from vtd3.perception.oracle import OraclePerception
 from vtd3.perception.projected import ProjectedPerception
 
+# The rule that writes each tuned controller's gains.json.
+GAINS_RULES = {"pd_tuned": "tune_pd", "pi_tuned": "tune_pi"}
+
+
+def _gains(name: str, inputs: Mapping[str, Any]) -> Any:
+    """The gains.json in `inputs` of a tuned controller (.get: works on dicts and on
+    Snakemake's input list)."""
+    gains = inputs.get("gains")
+    if gains is None:
+        raise ValueError(f"controller {name!r} needs inputs['gains'], its gains.json (rule "
+                         f"{GAINS_RULES[name]})")
+    return gains
+
 
 def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
                     device: str = "cpu") -> Controller:
     if name == "pd":
         return PDController(cfg.pd, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name == "pd_tuned":
-        gains = inputs.get("gains")
-        if gains is None:
-            raise ValueError("controller 'pd_tuned' needs inputs['gains'], the searched "
-                             "gains.json (rule tune_pd)")
-        params = read_gains(gains).params(cfg.pd)
+        params = read_gains(_gains(name, inputs)).params(cfg.pd)
         return PDController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name == "pi":
         return PIController(cfg.pi, cfg.sim.control_period_s, cfg.sim.max_speed).act
+    if name == "pi_tuned":
+        params = read_pi_gains(_gains(name, inputs), cfg.pi)
+        return PIController(params, cfg.sim.control_period_s, cfg.sim.max_speed).act
     if name in TD3_CONTROLLERS:
         # Imported here so that pd runs never import torch and stable-baselines3.
         from vtd3.control.td3 import TD3Controller, residual_base
@@ -51,7 +64,7 @@ def make_controller(cfg: Config, name: str, inputs: Mapping[str, Any],
         return TD3Controller(model, cfg.sim.max_speed, recipe.td3, residual_base(recipe),
                              torch_device(device), cfg.sim.control_period_s).act
     raise ValueError(f"unknown controller {name!r}; expected one of: pd, pd_tuned, pi, "
-                     f"{', '.join(TD3_CONTROLLERS)}")
+                     f"pi_tuned, {', '.join(TD3_CONTROLLERS)}")
 
 
 def hand_pd_log(cfg: Config, name: str, inputs: Mapping[str, Any]) -> str | None:
@@ -62,11 +75,7 @@ def hand_pd_log(cfg: Config, name: str, inputs: Mapping[str, Any]) -> str | None
     flying the same PD again would only repeat pd's log at a rollout's cost."""
     if name != "pd_tuned" or inputs.get("pd_log") is None:
         return None
-    gains = inputs.get("gains")
-    if gains is None:
-        raise ValueError("controller 'pd_tuned' needs inputs['gains'], the searched gains.json "
-                         "(rule tune_pd)")
-    same = read_gains(gains).params(cfg.pd) == cfg.pd
+    same = read_gains(_gains(name, inputs)).params(cfg.pd) == cfg.pd
     return str(inputs.get("pd_log")) if same else None
 
 

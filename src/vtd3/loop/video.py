@@ -57,7 +57,8 @@ PRESET = "veryfast"
 _X, _Y = COLUMNS.index("drone_x"), COLUMNS.index("drone_y")
 _CAR_X, _CAR_Y = COLUMNS.index("vehicle_x"), COLUMNS.index("vehicle_y")
 _T = COLUMNS.index("t")
-LABELS = {"pd": "PD", "pd_tuned": "PD tuned", "pi": "PI", "td3": "TD3", "td3_paper": "TD3 (paper)"}
+LABELS = {"pd": "PD", "pd_tuned": "PD tuned", "pi": "PI", "pi_tuned": "PI tuned", "td3": "TD3",
+          "td3_paper": "TD3 (paper)"}
 
 
 class ReplayError(RuntimeError):

@@ -38,7 +38,7 @@ from vtd3.sim.trajectories import CarPath  # noqa: E402
 # The paper's figure of each of its trajectories (Figures 13 to 16).
 PAPER_BAR_FIGURES = {"triangular": 13, "square": 14, "sawtooth": 15, "square_wave": 16}
 CAR, COLORS = "tab:red", {"td3": "tab:blue", "td3_paper": "tab:purple", "pd": "tab:green",
-                         "pd_tuned": "tab:orange", "pi": "tab:brown"}
+                         "pd_tuned": "tab:orange", "pi": "tab:brown", "pi_tuned": "tab:olive"}
 LEFT, RIGHT = ("Xdif", "Ydif"), ("Zdif", "JvX", "JvY", "JrmsX", "JrmsY")
 
 
