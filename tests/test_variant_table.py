@@ -1,10 +1,13 @@
 """The variant tables of docs/td3.md: built from the seeds research/td3_variant.py keeps in the
-repository, never typed in, and refused when a kept seed ran another recipe; and
-research/compare_runs.py, which compares two runs' metrics as the rollout test bounds them."""
+repository, never typed in, and refused when a kept seed ran another recipe; the tables against
+PD's front of the variants run through the workflow, printed by research/matched_table.py from
+the tables research/variants/workflow keeps; and research/compare_runs.py, which compares two
+runs' metrics as the rollout test bounds them."""
 
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -12,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from research import matched_table
 from research.compare_runs import METRICS, compare
 from research.kept import read_variants
 from research.td3_variant import learning_curve, run_seed
@@ -114,6 +118,115 @@ def test_doc_variant_rows_are_the_kept_seeds_means():
         pd_row, td3_row = table([name], KEPT, sets, seeds)[2:]
         assert line == td3_row, name
         assert pd_row in doc, f"PD's row on seeds {seeds}"
+
+
+def write_matched(folder: Path, rows: list[dict]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows).to_csv(folder / "matched.csv", index=False)
+
+
+def matched_row(controller: str, trajectory: str, axis: str, **values: float) -> dict:
+    base = {"accuracy_pct": -10.0, "accuracy_low": -20.0, "accuracy_high": 5.0,
+            "error_mean": 1.0, "jitter_mean": 0.1}
+    return {"controller": controller, "trajectory": trajectory, "axis": axis,
+            **base, **values}
+
+
+def test_matched_table_formats_the_cells_and_takes_the_controller_asked(tmp_path):
+    rows = [matched_row(c, t, a) for c in ("td3", "td3_paper")
+            for t in matched_table.TRAJECTORIES for a in "xy"]
+    rows[0].update(accuracy_pct=-44.52, accuracy_low=-88.3967, accuracy_high=-4.9896,
+                   error_mean=0.9985, jitter_mean=0.10680)
+    rows[1].update(accuracy_pct=math.nan, accuracy_low=math.nan, accuracy_high=math.nan,
+                   error_mean=3.254, jitter_mean=0.1265)
+    rows[8].update(accuracy_pct=4.56, accuracy_low=0.04, accuracy_high=6.35)
+    write_matched(tmp_path / "V", rows)
+    out = matched_table.tables([matched_table.parse_row("V"),
+                                matched_table.parse_row("V:td3_paper=E")], tmp_path)
+    x, y = out["x"], out["y"]
+    assert x[:2] == y[:2] == [matched_table.HEADER, matched_table.SEPARATOR]
+    assert x[2].startswith("| V | -44.5 [-88.4, -5.0]<br>1.00 m, 0.107 m/s | -10.0 [-20.0, +5.0]")
+    assert y[2].startswith("| V | undefined<br>3.25 m, 0.127 m/s | ")
+    assert x[3] == "| E | " + " | ".join(["+4.6 [+0.0, +6.3]<br>1.00 m, 0.100 m/s"]
+                                         + ["-10.0 [-20.0, +5.0]<br>1.00 m, 0.100 m/s"] * 3) + " |"
+
+
+def test_matched_table_refuses_a_missing_controller_or_a_doubled_row(tmp_path):
+    rows = [matched_row("td3", t, a) for t in matched_table.TRAJECTORIES for a in "xy"]
+    write_matched(tmp_path / "V", rows)
+    with pytest.raises(SystemExit, match="no rows of controller 'pi'"):
+        matched_table.tables([matched_table.parse_row("V:pi")], tmp_path)
+    write_matched(tmp_path / "W", rows + [rows[3]])
+    with pytest.raises(SystemExit, match=r"more than one row .*\('square', 'y'\)"):
+        matched_table.tables([matched_table.parse_row("W")], tmp_path)
+    write_matched(tmp_path / "X", rows[1:])
+    with pytest.raises(SystemExit, match=r"no row for \[\('triangular', 'x'\)\]"):
+        matched_table.tables([matched_table.parse_row("X")], tmp_path)
+    with pytest.raises(SystemExit, match="NAME"):
+        matched_table.parse_row("V:")
+
+
+def test_pairs_vs_pd_counts_the_intervals_clear_of_zero(tmp_path):
+    summary = pd.DataFrame([
+        {"trajectory": "square", "metric": "Xdif", "ci_low_vs_pd": 1.0, "ci_high_vs_pd": 9.0,
+         "td3_paper_ci_low_vs_pd": -9.0, "td3_paper_ci_high_vs_pd": -1.0},
+        {"trajectory": "square", "metric": "JvX", "ci_low_vs_pd": -1.0, "ci_high_vs_pd": 1.0,
+         "td3_paper_ci_low_vs_pd": -9.0, "td3_paper_ci_high_vs_pd": -0.5},
+        {"trajectory": "circle", "metric": "Xdif", "ci_low_vs_pd": 1.0, "ci_high_vs_pd": 2.0,
+         "td3_paper_ci_low_vs_pd": 1.0, "td3_paper_ci_high_vs_pd": 2.0}])
+    (tmp_path / "V").mkdir()
+    summary.to_csv(tmp_path / "V" / "summary.csv", index=False)
+    count = matched_table.pairs_vs_pd
+    assert count(tmp_path, matched_table.Row("V")) == {"pairs": 2, "better": 1, "worse": 0}
+    assert count(tmp_path, matched_table.Row("V", "td3_paper")) == {"pairs": 2, "better": 0,
+                                                                     "worse": 2}
+
+
+MARKER = re.compile(r"<!-- matched_table: (.+?) -->")
+
+
+def doc_matched_tables() -> list[tuple[list[str], dict[str, list[str]]]]:
+    """(rows named, {axis: table lines}) of each `matched_table` marker in docs/td3.md: the
+    table under each axis's heading that follows the marker, before the next heading."""
+    lines = VARIANT_DOC.read_text().splitlines()
+    found = []
+    for i, line in enumerate(lines):
+        match = MARKER.fullmatch(line.strip())
+        if not match:
+            continue
+        end = next((j for j in range(i + 1, len(lines)) if lines[j].startswith("#")),
+                   len(lines))
+        section, tables = lines[i + 1:end], {}
+        for axis, heading in matched_table.AXES.items():
+            assert heading in section, f"no {heading} after {line}"
+            start = section.index(heading)
+            first = section.index(matched_table.HEADER, start)
+            assert all(not s.strip() for s in section[start + 1:first]), heading
+            last = next((k for k in range(first, len(section))
+                         if not section[k].startswith("|")), len(section))
+            tables[axis] = section[first:last]
+        found.append((match.group(1).split(), tables))
+    return found
+
+
+def test_doc_matched_tables_are_the_kept_workflow_runs():
+    """Each table of docs/td3.md under a `matched_table` marker is, line for line, what
+    research/matched_table.py prints from research/variants/workflow for the rows the marker
+    names, and the counts of pairs quoted after it are summary.csv's."""
+    found = doc_matched_tables()
+    assert found, "docs/td3.md has no matched_table marker"
+    for names, doc in found:
+        rows = [matched_table.parse_row(n) for n in names]
+        assert doc == matched_table.tables(rows), names
+    text = " ".join(VARIANT_DOC.read_text().split())
+    kept = matched_table.KEPT
+    n = {r: matched_table.pairs_vs_pd(kept, matched_table.Row(r))
+         for r in ("Q", "V_vel", "V_priv", "V_asym", "V_int", "V_T")}
+    assert {c["pairs"] for c in n.values()} == {28}
+    assert f"(`summary.csv`, {n['Q']['pairs']} pairs)" in text
+    assert (f"better on {n['V_vel']['better']} (V_vel), {n['V_priv']['better']}, "
+            f"{n['V_asym']['better']}, {n['V_int']['better']} and {n['V_T']['better']} (V_T) "
+            f"pairs, against Q's {n['Q']['better']}. V_T's {n['V_T']['better']} are") in text
 
 
 def test_compare_runs_flags_what_the_rollout_test_would_fail():

@@ -1,0 +1,1 @@
+controllers: [pd, td3]

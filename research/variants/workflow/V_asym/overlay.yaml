@@ -1,0 +1,7 @@
+controllers: [pd, td3]
+heldout: []
+reward:
+  form: privileged
+  lost_target: -375.0
+td3:
+  privileged_critic: true
