@@ -159,6 +159,21 @@ def test_matched_numbers_with_the_front_moved_by_the_hand_pds_seeds(front_csv):
     assert y["smoothness_pct"] == pytest.approx(0.0, abs=1e-9)
 
 
+def test_a_pi_is_matched_against_the_front_and_the_pds_are_not(front_csv):
+    """pi and pi_tuned get matched.csv rows as the TD3s do (after them, in metrics.csv's
+    order); pd and pd_tuned, the front's own family, get none."""
+    metrics = pd.DataFrame(
+        runs("pi_tuned", [0, 1], [(4.5, 0.15, 1.5, 0.3), (4.5, 0.15, 1.5, 0.3)])
+        + runs("pd_tuned", [0, 1], [(4.0, 0.2, 1.5, 0.3), (4.0, 0.2, 1.5, 0.3)])
+        + runs("td3", [0, 1], [(5.5, 0.15, 1.5, 0.3), (5.5, 0.15, 1.5, 0.3)]))
+    matched = matched_table(read_front_table(front_csv), metrics, BOOT)
+    assert matched["controller"].tolist() == ["pi_tuned", "pi_tuned", "td3", "td3"]
+    x = matched[matched["axis"] == "x"].set_index("controller")
+    # At jitter 0.15 the front's error is 5.0: the PI 0.5 m closer, the TD3 0.5 m behind.
+    assert x.loc["pi_tuned", "accuracy_pct"] == pytest.approx(10.0)
+    assert x.loc["td3", "accuracy_pct"] == pytest.approx(-10.0)
+
+
 def test_a_td3_seed_smoother_or_closer_than_every_member_is_undefined_and_named(front_csv,
                                                                                  tmp_path):
     metrics = pd.DataFrame(runs("td3", [0, 1], [(2.0, 0.05, 1.5, 0.3), (4.0, 0.2, 1.5, 0.3)]))

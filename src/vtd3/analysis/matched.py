@@ -1,4 +1,5 @@
-"""Each TD3 against PD's whole front (front.py) at equal smoothness and at equal accuracy.
+"""Each TD3 against PD's whole front (front.py) at equal smoothness and at equal accuracy, and
+a PI (pi, pi_tuned) where one flies, so that what integral action alone buys stands beside it.
 
 For a TD3 controller, a trajectory and an axis (x: Xdif and JvX; y: Ydif and JvY), per seed i
 with TD3's error E_i and jitter J_i:
@@ -50,9 +51,18 @@ MATCHED_COLUMNS = ("controller", "trajectory", "axis", "error_metric", "jitter_m
                    "smoothness_high", "smoothness_note", "front_seed_shift")
 
 
+MATCHED_CONTROLLERS = (*TD3_CONTROLLERS, "pi", "pi_tuned")
+
+
 def td3_controllers(metrics: pd.DataFrame) -> list[str]:
     """The TD3 controllers of metrics.csv (td3, td3_paper), in their order there."""
     return [c for c in dict.fromkeys(metrics["controller"]) if c in TD3_CONTROLLERS]
+
+
+def matched_controllers(metrics: pd.DataFrame) -> list[str]:
+    """The controllers of metrics.csv that matched.csv sets against the front, in their order
+    there: the TD3s and the PIs, not the PDs, which are the front's own family."""
+    return [c for c in dict.fromkeys(metrics["controller"]) if c in MATCHED_CONTROLLERS]
 
 
 def seed_shift(runs: pd.DataFrame, seeds: Sequence[int], front_seed: int,
@@ -151,10 +161,10 @@ def _improvement(matched: Matched, metric: str, boot: Bootstrap) -> tuple[float,
 
 def matched_table(front_table: pd.DataFrame, metrics: pd.DataFrame,
                   boot: Bootstrap) -> pd.DataFrame:
-    """matched.csv: one row per TD3 controller, trajectory of the front and axis; see the
-    module docstring for the statistics."""
+    """matched.csv: one row per TD3 or PI controller, trajectory of the front and axis; see
+    the module docstring for the statistics."""
     rows = []
-    for controller in td3_controllers(metrics):
+    for controller in matched_controllers(metrics):
         for trajectory, axis, matched in _by_trajectory(front_table, metrics, controller):
             error, jitter, _ = AXES[axis]
             f_error, accuracy = _improvement(matched, error, boot)
@@ -189,7 +199,7 @@ def _value(x: float) -> str:
 
 
 def matched_markdown(matched: pd.DataFrame, boot: Bootstrap) -> str:
-    """matched.md: a table per axis, one row per TD3 controller and trajectory."""
+    """matched.md: a table per axis, one row per TD3 or PI controller and trajectory."""
     lines = ["# TD3 against PD's front at equal smoothness and at equal accuracy", "",
              "Positive: TD3 beyond the front (closer at the same jitter, or smoother at the "
              "same error); negative: behind it. Means over the seeds; in brackets the "
