@@ -461,6 +461,7 @@ def test_the_smoke_run_ran_offline(smoke):
         expected -= {"export_detector"}
     expected -= {"ablation_table"}  # the perception ablation: its own target, not in rule all
     expected -= {"pi_vs_pd"}  # PI's front against PD's: its own target, not in rule all
+    expected -= {"tune_pi"}  # pi_tuned's gains: only where pi_tuned is among the controllers
     assert expected <= scripts, f"jobs that ran without the guard: {expected - scripts}"
     assert [line for line in log if line[0] != "guarded"] == [], "a job tried the network"
     # The guard does refuse: an attempt from the same environment fails and is recorded.
