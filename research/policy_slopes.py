@@ -32,9 +32,8 @@ import numpy as np
 
 from research.kept import read_variants
 from research.td3_variant import variant_config
-from research.training_env_return import workflow_config
+from research.training_env_return import add_config_source, workflow_config
 from vtd3.analysis.figures.policy_map import S1, S2, policy_map
-from vtd3.config import TD3_CONTROLLERS
 from vtd3.control.pd import PDController
 from vtd3.control.td3 import residual_base
 
@@ -74,12 +73,7 @@ def summary(grid: np.ndarray, pd: np.ndarray, max_speed: float) -> dict[str, flo
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    source = parser.add_mutually_exclusive_group(required=True)
-    source.add_argument("--variant", help="a variant of --variants")
-    source.add_argument("--config", type=Path, nargs="+",
-                        help="the workflow's config files, merged in order")
-    parser.add_argument("--controller", choices=TD3_CONTROLLERS, default="td3",
-                        help="with --config: whose recipe the models were trained with")
+    add_config_source(parser)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
     parser.add_argument("--models", type=Path, default=ROOT / "results/variants")

@@ -75,6 +75,17 @@ def workflow_config(files: list[Path], controller: str):
     return recipe_config(load_config(raw), controller, ROOT)
 
 
+def add_config_source(parser: argparse.ArgumentParser) -> None:
+    """--variant (of --variants) or --config (the workflow's files) with --controller: where a
+    diagnosis takes the config the model was trained with."""
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--variant", help="a variant of --variants")
+    source.add_argument("--config", type=Path, nargs="+",
+                        help="the workflow's config files, merged in order")
+    parser.add_argument("--controller", choices=TD3_CONTROLLERS, default="td3",
+                        help="with --config: whose recipe the model was trained with")
+
+
 def action_of(command: np.ndarray, last: np.ndarray, cfg, base: np.ndarray) -> np.ndarray:
     """The env action that makes it fly `command` (m/s) after `last`, in any action mode;
     `base` is PD's command for the state, which a residual action corrects."""
@@ -249,12 +260,7 @@ def one_step_deviations(cfg, td3: TD3Controller, pd: PDController, inputs: dict,
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=Path, default=ROOT / "research/td3_variants.yaml")
-    source = parser.add_mutually_exclusive_group(required=True)
-    source.add_argument("--variant", help="a variant of --variants")
-    source.add_argument("--config", type=Path, nargs="+",
-                        help="the workflow's config files, merged in order")
-    parser.add_argument("--controller", choices=TD3_CONTROLLERS, default="td3",
-                        help="with --config: whose recipe the model was trained with")
+    add_config_source(parser)
     parser.add_argument("--model", type=Path, help="default: results/variants/VARIANT/seedN")
     parser.add_argument("--episodes", type=int, default=40)
     parser.add_argument("--seed", type=int, default=0)
