@@ -421,15 +421,19 @@
     and the seeds are the study's. Table 2's MAX_STEPS 2000 is read as 2000 steps (Fig. 10's
     2000 "episodes", stages at 1000 and 1500, are one step each); it took 2.8 to 3.2 min per
     seed on the 2-vCPU host, every frame rendered. The other reading, 2000 episodes of up to
-    env.relocate_steps (100) steps, up to 200,000 steps, is not measured: at the paper's 500
-    gradient steps every 50 (ten per step) it costs 25.8 s per 1000 steps even on the fast path
-    (projected boxes, no frame rendered; benchmarks/bench_td3_training.py --recipe td3_paper),
-    about 86 min per seed on one core, 7.2 core-hours for the five seeds, beyond what two CPU
-    cores give a study.
+    env.relocate_steps (100) steps, 200,000 steps, is measured beside the study on the same five
+    seeds (research/variants/workflow/R3, docs/td3.md), on the fast path (projected boxes with the
+    detector's fitted error) and with Table 2's 500 x 64 samples an update seen as 63 batches of
+    512: its Xdif is 1.34 to 2.17 times the hand PD's and its Ydif 1.05 to 2.70 times, against
+    4.5 to 13.5 and 1.85 to 4.67 times for the 2000-step reading; both are better than the hand
+    PD on none of the 28 pairs. It cost 10.4 to 14.2 s per 1000 steps (35 to 47 min per seed on
+    one loaded core).
   reason: >-
     The study's td3 is PD with a learnt correction; without the paper's own recipe in the same
-    tables a reader cannot tell what the paper's method does here. Fig. 10's axis fixes the
-    reading that is measured.
+    tables a reader cannot tell what the paper's method does here. The 2000-step reading is the
+    one the study flies because it is the paper's loop as written, every training frame seen by
+    YOLOv8 + BoT-SORT, at a cost the study can carry; the 200,000-step reading runs only on the
+    fast path and its five trainings alone would take about as long as the whole study.
   when: {controllers: td3_paper}
 - topic: PD's accuracy-smoothness front
   paper: One PD baseline, its gains not given.
