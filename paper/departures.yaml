@@ -424,7 +424,7 @@
     env.relocate_steps (100) steps, 200,000 steps, is measured beside the study on the same five
     seeds (research/variants/workflow/R3, docs/td3.md), on the fast path (projected boxes with the
     detector's fitted error) and with Table 2's 500 x 64 samples an update seen as 63 batches of
-    512: its Xdif is 1.34 to 2.17 times the hand PD's and its Ydif 1.05 to 2.70 times, against
+    512: its Xdif is 1.25 to 2.17 times the hand PD's and its Ydif 1.05 to 2.70 times, against
     4.5 to 13.5 and 1.85 to 4.67 times for the 2000-step reading; both are better than the hand
     PD on none of the 28 pairs. It cost 10.4 to 14.2 s per 1000 steps (35 to 47 min per seed on
     one loaded core).
