@@ -50,6 +50,15 @@ definitions:
     required: [waypoints]
 
 properties:
+  results:
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)*$"
+    default: results
+    description: >
+      The folder, relative to the repository root, where the run writes everything (its
+      rollouts, tables, figures, report, logs and benchmarks); `paper/results` is the published
+      run's, which `publish` alone writes. A second run in a folder of its own (`--config
+      results=runs/b`) sits beside the first, and `publish` and `redraw` follow it.
   seeds:
     type: array
     description: One closed-loop evaluation (and, for td3, one training) per seed.

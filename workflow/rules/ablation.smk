@@ -29,6 +29,7 @@ rule ablation_rollout:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("ablation_rollout"),
         perception=lambda wildcards: wildcards.perception,
     script:
         "../scripts/rollout.py"
@@ -49,6 +50,8 @@ rule ablation_metrics:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("ablation_metrics"),
     script:
         "../scripts/metrics.py"
 
@@ -76,10 +79,9 @@ rule ablation_perception:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("ablation_perception"),
         runs=ablation_runs(),
         perceptions=ABLATION_PERCEPTIONS,
         reference=CFG.perception,
-        # What the intervals depend on: a change redraws the table (Snakemake's params trigger).
-        bootstrap=BOOTSTRAP,
     script:
         "../scripts/ablation_table.py"

@@ -3,6 +3,9 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
+sys.path.insert(0, str(Path(workflow.basedir) / "workflow"))
+
+from reads import job_slice  # noqa: E402
 
 from vtd3.analysis.front import FAMILIES, PD_FRONT, PI_FRONT, front_family  # noqa: E402
 from vtd3.config import TD3_CONTROLLERS, load_config, recipe_config  # noqa: E402
@@ -13,7 +16,8 @@ from vtd3.perception.export import model_path  # noqa: E402
 # already ran in the Snakefile; this adds the checks a JSON Schema cannot express.
 CFG = load_config(config)
 
-RESULTS = "results"
+# Where the run writes (config `results`): a second run beside the first in a folder of its own.
+RESULTS = CFG.results
 TRAJECTORIES = list(CFG.evaluate)
 # Held-out trajectories (config `heldout`): rolled out beside the evaluation ones for
 # generalisation only; the paper's tables and figures stay on TRAJECTORIES.
@@ -55,13 +59,20 @@ def front_points(family=PD_FRONT):
     return expand(f"{RESULTS}/{family.section}/point{{point}}.json", point=front_members(family))
 
 
-def front_settings(wildcards):
-    """What a point of the family `wildcards.family` depends on beyond its gains (the family's
-    lists, its controller's section, the loop), so that Snakemake flies it again when one
-    changes."""
-    family = FAMILIES[wildcards.family]
-    return {key: CFG.raw[key] for key in (family.section, family.controller, "sim", "camera",
-                                          "drone", "px4", "vehicle", "tracker")}
+def flown_config(name):
+    """The config controller `name` flies with: a TD3's recipe (td3_paper's is the paper's),
+    else the study's."""
+    if name not in TD3_CONTROLLERS:
+        return CFG
+    return RECIPES.get(name) or recipe_config(CFG, name, workflow.basedir)
+
+
+def declared_config(rule, recipe=None, controllers=()):
+    """The `params.config` of `rule`'s jobs (workflow/reads.py, job_slice): the values of what
+    the rule declares it reads. Snakemake reruns a job when they change; the job reads nothing
+    else (vtd3.config.job_config)."""
+    return lambda wildcards: job_slice(rule, dict(wildcards.items()), CFG, flown_config, recipe,
+                                       controllers)
 
 
 def all_metrics():

@@ -3,11 +3,6 @@
 # boxes with the detector's noise, env.box), td3 with the study's recipe and td3_paper with the
 # paper's (src/vtd3/config/recipes.py); Fig. 10 of td3's training reward and Fig. 17 of its policy.
 
-TRAINING_KEYS = ("td3", "reward", "env", "sim", "camera", "drone", "px4", "vehicle", "perception",
-                 "tracker")
-SEARCH_KEYS = ("pd_search", "pd", "sim", "camera", "drone", "px4", "vehicle")
-
-
 rule train_td3:
     input:
         unpack(training_box_inputs),
@@ -33,10 +28,8 @@ rule train_td3:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("train_td3"),
         perception=lambda wildcards: training_perception(wildcards.td3),
-        # What the training depends on, so that Snakemake retrains when any of it changes.
-        settings=lambda wildcards: {key: RECIPES[wildcards.td3].raw[key]
-                                    for key in TRAINING_KEYS},
     script:
         "../scripts/train_td3.py"
 
@@ -62,6 +55,7 @@ rule fig10_td3_training:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("fig10_td3_training", recipe="td3"),
         seeds=SEEDS,
         recipe="td3",
         stages=td3_stages("td3"),
@@ -85,6 +79,7 @@ use rule fig10_td3_training as fig10_td3_paper_training with:
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig10_td3_paper_training.tsv"
     params:
+        config=declared_config("fig10_td3_training", recipe="td3_paper"),
         seeds=SEEDS,
         recipe="td3_paper",
         stages=td3_stages("td3_paper"),
@@ -111,6 +106,7 @@ rule fig17_policy_map:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("fig17_policy_map", recipe="td3"),
         seeds=SEEDS,
         recipe="td3",
     script:
@@ -132,6 +128,7 @@ use rule fig17_policy_map as fig17_td3_paper_policy_map with:
     benchmark:
         f"{RESULTS}/benchmarks/figures/fig17_td3_paper_policy_map.tsv"
     params:
+        config=declared_config("fig17_policy_map", recipe="td3_paper"),
         seeds=SEEDS,
         recipe="td3_paper",
 
@@ -155,7 +152,6 @@ rule tune_pd:
     conda:
         "../envs/vtd3.yaml"
     params:
-        # What the gains depend on, so that Snakemake searches again when any of it changes.
-        settings={key: CFG.raw[key] for key in SEARCH_KEYS},
+        config=declared_config("tune_pd"),
     script:
         "../scripts/tune_pd.py"

@@ -19,8 +19,7 @@ rule render_dataset:
     conda:
         "../envs/vtd3.yaml"
     params:
-        # What the images depend on: a change re-renders them (Snakemake's params trigger).
-        settings={key: CFG.raw[key] for key in ("dataset", "camera", "vehicle", "px4")},
+        config=declared_config("render_dataset"),
     script:
         "../scripts/render_dataset.py"
 
@@ -47,5 +46,7 @@ rule fig07_dataset:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("fig07_dataset"),
     script:
         "../scripts/fig07_dataset.py"

@@ -2,10 +2,6 @@
 # metrics overall and per scenario, its box error (the noise of the TD3 training fast path), and
 # the figures of its training (Fig. 8) and detections (Fig. 9).
 
-# Keys of `detector` that only say how best.pt is run (export_detector), not how it is trained.
-INFERENCE_KEYS = ("runtime", "precision")
-
-
 rule train_detector:
     input:
         data_yaml=rules.render_dataset.output.data_yaml,
@@ -29,8 +25,7 @@ rule train_detector:
     conda:
         "../envs/vtd3.yaml"
     params:
-        # The training's keys only: the inference runtime and precision do not change best.pt.
-        detector={k: v for k, v in CFG.raw["detector"].items() if k not in INFERENCE_KEYS},
+        config=declared_config("train_detector"),
     script:
         "../scripts/train_detector.py"
 
@@ -71,7 +66,7 @@ if CFG.detector.runtime != "torch":
         conda:
             "../envs/vtd3.yaml"
         params:
-            detector=CFG.raw["detector"],
+            config=declared_config("export_detector"),
         script:
             "../scripts/export_detector.py"
 
@@ -99,8 +94,7 @@ rule fit_box_noise:
     conda:
         "../envs/vtd3.yaml"
     params:
-        # The detector's confidence floor and input size decide which boxes it reports.
-        settings={"imgsz": CFG.raw["detector"]["imgsz"], "tracker": CFG.raw["tracker"]},
+        config=declared_config("fit_box_noise"),
     script:
         "../scripts/fit_box_noise.py"
 
@@ -126,6 +120,8 @@ rule fig08_detector_training:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("fig08_detector_training"),
     script:
         "../scripts/fig08_detector_training.py"
 
@@ -154,5 +150,7 @@ rule fig09_detections:
         gpu=torch_gpu,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("fig09_detections"),
     script:
         "../scripts/fig09_detections.py"

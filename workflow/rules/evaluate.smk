@@ -20,6 +20,7 @@ rule rollout:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("rollout"),
         perception=CFG.perception,
     script:
         "../scripts/rollout.py"
@@ -40,6 +41,8 @@ rule metrics:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("metrics"),
     script:
         "../scripts/metrics.py"
 
@@ -68,10 +71,10 @@ rule pd_front_point:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("pd_front_point"),
         perception=CFG.perception,
         trajectories=TRAJECTORIES,
         seed=FRONT_SEED,
-        settings=front_settings,
     script:
         "../scripts/front_point.py"
 
@@ -102,6 +105,8 @@ rule pd_front:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("pd_front"),
     script:
         "../scripts/front_table.py"
 
@@ -138,5 +143,7 @@ rule tune_pi:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("tune_pi"),
     script:
         "../scripts/tune_pi.py"

@@ -66,7 +66,7 @@ use rule fig12_tracking as redraw_fig12_tracking with:
 
 use rule fig_bars as redraw_fig_bars with:
     input:
-        metrics_csv=published(rules.fig_bars.input.metrics_csv),
+        metrics=lambda wildcards: [published(p) for p in bar_metrics(wildcards)],
     output:
         **redrawn_outputs(rules.fig_bars),
     log:

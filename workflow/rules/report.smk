@@ -51,10 +51,9 @@ rule tables:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("tables"),
         runs=metrics_runs(),
         heldout=HELDOUT,
-        # What the intervals depend on: a change redraws the tables (Snakemake's params trigger).
-        bootstrap=BOOTSTRAP,
     script:
         "../scripts/tables.py"
 
@@ -83,8 +82,7 @@ rule claims_check:
     conda:
         "../envs/vtd3.yaml"
     params:
-        tolerance_pp=CFG.report.tolerance_pp,
-        bootstrap=BOOTSTRAP,
+        config=declared_config("claims_check"),
     script:
         "../scripts/claims_check.py"
 
@@ -110,12 +108,7 @@ rule fig11_trajectories:
     conda:
         "../envs/vtd3.yaml"
     params:
-        # What the figure depends on: a change redraws it (Snakemake's params trigger).
-        settings={
-            "trajectories": {t: CFG.raw["trajectories"][t] for t in TRAJECTORIES},
-            "vehicle": CFG.raw["vehicle"],
-            "start": CFG.raw["drone"]["start"],
-        },
+        config=declared_config("fig11_trajectories"),
     script:
         "../scripts/fig11_trajectories.py"
 
@@ -149,6 +142,7 @@ rule fig12_tracking:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("fig12_tracking"),
         runs=tracking_runs(),
         seed=TRACKING_SEED,
     script:
@@ -157,7 +151,7 @@ rule fig12_tracking:
 
 rule fig_bars:
     input:
-        metrics_csv=rules.tables.output.metrics_csv,
+        metrics=bar_metrics,
     output:
         png=report(
             f"{RESULTS}/figures/{{bar_figure}}.png",
@@ -180,7 +174,9 @@ rule fig_bars:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("fig_bars"),
         trajectory=lambda wildcards: BAR_FIGURES[wildcards.bar_figure],
+        runs=lambda wildcards: bar_runs(BAR_FIGURES[wildcards.bar_figure]),
     script:
         "../scripts/fig_bars.py"
 
@@ -217,6 +213,7 @@ rule report:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("report"),
         # The timeline's: what each job held (every other rule asks for one) of the run's cores.
         job_threads={"train_detector": CFG.detector.threads},
         cores=run_cores(),
@@ -241,6 +238,7 @@ rule publish:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("publish"),
         results=RESULTS,
         published=PUBLISHED,
     script:
@@ -272,7 +270,7 @@ rule matched:
     conda:
         "../envs/vtd3.yaml"
     params:
-        bootstrap=BOOTSTRAP,
+        config=declared_config("matched"),
     script:
         "../scripts/matched.py"
 
@@ -297,6 +295,8 @@ rule pi_vs_pd:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("pi_vs_pd"),
     script:
         "../scripts/pi_vs_pd.py"
 
@@ -324,5 +324,7 @@ rule fig18_pd_front:
         runtime=light_runtime,
     conda:
         "../envs/vtd3.yaml"
+    params:
+        config=declared_config("fig18_pd_front"),
     script:
         "../scripts/fig18_pd_front.py"

@@ -12,11 +12,6 @@ TRACKING_SEED = SEEDS[0]
 PUBLISHED = "paper/results"
 
 
-# The bootstrap of the tables' intervals (HELDOUT, in common.smk, feed the generalisation table).
-BOOTSTRAP = {k: CFG.raw["report"][k] for k in ("confidence", "bootstrap_resamples",
-                                                "bootstrap_seed", "bootstrap_method")}
-
-
 def metrics_runs():
     """(trajectory, controller, seed) of every run, the held-out trajectories' last, in the
     order of metrics_files()."""
@@ -46,6 +41,18 @@ def metrics_files():
         controller=[r[1] for r in runs],
         seed=[r[2] for r in runs],
     )
+
+
+def bar_runs(trajectory):
+    """(trajectory, controller, seed) of the runs one trajectory's bar figure shows."""
+    return [[trajectory, c, s] for c in CONTROLLERS for s in SEEDS]
+
+
+def bar_metrics(wildcards):
+    """The metrics json of each run of a bar figure's trajectory, in bar_runs' order: one
+    trajectory's figure needs that trajectory's runs alone."""
+    return [rules.metrics.output.json.format(trajectory=t, controller=c, seed=s)
+            for t, c, s in bar_runs(BAR_FIGURES[wildcards.bar_figure])]
 
 
 def tracking_runs():

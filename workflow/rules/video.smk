@@ -21,6 +21,7 @@ rule video:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("video"),
         perception=CFG.perception,
         controllers=lambda wildcards: [wildcards.controller],
     script:
@@ -49,6 +50,7 @@ rule comparison_video:
     conda:
         "../envs/vtd3.yaml"
     params:
+        config=declared_config("comparison_video", controllers=COMPARED),
         perception=CFG.perception,
         controllers=COMPARED,
         control_period_s=CFG.sim.control_period_s,

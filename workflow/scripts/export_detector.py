@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.device import use_cores
 from vtd3.jobs import Provenance, job_log, write_json
 from vtd3.perception.detector import import_ultralytics
@@ -18,7 +18,7 @@ sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
     import_ultralytics()  # configures its logger, which must then pass records on to the job log
     logging.getLogger("ultralytics").propagate = True
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     use_cores(sm.threads)
     det = cfg.detector
     with Provenance(sm.output.provenance, cfg.raw, det.seed):

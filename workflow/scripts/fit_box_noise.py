@@ -5,14 +5,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.device import torch_device, use_cores
 from vtd3.jobs import Provenance, atomic_path, job_log
 from vtd3.perception.box_noise import detect_validation, fit_box_noise
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     device = torch_device(cfg.device)
     use_cores(sm.threads)
     with Provenance(sm.output.provenance, cfg.raw, device=device):

@@ -2,13 +2,13 @@
 evaluation trajectory -> results/{family}/point{point}.json"""
 
 from vtd3.analysis.front import FAMILIES, fly_point, front_family
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import job_log, write_json
 from vtd3.loop.evaluation import make_perception
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     name = sm.wildcards.family
     family = front_family(cfg, FAMILIES[name])
     index = int(sm.wildcards.point)

@@ -5,12 +5,12 @@ from vtd3.analysis.front import read_front_table
 from vtd3.analysis.intervals import from_report
 from vtd3.analysis.matched import write_matched
 from vtd3.analysis.tables import read_metrics_table
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import Provenance, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     with Provenance(sm.output.provenance, cfg.raw):
         matched = write_matched(read_front_table(sm.input.front),
                                 read_metrics_table(sm.input.metrics_csv),

@@ -8,13 +8,13 @@ from vtd3.analysis.metrics import (
     rollout_rows,
     tracking_metrics,
 )
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import job_log, write_json
 from vtd3.sim.trajectories import CarPath
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     rows_per_step = cfg.physics_steps_per_control // cfg.physics_steps_per_log
     path = CarPath(cfg.trajectories[sm.wildcards.trajectory], cfg.vehicle)
     # A log cut short (or damaged) is refused here, with its file named, not averaged.

@@ -3,12 +3,12 @@
 from pathlib import Path
 
 from vtd3.analysis.report import ReportInputs, write_report
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import Provenance, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]):
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     detector = sm.input.get("detector_metrics")  # only where the perception is yolo
     noise = sm.input.get("box_noise")  # only where TD3 trained on the fast path with it
     matched = sm.input.get("matched_md")  # only where a TD3 runs

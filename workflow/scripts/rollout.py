@@ -8,7 +8,7 @@ same trajectory and seed (vtd3.loop.evaluation.hand_pd_log) and says so in its l
 
 import shutil
 
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.device import use_cores
 from vtd3.jobs import Provenance, atomic_path, job_log
 from vtd3.loop.evaluation import hand_pd_log, make_controller, make_perception
@@ -16,7 +16,7 @@ from vtd3.loop.rollout import run_rollout
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     use_cores(sm.threads)
     seed = int(sm.wildcards.seed)
     name = sm.wildcards.controller

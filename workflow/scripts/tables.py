@@ -6,12 +6,12 @@ from pathlib import Path
 from vtd3.analysis.claims import load_claims
 from vtd3.analysis.intervals import from_report
 from vtd3.analysis.tables import Run, TableFiles, write_tables
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import Provenance, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     with Provenance(sm.output.provenance, cfg.raw):
         runs = [(Run(t, c, int(s)), path)
                 for (t, c, s), path in zip(sm.params.runs, sm.input.metrics, strict=True)]

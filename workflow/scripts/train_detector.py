@@ -14,7 +14,7 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import pandas as pd  # noqa: E402
 
-from vtd3.config import load_config  # noqa: E402
+from vtd3.config import job_config  # noqa: E402
 from vtd3.device import torch_device, use_cores  # noqa: E402
 from vtd3.jobs import Provenance, job_log, write_json  # noqa: E402
 from vtd3.perception.detector import (  # noqa: E402
@@ -27,7 +27,7 @@ sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
     import_ultralytics()  # configures its logger, which must then pass records on to the job log
     logging.getLogger("ultralytics").propagate = True
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     device = torch_device(cfg.device)
     use_cores(sm.threads)
     det = cfg.detector

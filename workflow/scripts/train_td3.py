@@ -2,7 +2,7 @@
 one seed -> results/controller/{td3}/seed{seed}/ (model.zip, training.csv, and SB3's log of the
 update rounds, progress.csv)"""
 
-from vtd3.config import load_config, recipe_config
+from vtd3.config import job_config, recipe_config
 from vtd3.device import torch_device, use_cores
 from vtd3.jobs import Provenance, job_log
 from vtd3.loop.evaluation import make_training_perception, training_box_noise
@@ -11,7 +11,7 @@ from vtd3.rl.training import train_td3
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = recipe_config(load_config(sm.config), sm.wildcards.td3)
+    cfg = recipe_config(job_config(sm.config, sm.params.config, sm.rule), sm.wildcards.td3)
     seed = int(sm.wildcards.seed)
     device = torch_device(cfg.device)
     use_cores(sm.threads)

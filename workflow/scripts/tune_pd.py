@@ -5,12 +5,12 @@ gains and both scores on the tuning paths), trials.csv (every trial) and provena
 """
 
 from vtd3.analysis.pd_search import tune_pd, write_gains
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import Provenance, atomic_path, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     search = cfg.pd_search
     with Provenance(sm.output.provenance, cfg.raw, search.seed, trials=search.trials,
                     paths=search.paths, perception=search.perception):

@@ -7,12 +7,12 @@ axis the member picked and its mean accuracy at equal smoothness) and provenance
 
 from vtd3.analysis.front import PI_FRONT, read_front_table
 from vtd3.analysis.pi_vs_pd import pick_pi_gains, write_pi_gains
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.jobs import Provenance, job_log
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     with Provenance(sm.output.provenance, cfg.raw):
         pick = pick_pi_gains(read_front_table(sm.input.front),
                              read_front_table(sm.input.pi_front, PI_FRONT))

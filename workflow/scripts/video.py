@@ -7,14 +7,14 @@ results/videos/{trajectory}/pd_vs_td3_seed{seed}.mp4
 
 from pathlib import Path
 
-from vtd3.config import load_config
+from vtd3.config import job_config
 from vtd3.device import use_cores
 from vtd3.jobs import job_log
 from vtd3.loop.video import rollout_video
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 with job_log(sm.log[0]) as log:
-    cfg = load_config(sm.config)
+    cfg = job_config(sm.config, sm.params.config, sm.rule)
     use_cores(sm.threads)
     logs = {name: sm.input[f"{name}_log"] for name in sm.params.controllers}
     frames = rollout_video(cfg, sm.wildcards.trajectory, int(sm.wildcards.seed), logs,

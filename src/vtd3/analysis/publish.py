@@ -66,7 +66,8 @@ def committed_study_config(repo: str | Path) -> dict[str, Any]:
 
 def check_study_config(run_config: Mapping[str, Any], repo: str | Path) -> None:
     """Raise NotTheStudyError unless the run's validated config is the committed study config."""
-    keys = differences(run_config, committed_study_config(repo))
+    # Where the run wrote (`results`) is no part of what it computed.
+    keys = [k for k in differences(run_config, committed_study_config(repo)) if k != "results"]
     if keys:
         raise NotTheStudyError(
             f"refusing to publish: this run's config differs from {STUDY_CONFIG} at HEAD in "

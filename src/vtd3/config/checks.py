@@ -271,6 +271,7 @@ tests/test_config.py fails on a pair that is in neither list."""
 def check_cross_references(cfg: Mapping[str, Any]) -> None:
     """The rules between keys: names that must exist, ranges that must be ordered, settings
     that need one another. Each group below names the key it refuses and the values."""
+    check_results(cfg["results"])
     check_names(cfg)
     check_ranges(cfg)
     check_clocks(cfg)
@@ -284,6 +285,19 @@ def check_cross_references(cfg: Mapping[str, Any]) -> None:
     check_td3(cfg)
     check_reward(cfg)
     check_device(cfg)
+
+
+# The published run's folder: rule publish alone writes there, from a run's own folder.
+PUBLISHED = "paper/results"
+
+
+def check_results(results: str) -> None:
+    """A run's folder is neither the published run's nor inside it, nor the repository's."""
+    parts = [p for p in results.split("/") if p not in ("", ".")]
+    if not parts or "/".join(parts) == PUBLISHED.split("/")[0] or \
+            "/".join(parts).startswith(PUBLISHED):
+        raise _err(["results"], f"{results!r} is not a folder a run may write: "
+                   f"{PUBLISHED} is the published run's, which only `snakemake publish` writes")
 
 
 def check_names(cfg: Mapping[str, Any]) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from vtd3.config.declared import redeclare
 from vtd3.config.errors import ConfigError
 from vtd3.config.model import Config, load_config, read_yaml
 
@@ -22,7 +23,8 @@ RECIPE_SECTIONS = ("td3", "reward", "env")
 
 def recipe_config(cfg: Config, controller: str, root: str | Path = ".") -> Config:
     """The config `controller` trains and flies with; `root` is the directory the recipe's
-    path is relative to (the workflow's)."""
+    path is relative to (the workflow's). A job's declared config (declared.py) gives a recipe
+    config under the same declaration."""
     if controller == "td3":
         return cfg
     if controller != "td3_paper":
@@ -35,6 +37,6 @@ def recipe_config(cfg: Config, controller: str, root: str | Path = ".") -> Confi
     raw = {key: value for key, value in cfg.raw.items() if key not in RECIPE_SECTIONS}
     raw.update({key: recipe.get(key, {}) for key in RECIPE_SECTIONS})
     try:
-        return load_config(raw)
+        return redeclare(cfg, load_config(raw))
     except ConfigError as err:
         raise ConfigError(f"td3_paper.recipe {path}: {err}") from err
