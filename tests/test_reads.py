@@ -13,13 +13,20 @@ through `job_config`, which raises on an undeclared read (tests/test_workflow.py
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import pytest
 import yaml
 from conftest import ROOT
 
-from vtd3.config import UndeclaredConfigError, load_config, merge, read_yaml, recipe_config
+from vtd3.config import (
+    TD3_CONTROLLERS,
+    UndeclaredConfigError,
+    load_config,
+    merge,
+    read_yaml,
+    recipe_config,
+)
 from vtd3.config.declared import TOP_KEYS, declared
 from workflow.reads import READS, config_slice, job_reads, job_slice
 
@@ -121,7 +128,7 @@ def test_a_slice_holds_the_values_of_its_keys(study):
 CHANGES = {
     "pd": {"kp": [25.0, 25.0]},
     "sim": {"end_hold_s": 3.0},
-    "reward": {"lost_target": -120.0},
+    "reward": {"lost_target": -300.0},
     "td3": {"policy_steps": 60},
     "env": {"moving_fraction": 0.25},
     "camera": {"hfov_deg": 61.0},
@@ -137,11 +144,12 @@ CHANGES = {
 }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, order=True)
 class PlannedJob:
     rule: str
     wildcards: tuple[tuple[str, str], ...]
-    reason: str
+    reason: str = field(compare=False)
+    output: str = field(compare=False)
 
 
 def planned_jobs(text: str) -> list[PlannedJob]:
@@ -154,7 +162,8 @@ def planned_jobs(text: str) -> list[PlannedJob]:
         fields = dict(re.findall(r"(?m)^    (\w+): (.*)$", block))
         wildcards = tuple(tuple(w.split("=", 1)) for w in
                           filter(None, fields.get("wildcards", "").split(", ")))
-        jobs.append(PlannedJob(head.group(1), wildcards, fields.get("reason", "")))
+        jobs.append(PlannedJob(head.group(1), wildcards, fields.get("reason", ""),
+                               fields.get("output", "").split(", ")[0]))
     return jobs
 
 
@@ -186,20 +195,27 @@ def smoke_config(overlay: dict | None = None):
     return load_config(raw)
 
 
-def expected_direct(jobs: list[PlannedJob], section: str) -> set[tuple[str, tuple]]:
+def flown_by(cfg):
+    """The config each controller flies with, as the workflow's flown_config."""
+    return lambda name: recipe_config(cfg, name, ROOT) if name in TD3_CONTROLLERS else cfg
+
+
+def expected_direct(jobs: list[PlannedJob], section: str) -> set[PlannedJob]:
     """The jobs whose params.config a change of `section` by CHANGES changes."""
     rules = declarations()
+    # The comparison video's controllers (workflow/rules/video_common.smk, COMPARED).
+    compared = ["pd", *(c for c in TD3_CONTROLLERS if c in smoke_config().controllers)]
     before, after = smoke_config(), smoke_config({section: CHANGES[section]})
     out = set()
     for job in jobs:
         if job.rule not in rules:
             continue
         rule, recipe = rules[job.rule]
-        slices = [job_slice(rule, dict(job.wildcards), cfg,
-                            lambda name, cfg=cfg: recipe_config(cfg, name, ROOT), recipe)
+        several = compared if rule == "comparison_video" else ()
+        slices = [job_slice(rule, dict(job.wildcards), cfg, flown_by(cfg), recipe, several)
                   for cfg in (before, after)]
         if slices[0] != slices[1]:
-            out.add((job.rule, job.wildcards))
+            out.add(job)
     return out
 
 
@@ -209,22 +225,45 @@ def every_job(smoke_run) -> list[PlannedJob]:
     return planned_jobs(smoke_run.run("-n", "--forceall"))
 
 
-@pytest.mark.parametrize("section", sorted(CHANGES))
+# The sections issue 40 names run by default; the others (two dry runs each) under `slow`.
+DEFAULT_SECTIONS = ("pd", "sim", "reward", "td3", "camera", "tracker", "pd_front", "report")
+
+
+@pytest.mark.parametrize("section", [
+    s if s in DEFAULT_SECTIONS else pytest.param(s, marks=pytest.mark.slow) for s in CHANGES])
 def test_a_change_of_one_section_plans_exactly_the_jobs_that_declare_it(smoke_run, every_job,
-                                                                      section, tmp_path):
+                                                                      section):
     key, value = next(iter(CHANGES[section].items()))
     assert smoke_config().raw[section][key] != value, "the change must change the value"
-    overlay = tmp_path / f"{section}.yaml"
-    overlay.write_text(yaml.safe_dump({section: CHANGES[section]}))
-    planned = planned_jobs(smoke_run.run("-n", "--configfile", "config/smoke.yaml",
-                                         str(overlay)))
-    direct = {(j.rule, j.wildcards) for j in planned if "params have changed" in j.reason.lower()}
+    change = f"{section}={yaml.safe_dump(CHANGES[section], default_flow_style=True).strip()}"
+    planned = set(planned_jobs(smoke_run.run("-n", "--config", change)))
     expected = expected_direct(every_job, section)
     assert expected, f"no job of the smoke DAG declares {section}"
-    assert direct == expected, (f"rerun without declaring {section}: "
-                                f"{sorted(direct - expected)}; declared but not rerun: "
-                                f"{sorted(expected - direct)}")
-    # Every other planned job is downstream of those.
-    downstream = [j for j in planned if (j.rule, j.wildcards) not in direct]
-    for job in downstream:
-        assert job.reason.lower().startswith("input files updated by another job"), job
+    # What a forced rerun of exactly those jobs plans: they and every job downstream of them.
+    forced = set(planned_jobs(smoke_run.run("-n", "--forcerun", *sorted(j.output
+                                                                        for j in expected))))
+    assert expected <= forced
+    assert planned == forced, (f"planned beyond the jobs that declare {section} and their "
+                               f"downstream: {sorted(planned - forced)}; not planned: "
+                               f"{sorted(forced - planned)}")
+    for job in planned:
+        if "params have changed" in job.reason.lower():
+            assert job in expected, job
+
+
+def test_a_change_of_pds_gains_flies_pd_again_and_retrains_the_residual_td3(smoke_run):
+    planned = planned_jobs(smoke_run.run("-n", "--config", "pd={kp: [25.0, 25.0]}"))
+    flown = {(j.rule, dict(j.wildcards).get("controller") or dict(j.wildcards).get("td3"))
+             for j in planned}
+    rollouts = {c for r, c in flown if r == "rollout"}
+    assert {"pd", "pd_tuned", "td3"} <= rollouts
+    assert "td3_paper" not in rollouts  # the paper's end-to-end TD3 never reads PD
+    assert ("train_td3", "td3") in flown and ("train_td3", "td3_paper") not in flown
+    assert {"tables", "matched", "report", "tune_pd"} <= {r for r, _ in flown}
+
+
+def test_a_change_of_the_report_section_flies_and_trains_nothing(smoke_run):
+    planned = planned_jobs(smoke_run.run("-n", "--config", "report={bootstrap_resamples: 2000}"))
+    assert planned, "the tables read the bootstrap"
+    assert not {j.rule for j in planned} & {"rollout", "train_td3", "train_detector",
+                                             "pd_front_point", "comparison_video", "tune_pd"}

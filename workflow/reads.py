@@ -62,7 +62,7 @@ READS: dict[str, tuple[str, ...]] = {
     "metrics": ("sim", "px4", "vehicle", "trajectories.{trajectory}"),
     "pd_front_point": (*FLIGHT, *DETECTION, "{family}", CONTROLLER, EVALUATED),
     "pd_front": (),
-    "tune_pi": ("pi",),
+    "tune_pi": (),
     "tables": BOOTSTRAP,
     "claims_check": ("report.tolerance_pp", *BOOTSTRAP),
     "fig11_trajectories": ("evaluate", "vehicle", "drone", EVALUATED),
