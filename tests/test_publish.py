@@ -73,6 +73,15 @@ def test_an_overlay_is_refused_with_the_keys_it_changes(study_repo):
         check_study_config(run, study_repo)
 
 
+def test_a_run_of_the_study_in_a_folder_of_its_own_may_publish_and_an_overlay_there_not(
+        study_repo):
+    study = read_yaml(study_repo / STUDY_CONFIG)
+    check_study_config(validate(merge(study, {"results": "runs/b"})), study_repo)
+    with pytest.raises(NotTheStudyError, match=r"in seeds\."):
+        check_study_config(validate(merge(study, {"results": "runs/b", "seeds": [0]})),
+                           study_repo)
+
+
 def test_a_value_equal_to_the_schemas_default_is_no_difference(study_repo):
     # The run's config and the committed one are compared after validation: a default
     # written out is the default left out.

@@ -35,6 +35,10 @@ def redrawable(wildcards):
     targets = []
     for name, key in REDRAW_RULES.items():
         redraw_rule = getattr(rules, name)
-        if all(Path(f).exists() for f in redraw_rule.input):
-            targets += expand(getattr(redraw_rule.output, key), bar_figure=list(BAR_FIGURES))
+        if name == "redraw_fig_bars":  # one figure per trajectory, each from its own runs
+            targets += [getattr(redraw_rule.output, key).format(bar_figure=figure)
+                        for figure, trajectory in BAR_FIGURES.items()
+                        if all(Path(published(f)).exists() for f in bar_metrics_of(trajectory))]
+        elif all(Path(f).exists() for f in redraw_rule.input):
+            targets.append(getattr(redraw_rule.output, key))
     return list(dict.fromkeys(targets))

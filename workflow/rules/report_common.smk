@@ -51,8 +51,12 @@ def bar_runs(trajectory):
 def bar_metrics(wildcards):
     """The metrics json of each run of a bar figure's trajectory, in bar_runs' order: one
     trajectory's figure needs that trajectory's runs alone."""
+    return bar_metrics_of(BAR_FIGURES[wildcards.bar_figure])
+
+
+def bar_metrics_of(trajectory):
     return [rules.metrics.output.json.format(trajectory=t, controller=c, seed=s)
-            for t, c, s in bar_runs(BAR_FIGURES[wildcards.bar_figure])]
+            for t, c, s in bar_runs(trajectory)]
 
 
 def tracking_runs():
