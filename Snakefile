@@ -39,6 +39,7 @@ include: "workflow/rules/redraw.smk"
 
 
 rule all:
+    """The whole study: every rollout, metric, table, figure, video and the report."""
     input:
         rollouts=all_rollouts(),
         metrics=all_metrics(),

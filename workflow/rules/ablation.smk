@@ -9,6 +9,7 @@ include: "ablation_common.smk"
 
 
 rule ablation_rollout:
+    """Fly one rollout of the perception ablation under another perception."""
     input:
         unpack(ablation_perception_inputs),
         unpack(ablation_controller_inputs),
@@ -35,6 +36,7 @@ rule ablation_rollout:
 
 
 rule ablation_metrics:
+    """The metrics of one rollout of the perception ablation."""
     input:
         log_csv=rules.ablation_rollout.output.log_csv,
     output:
@@ -54,6 +56,7 @@ rule ablation_metrics:
 
 
 rule ablation_perception:
+    """The perception ablation, not in all: every controller under each perception."""
     input:
         metrics=ablation_metrics_files(),
     output:

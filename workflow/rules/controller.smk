@@ -9,6 +9,7 @@ SEARCH_KEYS = ("pd_search", "pd", "sim", "camera", "drone", "px4", "vehicle")
 
 
 rule train_td3:
+    """Train one TD3 controller, td3 or td3_paper, at one seed."""
     input:
         unpack(training_box_inputs),
     output:
@@ -42,6 +43,7 @@ rule train_td3:
 
 
 rule fig10_td3_training:
+    """Fig. 10: the study's TD3 training reward, every seed."""
     input:
         training_csv=expand(rules.train_td3.output.training_csv, td3="td3", seed=SEEDS),
     output:
@@ -71,6 +73,7 @@ rule fig10_td3_training:
 
 # Figs. 10 and 17 of the paper's TD3 (td3_paper), drawn as td3's are.
 use rule fig10_td3_training as fig10_td3_paper_training with:
+    """Fig. 10 of td3_paper, the paper's TD3: its training reward, every seed."""
     input:
         training_csv=expand(rules.train_td3.output.training_csv, td3="td3_paper", seed=SEEDS),
     output:
@@ -91,6 +94,7 @@ use rule fig10_td3_training as fig10_td3_paper_training with:
 
 
 rule fig17_policy_map:
+    """Fig. 17, ours: each of the study's TD3 policies, its command over the state."""
     input:
         models=expand(rules.train_td3.output.model, td3="td3", seed=SEEDS),
     output:
@@ -118,6 +122,7 @@ rule fig17_policy_map:
 
 
 use rule fig17_policy_map as fig17_td3_paper_policy_map with:
+    """Fig. 17 of td3_paper, the paper's TD3: each policy's command over the state."""
     input:
         models=expand(rules.train_td3.output.model, td3="td3_paper", seed=SEEDS),
     output:
@@ -140,6 +145,7 @@ use rule fig17_policy_map as fig17_td3_paper_policy_map with:
 # kd) of each axis on seeded random tuning paths (no evaluated or held-out trajectory), Xdif +
 # Ydif under the hand PD's jitter, with the cheap boxes of pd_search.perception (no detector).
 rule tune_pd:
+    """Search the gains of controller pd_tuned on random tuning paths."""
     output:
         gains=f"{RESULTS}/controller/pd_tuned/gains.json",
         trials=f"{RESULTS}/controller/pd_tuned/trials.csv",

@@ -2,6 +2,7 @@
 
 
 rule render_dataset:
+    """Render the vehicle dataset: images, YOLO labels and index.csv."""
     output:
         data_yaml=f"{RESULTS}/dataset/data.yaml",
         index=f"{RESULTS}/dataset/index.csv",
@@ -26,6 +27,7 @@ rule render_dataset:
 
 
 rule fig07_dataset:
+    """Fig. 7: samples of the rendered dataset, one per scenario."""
     input:
         index=rules.render_dataset.output.index,
         images=rules.render_dataset.output.images,

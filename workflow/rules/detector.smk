@@ -7,6 +7,7 @@ INFERENCE_KEYS = ("runtime", "precision")
 
 
 rule train_detector:
+    """Train YOLOv8 from scratch on the rendered dataset: best.pt and its val metrics."""
     input:
         data_yaml=rules.render_dataset.output.data_yaml,
         index=rules.render_dataset.output.index,
@@ -42,6 +43,7 @@ rule train_detector:
 if CFG.detector.runtime != "torch":
 
     rule export_detector:
+        """Export best.pt to detector.runtime, OpenVINO by default, and check its val metrics."""
         input:
             weights=rules.train_detector.output.weights,
             metrics=rules.train_detector.output.metrics,
@@ -77,6 +79,7 @@ if CFG.detector.runtime != "torch":
 
 
 rule fit_box_noise:
+    """Fit the detector's box error: the box noise of TD3's fast-path training."""
     input:
         weights=rules.train_detector.output.weights,
         index=rules.render_dataset.output.index,
@@ -106,6 +109,7 @@ rule fit_box_noise:
 
 
 rule fig08_detector_training:
+    """Fig. 8: the detector's losses and val metrics per epoch."""
     input:
         results_csv=rules.train_detector.output.results_csv,
     output:
@@ -131,6 +135,7 @@ rule fig08_detector_training:
 
 
 rule fig09_detections:
+    """Fig. 9: the trained detector's boxes on validation images."""
     input:
         weights=rules.train_detector.output.weights,
         index=rules.render_dataset.output.index,

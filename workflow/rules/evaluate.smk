@@ -2,6 +2,7 @@
 
 
 rule rollout:
+    """Fly one closed-loop rollout: one trajectory, controller and seed."""
     input:
         unpack(perception_inputs),
         unpack(controller_inputs),
@@ -26,6 +27,7 @@ rule rollout:
 
 
 rule metrics:
+    """The seven metrics of one rollout: Xdif, Ydif, Zdif, JvX, JvY, JrmsX, JrmsY."""
     input:
         log_csv=rules.rollout.output.log_csv,
     output:
@@ -49,6 +51,7 @@ rule metrics:
 # all; a PI's (pi_front) is the same rules on its own family, built for results/tables/pi_vs_pd.md
 # and for controller pi_tuned (rule tune_pi).
 rule pd_front_point:
+    """Fly one PD of PD's front family on every evaluation trajectory."""
     input:
         unpack(perception_inputs),
     output:
@@ -77,12 +80,14 @@ rule pd_front_point:
 
 
 use rule pd_front_point as pi_front_point with:
+    """Fly one PI of PI's front family on every evaluation trajectory."""
     wildcard_constraints:
         family=PI_FRONT.section,
         point=r"\d+",
 
 
 rule pd_front:
+    """PD's accuracy-smoothness front per axis and trajectory: tables/front.csv."""
     input:
         points=front_points(PD_FRONT),
     output:
@@ -107,6 +112,7 @@ rule pd_front:
 
 
 use rule pd_front as pi_front with:
+    """PI's accuracy-smoothness front per axis and trajectory: tables/pi_front.csv."""
     input:
         points=front_points(PI_FRONT),
     output:
@@ -122,6 +128,7 @@ use rule pd_front as pi_front with:
 # evaluation trajectories, among those defined on every one. Here, not in controller.smk, since it
 # reads the fronts, whose rules this file defines.
 rule tune_pi:
+    """Pick controller pi_tuned's gains from PI's front against PD's."""
     input:
         front=rules.pd_front.output.csv,
         pi_front=rules.pi_front.output.csv,

@@ -12,6 +12,7 @@ include: "redraw_common.smk"
 
 
 use rule fig08_detector_training as redraw_fig08_detector_training with:
+    """Redraw Fig. 8 from paper/results/ under results/redraw/."""
     input:
         results_csv=published(rules.fig08_detector_training.input.results_csv),
     output:
@@ -23,6 +24,7 @@ use rule fig08_detector_training as redraw_fig08_detector_training with:
 
 
 use rule fig10_td3_training as redraw_fig10_td3_training with:
+    """Redraw Fig. 10 of td3 from paper/results/ under results/redraw/."""
     input:
         training_csv=[published(p) for p in rules.fig10_td3_training.input.training_csv],
     output:
@@ -34,6 +36,7 @@ use rule fig10_td3_training as redraw_fig10_td3_training with:
 
 
 use rule fig10_td3_paper_training as redraw_fig10_td3_paper_training with:
+    """Redraw Fig. 10 of td3_paper from paper/results/ under results/redraw/."""
     input:
         training_csv=[published(p) for p in rules.fig10_td3_paper_training.input.training_csv],
     output:
@@ -45,6 +48,7 @@ use rule fig10_td3_paper_training as redraw_fig10_td3_paper_training with:
 
 
 use rule fig11_trajectories as redraw_fig11_trajectories with:
+    """Redraw Fig. 11 for the published run's config under results/redraw/."""
     output:
         **redrawn_outputs(rules.fig11_trajectories),
     log:
@@ -54,6 +58,7 @@ use rule fig11_trajectories as redraw_fig11_trajectories with:
 
 
 use rule fig12_tracking as redraw_fig12_tracking with:
+    """Redraw Fig. 12 from paper/results/ under results/redraw/."""
     input:
         rollouts=[published(p) for p in rules.fig12_tracking.input.rollouts],
     output:
@@ -65,6 +70,7 @@ use rule fig12_tracking as redraw_fig12_tracking with:
 
 
 use rule fig_bars as redraw_fig_bars with:
+    """Redraw one of Figs. 13 to 16 from paper/results/ under results/redraw/."""
     input:
         metrics_csv=published(rules.fig_bars.input.metrics_csv),
     output:
@@ -76,6 +82,7 @@ use rule fig_bars as redraw_fig_bars with:
 
 
 use rule fig17_policy_map as redraw_fig17_policy_map with:
+    """Redraw Fig. 17 of td3 from paper/results/ under results/redraw/."""
     input:
         models=[published(p) for p in rules.fig17_policy_map.input.models],
     output:
@@ -87,6 +94,7 @@ use rule fig17_policy_map as redraw_fig17_policy_map with:
 
 
 use rule fig17_td3_paper_policy_map as redraw_fig17_td3_paper_policy_map with:
+    """Redraw Fig. 17 of td3_paper from paper/results/ under results/redraw/."""
     input:
         models=[published(p) for p in rules.fig17_td3_paper_policy_map.input.models],
     output:
@@ -98,6 +106,7 @@ use rule fig17_td3_paper_policy_map as redraw_fig17_td3_paper_policy_map with:
 
 
 use rule fig18_pd_front as redraw_fig18_pd_front with:
+    """Redraw Fig. 18 from paper/results/ under results/redraw/."""
     input:
         front=published(rules.fig18_pd_front.input.front),
         metrics_csv=published(rules.fig18_pd_front.input.metrics_csv),
@@ -110,6 +119,7 @@ use rule fig18_pd_front as redraw_fig18_pd_front with:
 
 
 use rule matched as redraw_matched with:
+    """Redraw tables/matched.md from paper/results/ under results/redraw/."""
     input:
         front=published(rules.matched.input.front),
         metrics_csv=published(rules.matched.input.metrics_csv),
@@ -122,6 +132,7 @@ use rule matched as redraw_matched with:
 
 
 use rule tables as redraw_tables with:
+    """Redraw the tables from paper/results/ under results/redraw/."""
     input:
         metrics=[published(p) for p in rules.tables.input.metrics],
         claims=rules.tables.input.claims,
@@ -134,6 +145,7 @@ use rule tables as redraw_tables with:
 
 
 use rule claims_check as redraw_claims_check with:
+    """Redraw tables/claims.csv from paper/results/ under results/redraw/."""
     input:
         metrics_csv=published(rules.claims_check.input.metrics_csv),
         front=published(rules.claims_check.input.front),
@@ -147,6 +159,7 @@ use rule claims_check as redraw_claims_check with:
 
 
 use rule ablation_perception as redraw_ablation_perception with:
+    """Redraw the perception ablation's table from paper/results/ under results/redraw/."""
     input:
         metrics=[published(p) for p in rules.ablation_perception.input.metrics],
     output:
@@ -158,5 +171,6 @@ use rule ablation_perception as redraw_ablation_perception with:
 
 
 rule redraw:
+    """Redraw every figure and table the published files allow, under results/redraw/."""
     input:
         redrawable,

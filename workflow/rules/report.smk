@@ -10,6 +10,7 @@ report: "../report/workflow.rst"
 
 
 rule tables:
+    """The tables: metrics, summary with paired bootstrap intervals, generalisation."""
     input:
         metrics=metrics_files(),
         claims="paper/claims.yaml",
@@ -60,6 +61,7 @@ rule tables:
 
 
 rule claims_check:
+    """Check the paper's claims against the hand PD and PD's front: tables/claims.csv."""
     input:
         metrics_csv=rules.tables.output.metrics_csv,
         front=rules.pd_front.output.csv,
@@ -90,6 +92,7 @@ rule claims_check:
 
 
 rule fig11_trajectories:
+    """Fig. 11: the car's trajectories and their walls."""
     output:
         png=report(
             f"{RESULTS}/figures/fig11_trajectories.png",
@@ -121,6 +124,7 @@ rule fig11_trajectories:
 
 
 rule fig12_tracking:
+    """Fig. 12: the drone's and the car's positions and velocities over time, first seed."""
     input:
         rollouts=expand(
             rules.rollout.output.log_csv,
@@ -156,6 +160,7 @@ rule fig12_tracking:
 
 
 rule fig_bars:
+    """Figs. 13 to 16: each controller's seven metrics on one trajectory; target fig14_square, ..."""
     input:
         metrics_csv=rules.tables.output.metrics_csv,
     output:
@@ -186,6 +191,7 @@ rule fig_bars:
 
 
 rule report:
+    """The reproduction report: report/reproduction.md."""
     input:
         unpack(training_inputs),
         unpack(job_cost_inputs),
@@ -230,6 +236,7 @@ rule report:
 # each request copies again, and paper/results/ is no rule's output, so the redraw rules
 # (redraw.smk) read it as it is. No benchmark either: Snakemake takes it for an output.
 rule publish:
+    """Copy the study's run under paper/results/; only a run of config/config.yaml as committed."""
     input:
         unpack(publish_inputs),
     log:
@@ -249,6 +256,7 @@ rule publish:
 
 # Each TD3 against PD's front at equal smoothness and equal accuracy (src/vtd3/analysis/matched.py).
 rule matched:
+    """Each TD3 against PD's front at equal smoothness and equal accuracy: tables/matched.md."""
     input:
         front=rules.pd_front.output.csv,
         metrics_csv=rules.tables.output.metrics_csv,
@@ -280,6 +288,7 @@ rule matched:
 # PI's front against PD's at equal smoothness and equal accuracy (src/vtd3/analysis/pi_vs_pd.py):
 # not in rule all, since PI's family adds its own rollouts to the study (config pi_front).
 rule pi_vs_pd:
+    """PI's front against PD's at equal smoothness and accuracy, not in all: tables/pi_vs_pd.md."""
     input:
         front=rules.pd_front.output.csv,
         pi_front=rules.pi_front.output.csv,
@@ -302,6 +311,7 @@ rule pi_vs_pd:
 
 
 rule fig18_pd_front:
+    """Fig. 18, ours: PD's front per axis and trajectory, the hand PD and each TD3 on it."""
     input:
         front=rules.pd_front.output.csv,
         metrics_csv=rules.tables.output.metrics_csv,

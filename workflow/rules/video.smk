@@ -5,6 +5,7 @@ include: "video_common.smk"
 
 
 rule video:
+    """Replay one rollout as a video: one trajectory, controller and seed."""
     input:
         unpack(video_inputs),
     output:
@@ -28,6 +29,7 @@ rule video:
 
 
 rule comparison_video:
+    """PD, TD3 and the paper's TD3 side by side on one trajectory and seed."""
     input:
         unpack(comparison_video_inputs),
     output:
