@@ -2,4 +2,5 @@
 cores: 2
 rerun-incomplete: true
 show-failed-logs: true
-printshellcmds: true
+# No printshellcmds: every rule runs a script, for which Snakemake 9 prints `Shell command: None`
+# under each job. A failed job shows its log (show-failed-logs).

@@ -29,4 +29,4 @@ retries: 1
 latency-wait: 60
 rerun-incomplete: true
 show-failed-logs: true
-printshellcmds: true
+# No printshellcmds: as profiles/default, every rule runs a script (`Shell command: None`).
