@@ -31,6 +31,8 @@ include: "workflow/rules/controller.smk"
 include: "workflow/rules/evaluate.smk"
 # Last: the report shows the figures and provenance of the stages above.
 include: "workflow/rules/report.smk"
+# Each figure a target by its name (fig14_square ...): the bar figures' named rules.
+include: "workflow/rules/targets.smk"
 include: "workflow/rules/video.smk"
 # Targets of their own, not in rule all: `snakemake --cores 2 ablation_perception`.
 include: "workflow/rules/ablation.smk"
