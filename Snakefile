@@ -10,7 +10,7 @@ min_version("9.0")
 # This checkout's package first, before any installed one (as workflow/rules/common.smk does).
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
-from vtd3.config import validate_schema  # noqa: E402
+from vtd3.config import ConfigError, validate_schema  # noqa: E402
 from vtd3.config.overrides import coerce  # noqa: E402
 
 
@@ -19,12 +19,19 @@ configfile: "config/config.yaml"
 
 # `--config` hands the scalars of a list or a mapping over as strings (seeds=[0,1] arrives as
 # ['0', '1']): read them again by the schema's types and lay them over the config once more.
-# Then defaults are filled from the schema and the whole config is checked before any job runs.
-update_config(config, coerce(workflow.config_settings.config))
-validate_schema(config)
+# Then defaults are filled from the schema and the whole config is checked before any job runs
+# (common.smk: the checks between keys). A bad config stops with the one line that names the key,
+# not Snakemake's traceback of the Snakefile.
+try:
+    update_config(config, coerce(workflow.config_settings.config))
+    validate_schema(config)
+
+    include: "workflow/rules/common.smk"
+
+except ConfigError as err:
+    sys.exit(str(err))
 
 
-include: "workflow/rules/common.smk"
 include: "workflow/rules/dataset.smk"
 include: "workflow/rules/detector.smk"
 include: "workflow/rules/controller.smk"

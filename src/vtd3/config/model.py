@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import difflib
 import functools
 import operator
 from collections.abc import Mapping, Sequence
@@ -237,14 +238,37 @@ def validate(raw: Mapping[str, Any], schema_path: Path = SCHEMA_PATH) -> dict[st
 
 
 def _schema_message(err: Exception) -> str:
-    """Condense snakemake's validation error to the jsonschema message and the key path."""
+    """Condense snakemake's validation error to the jsonschema message and the key path; an
+    unknown key by its own path and the nearest known key there."""
     import jsonschema
 
     cause = err.__cause__ or err.__context__
     if not isinstance(cause, jsonschema.ValidationError):
         return f"invalid config: {err}"
+    if cause.validator == "additionalProperties" and cause.validator_value is False:
+        return _unknown_keys_message(cause)
     path = "/".join(str(p) for p in cause.absolute_path) or "<top level>"
     return f"invalid config at '{path}': {cause.message}"
+
+
+def _unknown_keys_message(cause: Any) -> str:
+    """The keys an object of the schema does not know, each with the nearest of the keys it
+    does (difflib): "invalid config at 'td3/polcy_steps': unknown key; did you mean
+    `policy_steps`?"."""
+    known = list(cause.schema.get("properties", {}))
+    unknown = [str(key) for key in cause.instance if key not in known]
+    parent = [str(p) for p in cause.absolute_path]
+    near = {key: difflib.get_close_matches(key, known, n=1) for key in unknown}
+    if len(unknown) == 1:
+        [key] = unknown
+        hint = (f"did you mean `{near[key][0]}`?" if near[key] else
+                f"{'/'.join(parent) or 'the top level'} has no key like it (config/schema.yaml "
+                "lists them)")
+        return f"invalid config at '{'/'.join([*parent, key])}': unknown key; {hint}"
+    listed = ", ".join(f"'{key}'" + (f" (did you mean `{near[key][0]}`?)" if near[key] else "")
+                       for key in unknown)
+    return (f"invalid config at '{'/'.join(parent) or '<top level>'}': unknown keys {listed}; "
+            "config/schema.yaml lists the keys")
 
 
 def merge(base: Mapping[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:
@@ -262,9 +286,45 @@ def read_yaml(*paths: str | Path) -> dict[str, Any]:
     """Read config files and overlay them left to right (config.yaml first, then overlays)."""
     raw: dict[str, Any] = {}
     for path in paths:
-        with open(path) as fh:
-            raw = merge(raw, yaml.safe_load(fh) or {})
+        raw = merge(raw, read_config_file(path))
     return raw
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """One config file's mapping (an empty file: none). Raises ConfigError, one line naming the
+    file, where it is missing, is not YAML (with the line), or holds no mapping of keys."""
+    name = f"config file '{path}'"
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"invalid {name}: it does not exist (relative paths start at "
+                          f"{Path.cwd()})") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"invalid {name}: it cannot be read ({err})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"invalid {name}{_yaml_problem(err)}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"invalid {name}: it holds a {type(data).__name__}, not a mapping of "
+                          "keys (key: value lines)")
+    return dict(data)
+
+
+def _yaml_problem(err: yaml.YAMLError) -> str:
+    """Where and why PyYAML refused a file: ", line 3: expected ... (while parsing a flow
+    sequence opened on line 2)"."""
+    mark = getattr(err, "problem_mark", None)
+    problem = getattr(err, "problem", None)
+    if mark is None or problem is None:
+        return f": not valid YAML ({' '.join(str(err).split())})"
+    context, opened = getattr(err, "context", None), getattr(err, "context_mark", None)
+    where = f" (while {context.removeprefix('while ')}" if context else ""
+    if where and opened is not None and opened.line != mark.line:
+        where += f" from line {opened.line + 1}"
+    return f", line {mark.line + 1}: not valid YAML: {problem}{where + ')' if where else ''}"
 
 
 def load_config(source: str | Path | Mapping[str, Any]) -> Config:
