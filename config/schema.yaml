@@ -39,12 +39,12 @@ definitions:
     properties:
       waypoints:
         type: array
-        description: Car path corners (x, y) in metres; the first is the start. One segment per pair.
+        description: "Car path corners (x, y) in metres; the first is the start. One segment per pair. Each keeps the car, its half diagonal all around, on the ground, x in [0, 200], y in [0, 200] m (src/vtd3/ground.py: a 200 m x 200 m plane centred on (100, 100)); no leg may need a cruise speed above 95 % of sim.max_speed (src/vtd3/config/checks.py)."
         items: {$ref: "#/definitions/xy"}
         minItems: 2
       walls:
         type: array
-        description: Occluding walls placed along this trajectory.
+        description: "Occluding walls placed along this trajectory: each footprint on the ground (see waypoints) and clear of the car's path by half the car's width; one a few metres on the drone's side of a leg hides the car as it drives by."
         items: {$ref: "#/definitions/wall"}
         default: []
     required: [waypoints]
