@@ -32,20 +32,25 @@ TIMEOUT_S = 120
 
 # (id, overlay merged on config/config.yaml, the whole message).
 UNKNOWN_KEYS: list[tuple[str, str, str]] = [
-    ("top-level-typo", "seed: [0]", "invalid config at 'seed': unknown key; did you mean `seeds`?"),
+    ("top-level-typo", "seed: [0]",
+     "invalid config at '<top level>': Additional properties are not allowed ('seed' was "
+     "unexpected); did you mean `seeds`?"),
     ("section-typo", "td3: {polcy_steps: 10}",
-     "invalid config at 'td3/polcy_steps': unknown key; did you mean `policy_steps`?"),
+     "invalid config at 'td3': Additional properties are not allowed ('polcy_steps' was "
+     "unexpected); did you mean `policy_steps`?"),
     ("px4-name-typo", "px4: {MPC_XY_VEL_P: 1.0}",
-     "invalid config at 'px4/MPC_XY_VEL_P': unknown key; did you mean `MPC_XY_VEL_P_ACC`?"),
+     "invalid config at 'px4': Additional properties are not allowed ('MPC_XY_VEL_P' was "
+     "unexpected); did you mean `MPC_XY_VEL_P_ACC`?"),
     ("wall-typo", "trajectories: {square_wave: {walls: [{x: 55, y: 95, widht: 8}]}}",
-     "invalid config at 'trajectories/square_wave/walls/0/widht': unknown key; did you mean "
-     "`width`?"),
+     "invalid config at 'trajectories/square_wave/walls/0': Additional properties are not "
+     "allowed ('widht' was unexpected); did you mean `width`?"),
     ("nothing-near", "zzzz: 1",
-     "invalid config at 'zzzz': unknown key; the top level has no key like it "
-     "(config/schema.yaml lists them)"),
+     "invalid config at '<top level>': Additional properties are not allowed ('zzzz' was "
+     "unexpected); no known key is like it (config/schema.yaml lists them)"),
     ("two-keys", "td3: {polcy_steps: 1, batch: 3}",
-     "invalid config at 'td3': unknown keys 'polcy_steps' (did you mean `policy_steps`?), "
-     "'batch' (did you mean `batch_size`?); config/schema.yaml lists the keys"),
+     "invalid config at 'td3': Additional properties are not allowed ('batch', 'polcy_steps' "
+     "were unexpected); did you mean `batch_size` for 'batch' and `policy_steps` for "
+     "'polcy_steps'?"),
 ]
 
 
@@ -172,7 +177,7 @@ def test_snakemake_stops_with_the_one_line(repo_copy, text, message):
 def test_a_config_override_names_the_nearest_key(repo_copy):
     code, lines = dry_run(repo_copy, "--config", "td3={polcy_steps: 5}")
     assert code != 0
-    assert lines == [UNKNOWN_KEYS[1][2].replace("10", "5")], lines
+    assert lines == [UNKNOWN_KEYS[1][2]], lines
 
 
 def test_a_missing_configfile_stops_snakemake_naming_it(repo_copy):

@@ -238,37 +238,34 @@ def validate(raw: Mapping[str, Any], schema_path: Path = SCHEMA_PATH) -> dict[st
 
 
 def _schema_message(err: Exception) -> str:
-    """Condense snakemake's validation error to the jsonschema message and the key path; an
-    unknown key by its own path and the nearest known key there."""
+    """Condense snakemake's validation error to the jsonschema message and the key path; for an
+    unknown key, the nearest known key there."""
     import jsonschema
 
     cause = err.__cause__ or err.__context__
     if not isinstance(cause, jsonschema.ValidationError):
         return f"invalid config: {err}"
-    if cause.validator == "additionalProperties" and cause.validator_value is False:
-        return _unknown_keys_message(cause)
     path = "/".join(str(p) for p in cause.absolute_path) or "<top level>"
-    return f"invalid config at '{path}': {cause.message}"
+    message = f"invalid config at '{path}': {cause.message}"
+    if cause.validator == "additionalProperties" and cause.validator_value is False:
+        message += _nearest_keys(cause)
+    return message
 
 
-def _unknown_keys_message(cause: Any) -> str:
-    """The keys an object of the schema does not know, each with the nearest of the keys it
-    does (difflib): "invalid config at 'td3/polcy_steps': unknown key; did you mean
-    `policy_steps`?"."""
+def _nearest_keys(cause: Any) -> str:
+    """The nearest known key (difflib) to each key an object of the schema does not know:
+    "; did you mean `seeds`?", "; did you mean `batch_size` for 'batch' and `policy_steps` for
+    'polcy_steps'?"."""
     known = list(cause.schema.get("properties", {}))
-    unknown = [str(key) for key in cause.instance if key not in known]
-    parent = [str(p) for p in cause.absolute_path]
-    near = {key: difflib.get_close_matches(key, known, n=1) for key in unknown}
+    unknown = sorted(str(key) for key in cause.instance if key not in known)
+    near = {key: found[0] for key in unknown
+            if (found := difflib.get_close_matches(key, known, n=1))}
+    if not near:
+        return (f"; no known key is like {'it' if len(unknown) == 1 else 'them'} "
+                "(config/schema.yaml lists them)")
     if len(unknown) == 1:
-        [key] = unknown
-        hint = (f"did you mean `{near[key][0]}`?" if near[key] else
-                f"{'/'.join(parent) or 'the top level'} has no key like it (config/schema.yaml "
-                "lists them)")
-        return f"invalid config at '{'/'.join([*parent, key])}': unknown key; {hint}"
-    listed = ", ".join(f"'{key}'" + (f" (did you mean `{near[key][0]}`?)" if near[key] else "")
-                       for key in unknown)
-    return (f"invalid config at '{'/'.join(parent) or '<top level>'}': unknown keys {listed}; "
-            "config/schema.yaml lists the keys")
+        return f"; did you mean `{near[unknown[0]]}`?"
+    return "; did you mean " + " and ".join(f"`{v}` for '{k}'" for k, v in near.items()) + "?"
 
 
 def merge(base: Mapping[str, Any], overlay: Mapping[str, Any]) -> dict[str, Any]:
