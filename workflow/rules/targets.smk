@@ -1,9 +1,9 @@
 # Each figure of the paper a target by its name: `snakemake --cores 2 fig14_square` builds
-# results/figures/fig14_square.png and .pdf. The figures drawn by a rule of their own already
-# are (fig07_dataset ... fig12_tracking, fig10_td3_paper_training, fig17_policy_map,
-# fig18_pd_front, ...); the bar figures, one rule (fig_bars) for every evaluated trajectory, get a
-# rule named after each here: fig13_triangular ... fig16_square_wave, bars_NAME for a trajectory
-# of one's own. Include after report.smk, which defines fig_bars and BAR_FIGURES.
+# results/figures/fig14_square.png and .pdf. A figure drawn by a rule of its own is named after
+# its rule (fig07_dataset ... fig12_tracking, fig10_td3_paper_training, fig17_policy_map,
+# fig18_pd_front, ...); the bar figures, one rule (fig_bars) for every evaluated trajectory, get
+# a rule of each one's name here: fig13_triangular ... fig16_square_wave, and bars_NAME for a
+# trajectory of one's own. Include after report.smk, which defines fig_bars and BAR_FIGURES.
 
 for _bar_figure, _trajectory in BAR_FIGURES.items():
 

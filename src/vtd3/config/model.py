@@ -311,8 +311,8 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
 
 
 def _yaml_problem(err: yaml.YAMLError) -> str:
-    """Where and why PyYAML refused a file: ", line 3: expected ... (while parsing a flow
-    sequence opened on line 2)"."""
+    """Where and why PyYAML refused a file: ", line 3: not valid YAML: expected ... (while
+    parsing a flow sequence from line 2)"."""
     mark = getattr(err, "problem_mark", None)
     problem = getattr(err, "problem", None)
     if mark is None or problem is None:
