@@ -10,7 +10,7 @@ min_version("9.0")
 # This checkout's package first, before any installed one (as workflow/rules/common.smk does).
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
-from vtd3.config import validate_schema  # noqa: E402
+from vtd3.config import ConfigError, validate_schema  # noqa: E402
 from vtd3.config.overrides import coerce  # noqa: E402
 
 
@@ -19,18 +19,27 @@ configfile: "config/config.yaml"
 
 # `--config` hands the scalars of a list or a mapping over as strings (seeds=[0,1] arrives as
 # ['0', '1']): read them again by the schema's types and lay them over the config once more.
-# Then defaults are filled from the schema and the whole config is checked before any job runs.
-update_config(config, coerce(workflow.config_settings.config))
-validate_schema(config)
+# Then defaults are filled from the schema and the whole config is checked before any job runs
+# (common.smk: the checks between keys). A bad config stops with the one line that names the key,
+# not Snakemake's traceback of the Snakefile.
+try:
+    update_config(config, coerce(workflow.config_settings.config))
+    validate_schema(config)
+
+    include: "workflow/rules/common.smk"
+
+except ConfigError as err:
+    sys.exit(str(err))
 
 
-include: "workflow/rules/common.smk"
 include: "workflow/rules/dataset.smk"
 include: "workflow/rules/detector.smk"
 include: "workflow/rules/controller.smk"
 include: "workflow/rules/evaluate.smk"
 # Last: the report shows the figures and provenance of the stages above.
 include: "workflow/rules/report.smk"
+# Each figure a target by its name (fig14_square ...): the bar figures' named rules.
+include: "workflow/rules/targets.smk"
 include: "workflow/rules/video.smk"
 # Targets of their own, not in rule all: `snakemake --cores 2 ablation_perception`.
 include: "workflow/rules/ablation.smk"
@@ -39,6 +48,7 @@ include: "workflow/rules/redraw.smk"
 
 
 rule all:
+    """The whole study: every rollout, metric, table, figure, video and the report."""
     input:
         rollouts=all_rollouts(),
         metrics=all_metrics(),

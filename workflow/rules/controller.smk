@@ -4,6 +4,7 @@
 # paper's (src/vtd3/config/recipes.py); Fig. 10 of td3's training reward and Fig. 17 of its policy.
 
 rule train_td3:
+    """Train one TD3 controller, td3 or td3_paper, at one seed."""
     input:
         unpack(training_box_inputs),
     output:
@@ -35,6 +36,7 @@ rule train_td3:
 
 
 rule fig10_td3_training:
+    """Fig. 10: the study's TD3 training reward, every seed."""
     input:
         training_csv=expand(rules.train_td3.output.training_csv, td3="td3", seed=SEEDS),
     output:
@@ -65,6 +67,7 @@ rule fig10_td3_training:
 
 # Figs. 10 and 17 of the paper's TD3 (td3_paper), drawn as td3's are.
 use rule fig10_td3_training as fig10_td3_paper_training with:
+    """Fig. 10 of td3_paper, the paper's TD3: its training reward, every seed."""
     input:
         training_csv=expand(rules.train_td3.output.training_csv, td3="td3_paper", seed=SEEDS),
     output:
@@ -86,6 +89,7 @@ use rule fig10_td3_training as fig10_td3_paper_training with:
 
 
 rule fig17_policy_map:
+    """Fig. 17, ours: each of the study's TD3 policies, its command over the state."""
     input:
         models=expand(rules.train_td3.output.model, td3="td3", seed=SEEDS),
     output:
@@ -114,6 +118,7 @@ rule fig17_policy_map:
 
 
 use rule fig17_policy_map as fig17_td3_paper_policy_map with:
+    """Fig. 17 of td3_paper, the paper's TD3: each policy's command over the state."""
     input:
         models=expand(rules.train_td3.output.model, td3="td3_paper", seed=SEEDS),
     output:
@@ -137,6 +142,7 @@ use rule fig17_policy_map as fig17_td3_paper_policy_map with:
 # kd) of each axis on seeded random tuning paths (no evaluated or held-out trajectory), Xdif +
 # Ydif under the hand PD's jitter, with the cheap boxes of pd_search.perception (no detector).
 rule tune_pd:
+    """Search the gains of controller pd_tuned on random tuning paths."""
     output:
         gains=f"{RESULTS}/controller/pd_tuned/gains.json",
         trials=f"{RESULTS}/controller/pd_tuned/trials.csv",
