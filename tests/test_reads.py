@@ -67,6 +67,18 @@ def test_a_recipe_config_keeps_the_jobs_declaration(study):
         _ = paper.reward
 
 
+def test_a_rollout_through_bot_sort_reads_only_what_its_rule_declares(small_cfg):
+    # The smoke run flies the oracle box; the study flies BoT-SORT, whose reads this checks
+    # (a perfect detector in place of the trained one: tests/test_tracker.py).
+    from test_tracker import tracked_rollout
+
+    keys = job_reads("rollout", {"trajectory": "triangular", "controller": "pd", "seed": "0"},
+                     small_cfg.evaluate, ("pd",))
+    cfg = declared(small_cfg, config_slice(small_cfg.raw, keys), "rollout")
+    log, _, _ = tracked_rollout(cfg, "triangular")
+    assert log["detected"].mean() > 0.9
+
+
 def test_every_declared_key_is_a_key_of_the_schema():
     schema = read_yaml(ROOT / "config" / "schema.yaml")["properties"]
     for rule, keys in READS.items():

@@ -7,11 +7,10 @@ of it) or one key of a section (`"detector.imgsz"`; for `trajectories`, a trajec
 Entries may name the job's wildcards (`"trajectories.{trajectory}"`), and three tokens stand for
 what depends on the job: `CONTROLLER`, what the job's controller reads (`controller_reads`),
 `RECIPE`, what building a TD3's config reads (`recipe_reads`), and `EVALUATED`, the evaluation
-trajectories. A job builds its config through
-`vtd3.config.job_config`, which refuses to read anything its rule leaves out, so a declaration
-that misses a key fails the job that reads it (tests/test_reads.py runs every job of the smoke
-config that way, and checks that a change of each section plans exactly the jobs that declare
-it).
+trajectories. A job builds its config through `vtd3.config.job_config`, which refuses to read
+anything its rule leaves out, so a declaration that misses a key fails the job that reads it
+(the smoke run of the test suite runs every job that way; tests/test_reads.py checks that a
+change of each section plans exactly the jobs whose declared values change).
 
 A job whose controller is a TD3 reads the config that TD3 trains and flies with
 (`vtd3.config.recipe_config`: td3_paper's td3, reward and env come from its recipe file), so its
@@ -29,13 +28,14 @@ from vtd3.config import TD3_CONTROLLERS, Config
 CONTROLLER = "<controller>"
 RECIPE = "<recipe>"
 EVALUATED = "<evaluated>"
-# The whole config: the report states the setup, and publish compares it with the committed one.
+# The whole config: the report states the setup and the departures that apply to it.
 WHOLE = "*"
 
 # What the physics of a flight reads: the world, the drone, its cascade and the car.
 FLIGHT = ("sim", "drone", "px4", "vehicle", "camera")
-# What the detector in the loop reads, where the configured perception runs it.
-DETECTION = ("perception", "detector", "tracker", "device")
+# What the detector in the loop reads, where the configured perception runs it: how best.pt runs
+# and at what size (the model file itself, of detector.precision's export, is the job's input).
+DETECTION = ("perception", "detector.runtime", "detector.imgsz", "tracker", "device")
 
 # The tables' intervals: the report section's bootstrap keys.
 BOOTSTRAP = ("report.confidence", "report.bootstrap_resamples", "report.bootstrap_seed",
@@ -69,7 +69,7 @@ READS: dict[str, tuple[str, ...]] = {
     "fig12_tracking": ("sim", "px4"),
     "fig_bars": (),
     "report": (WHOLE,),
-    "publish": (WHOLE,),
+    "publish": (),
     "matched": BOOTSTRAP,
     "pi_vs_pd": (),
     "fig18_pd_front": (),
@@ -79,6 +79,7 @@ READS: dict[str, tuple[str, ...]] = {
     "ablation_metrics": ("sim", "px4", "vehicle", "trajectories.{trajectory}"),
     "ablation_perception": BOOTSTRAP,
 }
+
 
 def recipe_reads(name: str) -> tuple[str, ...]:
     """What building controller `name`'s config reads: where td3_paper's recipe is."""
