@@ -1,10 +1,12 @@
 # Shared helpers of the rules: target lists and wildcard constraints.
+import os
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 sys.path.insert(0, str(Path(workflow.basedir) / "workflow"))
 
+from cache import cached_rules, code_fingerprint  # noqa: E402
 from reads import job_slice  # noqa: E402
 
 from vtd3.analysis.front import FAMILIES, PD_FRONT, PI_FRONT, front_family  # noqa: E402
@@ -29,6 +31,38 @@ SEEDS = list(CFG.seeds)
 # here with the rest before any job runs.
 TD3_RUN = [c for c in CONTROLLERS if c in TD3_CONTROLLERS]
 RECIPES = {c: recipe_config(CFG, c, workflow.basedir) for c in TD3_RUN}
+
+
+# The rules whose jobs Snakemake's between-workflow cache stores and fetches in this run
+# (`--cache` with SNAKEMAKE_OUTPUT_CACHE set; workflow/cache.py): none without it. Their params
+# carry what the cache's key must hash beyond a job's script: the library and the packages.
+CACHED = cached_rules(workflow.workflow_settings.cache, os.environ)
+CODE = code_fingerprint(workflow.basedir) if CACHED else None
+
+
+def cached(name):
+    """Whether this run caches the rule `name`, as its `cache` directive says. False without
+    --cache, where Snakemake would warn of each rule flagged for a cache it does not use."""
+    return name in CACHED
+
+
+def cache_params(name):
+    """What the params of the rule `name` add where this run caches it (the code fingerprint,
+    for the key), and nothing otherwise, so that the params, and Snakemake's reruns, are the
+    same as without the cache."""
+    return {"code": CODE} if name in CACHED else {}
+
+
+def benchmarked(name, path):
+    """Give the rule `name` its benchmark file `path` unless this run caches it. Snakemake
+    refuses a cached rule a benchmark (a job taken from the cache has no time to record), and a
+    directive cannot be left out of a rule by a condition, so the cached rules name theirs
+    here, after the rule. Their jobs are then timed by their provenance.json (the report's cost
+    table)."""
+    if name not in CACHED:
+        target = getattr(rules, name).rule
+        target.benchmark_modifier = workflow.modifier.path_modifier
+        target.benchmark = path
 
 
 wildcard_constraints:
@@ -92,12 +126,18 @@ def detector_model():
                           CFG.detector.precision))
 
 
-def detector_model_files():
-    """The files beside an OpenVINO model's graph: its weights and ultralytics' metadata."""
+def detector_model_outputs():
+    """The files beside an OpenVINO model's graph, by name: its weights and ultralytics'
+    metadata."""
     if CFG.detector.runtime != "openvino":
-        return []
+        return {}
     folder = Path(detector_model()).parent
-    return [str(folder / "best.bin"), str(folder / "metadata.yaml")]
+    return {"model_bin": str(folder / "best.bin"), "model_metadata": str(folder / "metadata.yaml")}
+
+
+def detector_model_files():
+    """The files beside an OpenVINO model's graph."""
+    return list(detector_model_outputs().values())
 
 
 def export_targets():

@@ -14,10 +14,9 @@ rule train_td3:
         provenance=f"{RESULTS}/controller/{{td3}}/seed{{seed}}/provenance.json",
     log:
         f"{RESULTS}/logs/train_{{td3}}/seed{{seed}}.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/train_{{td3}}/seed{{seed}}.tsv"
     wildcard_constraints:
         td3="|".join(TD3_CONTROLLERS),
+    cache: cached("train_td3")
     threads: 1
     resources:
         mem_mb=job_mem_mb,
@@ -30,8 +29,12 @@ rule train_td3:
     params:
         config=declared_config("train_td3"),
         perception=lambda wildcards: training_perception(wildcards.td3),
+        **cache_params("train_td3"),
     script:
         "../scripts/train_td3.py"
+
+
+benchmarked("train_td3", f"{RESULTS}/benchmarks/train_{{td3}}/seed{{seed}}.tsv")
 
 
 rule fig10_td3_training:

@@ -10,8 +10,7 @@ rule render_dataset:
         provenance=f"{RESULTS}/dataset/provenance.json",
     log:
         f"{RESULTS}/logs/dataset/render_dataset.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/dataset/render_dataset.tsv"
+    cache: cached("render_dataset")
     threads: 1
     resources:
         mem_mb=job_mem_mb,
@@ -20,8 +19,12 @@ rule render_dataset:
         "../envs/vtd3.yaml"
     params:
         config=declared_config("render_dataset"),
+        **cache_params("render_dataset"),
     script:
         "../scripts/render_dataset.py"
+
+
+benchmarked("render_dataset", f"{RESULTS}/benchmarks/dataset/render_dataset.tsv")
 
 
 rule fig07_dataset:

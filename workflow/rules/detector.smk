@@ -15,8 +15,7 @@ rule train_detector:
         provenance=f"{RESULTS}/detector/provenance.json",
     log:
         f"{RESULTS}/logs/detector/train_detector.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/detector/train_detector.tsv"
+    cache: cached("train_detector")
     threads: CFG.detector.threads
     resources:
         mem_mb=detector_mem_mb,
@@ -26,8 +25,12 @@ rule train_detector:
         "../envs/vtd3.yaml"
     params:
         config=declared_config("train_detector"),
+        **cache_params("train_detector"),
     script:
         "../scripts/train_detector.py"
+
+
+benchmarked("train_detector", f"{RESULTS}/benchmarks/detector/train_detector.tsv")
 
 
 # The CPU inference model of detector.runtime (OpenVINO by default) that the rollouts and the
@@ -46,13 +49,13 @@ if CFG.detector.runtime != "torch":
             labels=rules.render_dataset.output.labels,
         output:
             model=detector_model(),
-            model_files=detector_model_files(),
+            # Each file a name of its own: Snakemake's cache stores a rule's outputs by name.
+            **detector_model_outputs(),
             metrics=f"{RESULTS}/detector/export_metrics.json",
             provenance=f"{RESULTS}/detector/export_provenance.json",
         log:
             f"{RESULTS}/logs/detector/export_detector.log",
-        benchmark:
-            f"{RESULTS}/benchmarks/detector/export_detector.tsv"
+        cache: cached("export_detector")
         # One thread, as fit_box_noise: the two start together when best.pt is written. On
         # two, it waited for a core pair that the first TD3 trainings had taken, and every PD
         # rollout waited for it (3 min of the 320 px run).
@@ -67,8 +70,11 @@ if CFG.detector.runtime != "torch":
             "../envs/vtd3.yaml"
         params:
             config=declared_config("export_detector"),
+            **cache_params("export_detector"),
         script:
             "../scripts/export_detector.py"
+
+    benchmarked("export_detector", f"{RESULTS}/benchmarks/detector/export_detector.tsv")
 
 
 rule fit_box_noise:
@@ -82,8 +88,7 @@ rule fit_box_noise:
         provenance=f"{RESULTS}/detector/box_noise.provenance.json",
     log:
         f"{RESULTS}/logs/detector/fit_box_noise.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/detector/fit_box_noise.tsv"
+    cache: cached("fit_box_noise")
     threads: 1
     resources:
         mem_mb=job_mem_mb,
@@ -95,8 +100,12 @@ rule fit_box_noise:
         "../envs/vtd3.yaml"
     params:
         config=declared_config("fit_box_noise"),
+        **cache_params("fit_box_noise"),
     script:
         "../scripts/fit_box_noise.py"
+
+
+benchmarked("fit_box_noise", f"{RESULTS}/benchmarks/detector/fit_box_noise.tsv")
 
 
 rule fig08_detector_training:
