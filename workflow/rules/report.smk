@@ -217,6 +217,7 @@ rule report:
         # The timeline's: what each job held (every other rule asks for one) of the run's cores.
         job_threads={"train_detector": CFG.detector.threads},
         cores=run_cores(),
+        **report_cache_params(),
     script:
         "../scripts/report.py"
 

@@ -143,25 +143,36 @@ def trained_with_box_noise():
                for r in RECIPES.values())
 
 
-def job_cost_inputs(wildcards):
-    """The Snakemake benchmark file of every job behind the report, by rule: the rollouts and
+def timed_by(name, **wildcards):
+    """The files that time the jobs of rule `name` (its wildcards' values crossed, as expand
+    does) and their logs: their benchmark files and no logs; where this run caches the rule,
+    which Snakemake then allows no benchmark, their provenance.json, whose wall time the report
+    reads, and their logs, which Snakemake leaves empty where it took the job from the cache."""
+    proxy = getattr(rules, name)
+    if name not in CACHED:
+        return expand(proxy.benchmark, **wildcards), []
+    return expand(proxy.output.provenance, **wildcards), expand(proxy.log[0], **wildcards)
+
+
+def job_cost_files():
+    """The files that time every job behind the report (`timed_by`), by rule (the rollouts and
     their metrics, the trainings and the PD search the config uses, the tables and the
     figures, PD's front, PI's front and the pick of pi_tuned's gains where it runs, and the
-    jobs of the perception ablation once built. Declared as inputs, so the report's cost table
-    lists exactly this run's jobs, each one finished."""
+    jobs of the perception ablation once built); and the logs of the cached rules' jobs."""
     runs = metrics_runs()
     zipped = {"trajectory": [r[0] for r in runs], "controller": [r[1] for r in runs],
               "seed": [r[2] for r in runs]}
     costs = {"rollout": expand(rules.rollout.benchmark, zip, **zipped),
              "metrics": expand(rules.metrics.benchmark, zip, **zipped),
              "fig_bars": expand(rules.fig_bars.benchmark, bar_figure=list(BAR_FIGURES))}
+    logs = {}
     single = ["tables", "claims_check", "fig11_trajectories", "fig12_tracking"]
     single += list(dict.fromkeys(Path(f).stem for f in upstream_figures()))
     if CFG.perception in DETECTOR_PERCEPTIONS:
         single += ["render_dataset", "train_detector"]
         single += ["export_detector"] if CFG.detector.runtime != "torch" else []
     if TD3_RUN:
-        costs["train_td3"] = expand(rules.train_td3.benchmark, td3=TD3_RUN, seed=SEEDS)
+        costs["train_td3"], logs["train_td3"] = timed_by("train_td3", td3=TD3_RUN, seed=SEEDS)
         if trained_with_box_noise():
             single.append("fit_box_noise")
     if "pd_tuned" in CONTROLLERS:
@@ -180,8 +191,27 @@ def job_cost_inputs(wildcards):
         for name in ("ablation_rollout", "ablation_metrics"):
             costs[name] = [getattr(rules, name).benchmark.format(
                 perception=p, trajectory=t, controller=c, seed=s) for p, t, c, s in flown]
-    costs.update({name: [getattr(rules, name).benchmark] for name in single})
-    return {f"cost_{name}": paths for name, paths in costs.items()}
+    for name in single:
+        costs[name], logs[name] = timed_by(name)
+    return costs, {name: paths for name, paths in logs.items() if name in CACHED}
+
+
+def job_cost_inputs(wildcards):
+    """The files that time every job behind the report (job_cost_files), by rule: each one's
+    Snakemake benchmark file (`cost_<rule>`), or, for a rule this run caches, its
+    provenance.json (`cached_<rule>`). Declared as inputs, so the report's cost table lists
+    exactly this run's jobs, each one finished."""
+    costs, _ = job_cost_files()
+    return {f"{'cached' if name in CACHED else 'cost'}_{name}": paths
+            for name, paths in costs.items()}
+
+
+def report_cache_params():
+    """The report's params where this run caches rules behind it: the logs of their jobs, in
+    the order of their provenance files in job_cost_inputs. Nothing otherwise."""
+    if not CACHED:
+        return {}
+    return {"cached_logs": lambda wildcards: job_cost_files()[1]}
 
 
 def matched_targets():

@@ -27,6 +27,10 @@ with job_log(sm.log[0]):
             # keys(): iterating a Namedlist gives its files, not its names.
             job_costs={key.removeprefix("cost_"): [Path(p) for p in sm.input[key]]
                        for key in sm.input.keys() if key.startswith("cost_")},  # noqa: SIM118
+            # Only where the run caches rules (--cache): their provenance and logs.
+            cached_jobs={rule: list(zip(map(Path, sm.input[f"cached_{rule}"]), map(Path, logs),
+                                        strict=True))
+                         for rule, logs in sm.params.get("cached_logs", {}).items()},
             job_threads=sm.params.job_threads,
             cores=sm.params.cores,
             matched_md=Path(matched) if matched else None,

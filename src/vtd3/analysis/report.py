@@ -380,12 +380,18 @@ def box_noise_summary(model_json: Path, errors_csv: Path) -> dict[str, Any]:
 
 
 def job_costs(benchmarks: Mapping[str, Sequence[Path]], threads: Mapping[str, int],
-              cores: int | None) -> dict[str, Any]:
+              cores: int | None,
+              cached: Mapping[str, Sequence[tuple[Path, Path]]] | None = None) -> dict[str, Any]:
     """Per rule, what its jobs cost, from their Snakemake benchmark files (a TSV row per job,
     wall time `s`, `cpu_time` in s and `max_rss` in MB): jobs, summed and largest wall time,
     summed CPU time and the largest resident memory, the costliest rule first. And the run's
     timeline on `cores` (vtd3.analysis.timeline), each rule's jobs holding `threads[rule]`,
-    where `cores` is known."""
+    where `cores` is known.
+
+    `cached`: the (provenance.json, log) of each job of the rules this run keeps in Snakemake's
+    between-workflow cache, which have no benchmark file. A job that ran here costs its
+    provenance's wall time (no CPU time or memory measured); one taken from the cache
+    (timeline.from_cache) costs nothing in this run, and its rule's row says how many were."""
     rows = []
     for rule, paths in benchmarks.items():
         runs = pd.concat([pd.read_csv(path, sep="\t") for path in paths], ignore_index=True)
@@ -394,14 +400,32 @@ def job_costs(benchmarks: Mapping[str, Sequence[Path]], threads: Mapping[str, in
         rows.append({"rule": rule, "jobs": len(paths), "wall (min)": runs["s"].sum() / 60,
                      "largest job (min)": runs["s"].max() / 60,
                      "CPU (min)": cpu.sum(min_count=1) / 60, "peak memory (MB)": rss.max()})
+    taken: list[float] = []  # the wall times of the jobs taken from the cache, in s
+    for rule, jobs in (cached or {}).items():
+        fetched = [timeline.from_cache(p, log) for p, log in jobs]
+        walls = [timeline.wall_time(p) for p, _ in jobs]
+        taken += [w for w, f in zip(walls, fetched, strict=True) if f]
+        here = [0.0 if f else w for w, f in zip(walls, fetched, strict=True)]
+        label = f"{rule} ({sum(fetched)} from the cache)" if any(fetched) else rule
+        rows.append({"rule": label, "jobs": len(jobs), "wall (min)": sum(here) / 60,
+                     "largest job (min)": max(here, default=0.0) / 60,
+                     "CPU (min)": float("nan"), "peak memory (MB)": float("nan")})
     table = pd.DataFrame(rows).sort_values("wall (min)", ascending=False, kind="stable")
     minutes = {c: (lambda x: "-" if pd.isna(x) else f"{float(x):.2f}")
                for c in ("wall (min)", "largest job (min)", "CPU (min)")}
-    span = ({} if cores is None else
-            timeline.summary(timeline.jobs_from_benchmarks(benchmarks, threads), cores))
+    jobs = timeline.jobs_from_benchmarks(benchmarks, threads)
+    jobs += timeline.jobs_from_provenance(cached or {}, threads)
+    span = {} if cores is None else timeline.summary(jobs, cores)
     return {"jobs": int(table["jobs"].sum()), "wall_min": f"{table['wall (min)'].sum():.1f}",
             "table": markdown_table(table, {**minutes, "peak memory (MB)": num}),
+            "cached": ({"rules": _words(list(cached)), "taken": len(taken),
+                        "taken_min": f"{sum(taken) / 60:.1f}"} if cached else None),
             "cores": cores, **{key: f"{value:.1f}" for key, value in span.items()}}
+
+
+def _words(names: Sequence[str]) -> str:
+    """`a`, `a and b`, `a, b and c`."""
+    return " and ".join(filter(None, [", ".join(names[:-1]), names[-1]]))
 
 
 def _section(markdown: str) -> str:
@@ -435,6 +459,9 @@ class ReportInputs:
     box_errors: Path | None = None  # and the validation errors it was fitted on
     # Each rule's Snakemake benchmark files (one per job), the jobs behind the report.
     job_costs: Mapping[str, Sequence[Path]] = field(default_factory=dict)
+    # The (provenance.json, log) of each job of the rules behind it that ran under Snakemake's
+    # between-workflow cache (--cache), by rule: they have no benchmark file.
+    cached_jobs: Mapping[str, Sequence[tuple[Path, Path]]] = field(default_factory=dict)
     job_threads: Mapping[str, int] = field(default_factory=dict)  # rules asking for more than 1
     cores: int | None = None  # the run's --cores; None: no timeline (jobs ran elsewhere)
     # Each TD3 against PD's front (matched.md), where a TD3 runs.
@@ -474,7 +501,8 @@ def write_report(cfg: Config, inputs: ReportInputs, out: str | Path) -> None:
                 if inputs.td3_training else None),
         "box_noise": (box_noise_summary(inputs.box_noise, inputs.box_errors)
                       if inputs.box_noise else None),
-        "job_costs": (job_costs(inputs.job_costs, inputs.job_threads, inputs.cores)
+        "job_costs": (job_costs(inputs.job_costs, inputs.job_threads, inputs.cores,
+                                inputs.cached_jobs)
                       if inputs.job_costs else None),
         "matched_md": _section(inputs.matched_md.read_text()) if inputs.matched_md else None,
         "ablation_perception": (_section(inputs.ablation_perception.read_text())
