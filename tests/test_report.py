@@ -304,6 +304,64 @@ def test_report_states_what_each_rule_cost_from_its_benchmark_files(tmp_path, re
             "**1.1 idle core-minutes**, 1.1 of them in the first 10.0 min.") in flat
 
 
+def cached_job(tmp_path: Path, name: str, wall: float, end: float, log: str) -> tuple[Path, Path]:
+    """A job of a rule under Snakemake's between-workflow cache: its provenance.json a link into
+    the cache folder (written at `end`), and its log, `log` in it (empty: taken from the cache,
+    Snakemake's own empty log)."""
+    entry = tmp_path / "cache" / f"{name}_provenance.json"
+    entry.parent.mkdir(exist_ok=True)
+    entry.write_text(json.dumps({"wall_time_s": wall}))
+    os.utime(entry, (end, end))
+    link, log_file = tmp_path / f"{name}.provenance.json", tmp_path / f"{name}.log"
+    link.symlink_to(entry)
+    log_file.write_text(log)
+    return link, log_file
+
+
+def test_report_times_cached_jobs_by_their_provenance_and_those_taken_from_the_cache_as_free(
+        tmp_path, report_cfg):
+    """Under --cache a cached rule has no benchmark file: a job that ran here costs its
+    provenance's wall time (no CPU or memory), one taken from the cache (its log empty) costs
+    nothing in this run and its row says so; the timeline places the first and leaves the
+    second out."""
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    tables = tmp_path / "tables.tsv"
+    tables.write_text(header + "30.0\t0:00:30\t100\t0\t0\t0\t0\t0\t0\t29.0\n")
+    os.utime(tables, (150.0, 150.0))
+    cached = {"train_td3": [cached_job(tmp_path, "td3", 90.0, 120.0, "trained\n"),
+                            cached_job(tmp_path, "td3_paper", 600.0, 5.0, "")],
+              "render_dataset": [cached_job(tmp_path, "dataset", 240.0, 7.0, "")]}
+    inputs = dataclasses.replace(build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5}),
+                                 job_costs={"tables": [tables]}, cached_jobs=cached, cores=1)
+    out = tmp_path / "reproduction.md"
+    write_report(report_cfg, inputs, out)
+    text = out.read_text()
+    rows = [line for line in text.splitlines()
+            if line.startswith(("| tables", "| train_td3", "| render_dataset"))]
+    assert rows == ["| train_td3 (1 from the cache) | 2 | 1.50 | 1.50 | - | - |",
+                    "| tables | 1 | 0.50 | 0.50 | 0.48 | 100 |",
+                    "| render_dataset (1 from the cache) | 1 | 0.00 | 0.00 | - | - |"]
+    flat = " ".join(text.split())
+    assert "(4 jobs, 2.0 min of job wall time in all;" in flat
+    assert ("The jobs of train_td3 and render_dataset ran under Snakemake's between-workflow cache "
+            "(`--cache`)") in flat
+    assert ("the 2 taken from the cache (their outputs links into the cache folder, their logs "
+            "left empty) cost nothing in this run: they took 14.0 min where they were made, and "
+            "the timeline leaves them out.") in flat
+    # The training from 30 s to 120 s, the tables from 120 s to 150 s: 2 min on one core, busy.
+    assert ("its jobs spanned 2.0 min on 1 cores and held 2.0 core-minutes of them, leaving "
+            "**0.0 idle core-minutes**") in flat
+
+
+def test_report_without_a_cached_rule_says_nothing_of_the_cache(tmp_path, report_cfg):
+    inputs = build_inputs(tmp_path, {"pd": 2.0, "td3": 1.5})
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    tables = tmp_path / "tables.tsv"
+    tables.write_text(header + "30.0\t0:00:30\t100\t0\t0\t0\t0\t0\t0\t29.0\n")
+    out = tmp_path / "reproduction.md"
+    write_report(report_cfg, dataclasses.replace(inputs, job_costs={"tables": [tables]}), out)
+    assert "between-workflow cache" not in out.read_text()
+
 def test_report_without_td3_says_so(tmp_path):
     cfg = config_with(controllers=["pd"], seeds=[0])
     inputs = build_inputs(tmp_path, {"pd": 2.0})

@@ -43,3 +43,22 @@ def test_a_job_asking_for_more_cores_than_the_run_has_holds_them_all(tmp_path):
     jobs = timeline.jobs_from_benchmarks({"train_detector": [bench(tmp_path, "d", 0.0, 600.0)]},
                                          {"train_detector": 4})
     assert timeline.idle_core_minutes(jobs, cores=2) == pytest.approx(0.0)
+
+
+def test_a_cached_job_taken_from_the_cache_is_told_by_its_link_and_empty_log(tmp_path):
+    """Under --cache a job's outputs are links into the cache whether it ran (and was stored) or
+    was taken from there; only a job that ran wrote its log (Snakemake leaves an empty one)."""
+    entry = tmp_path / "entry_provenance.json"
+    entry.write_text('{"wall_time_s": 42.0}')
+    os.utime(entry, (1042.0, 1042.0))
+    link = tmp_path / "provenance.json"
+    link.symlink_to(entry)
+    ran, taken = tmp_path / "ran.log", tmp_path / "taken.log"
+    ran.write_text("trained\n")
+    taken.write_text("")
+    assert not timeline.from_cache(link, ran)
+    assert timeline.from_cache(link, taken) and timeline.from_cache(link, tmp_path / "none.log")
+    assert not timeline.from_cache(entry, taken)  # no link: the job ran without the cache
+    jobs = timeline.jobs_from_provenance({"train_td3": [(link, ran), (link, taken)]}, {})
+    assert [(j.rule, j.start, j.end, j.threads) for j in jobs] == [("train_td3", 1000.0, 1042.0,
+                                                                     1)]

@@ -4,11 +4,14 @@ dataset, the detector's training, its export and its box-noise fit, and the TD3 
 `snakemake --cache` with `SNAKEMAKE_OUTPUT_CACHE` set stores the outputs of these rules' jobs in
 that folder under a key, and a later run (another clone, the same host or one sharing the folder)
 whose job has the same key takes the outputs from there instead of running the job. These rules
-are the ones worth it: each is minutes to an hour of a study's time (the detector most, every
-later job waiting for it), the same for every run of a config, and later jobs only read their
-outputs. The rollouts and what follows them are left to run: they are what the study measures,
-and the report's cost table and timeline are drawn from their benchmark files, which Snakemake
-allows no cached rule.
+are the ones worth it: together 44 of the 109 min of job time of the published run (its report's
+cost table), the detector's 18 of them at the start, where every later job waits; they are the
+same for every run of a config, and later jobs only read their outputs. The dataset and the
+box-noise fit take seconds, but each is the input of a cached job, which is taken from the cache
+only once its inputs exist: uncached, a clone would render the dataset before taking the
+detector from the cache. The rollouts and what follows them are left to run: they are what the
+study measures, and the report's cost table and timeline are drawn from their benchmark files,
+which Snakemake allows no cached rule.
 
 Snakemake's key hashes a job's script, its params, the content of its inputs that no job makes
 and, recursively, the keys of the jobs upstream; not the library the script imports, nor the
@@ -17,7 +20,7 @@ installed packages (the project uses no conda environment). So a cached rule's p
 installed distribution's version, Python's version and the platform. A clone with other library
 code or other packages never takes another's entry. The fingerprint is added only where the
 cache is on: without `--cache` the params are what they always were, and a library edit reruns
-nothing, as before.
+nothing.
 
 The key does not cover the host's CPU, the cores a job was given or the device `auto` resolves to:
 a folder shared by unlike hosts hands each the first host's results.
