@@ -238,16 +238,19 @@ def repo_copy(tmp_path_factory) -> Path:
     return work
 
 
-def test_the_trajectory_example_plans(repo_copy):
-    """README's trajectory of one's own, with its wall, through the workflow itself."""
-    [snippet] = [s for s in OVERLAYS if "zigzag" in s.text and s.doc == "README.md"]
-    (repo_copy / "zigzag.yaml").write_text(snippet.text + "\n")
-    run = subprocess.run([SNAKEMAKE, "-n", "--configfile", "zigzag.yaml"], cwd=repo_copy,
-                         capture_output=True, text=True, timeout=180)
+@pytest.mark.parametrize("snippet", OVERLAYS, ids=[s.where for s in OVERLAYS])
+def test_each_overlay_dry_runs_against_the_study(snippet, repo_copy, tmp_path):
+    """Each overlay through the workflow itself, on config/config.yaml; README's trajectory of
+    one's own, with its wall, plans its rollouts and its bar figure."""
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text(snippet.text + "\n")
+    run = subprocess.run([SNAKEMAKE, "-n", "--configfile", "config/config.yaml", str(overlay)],
+                         cwd=repo_copy, capture_output=True, text=True, timeout=180)
     out = run.stdout + run.stderr
-    assert run.returncode == 0, out[-3000:]
-    assert "results/rollouts/zigzag/td3/seed0.csv" in out
-    assert "results/figures/bars_zigzag.png" in out
+    assert run.returncode == 0, f"{snippet.where}: {out[-3000:]}"
+    if "zigzag" in snippet.text:
+        assert "results/rollouts/zigzag/td3/seed0.csv" in out
+        assert "results/figures/bars_zigzag.png" in out
 
 
 # ----------------------------------------------------------------------------- the ground
