@@ -12,9 +12,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import ROOT, config_with
+from conftest import ROOT, SNAKEMAKE, config_with, copy_repo
 from test_cluster import Job, parse_dry_run
-from test_workflow import SNAKEMAKE, copy_repo
 
 from vtd3.analysis.ablation import ablation_table, read_ablation_metrics, write_ablation
 from vtd3.analysis.intervals import Bootstrap, Paired, pair_interval

@@ -20,8 +20,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT
-from test_workflow import copy_repo
+from conftest import ROOT, copy_repo
 
 from vtd3.config import TD3_CONTROLLERS, Config, load_config, read_yaml
 

@@ -15,9 +15,8 @@ import subprocess
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import config_with
+from conftest import config_with, copy_repo
 from test_cluster import SNAKEMAKE, ancestors, parse_dry_run
-from test_workflow import copy_repo
 
 from vtd3.analysis.front import (
     FRONT_COLUMNS,

@@ -11,9 +11,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, copy_repo
 from test_cluster import parse_dry_run
-from test_workflow import copy_repo
 
 from vtd3.analysis.publish import (
     STUDY_CONFIG,

@@ -20,8 +20,8 @@ import imageio.v2 as imageio
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import copy_repo
 from test_cluster import parse_dry_run
-from test_workflow import copy_repo
 
 from vtd3.analysis.metrics import DIAGNOSTICS, METRICS
 from vtd3.analysis.publish import publish

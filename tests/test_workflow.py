@@ -2,8 +2,9 @@
 touched): it is killed twice mid-run and resumed, then every final target must exist, the tables
 must have the expected rows, and a single figure must build alone.
 
-One module fixture does the run (Ctrl-C, then a SIGKILL, then the finishing run), so the DAG is
-executed once in all; the tests below read what it left.
+The run is the session's `smoke_run` (tests/conftest.py: Ctrl-C, then a SIGKILL, then the
+finishing run), so the DAG is executed once in all; the tests below read what it left, and those
+that write in it (a figure rebuilt, the HTML report) do so in a copy of it.
 """
 
 from __future__ import annotations
@@ -13,19 +14,31 @@ import json
 import math
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import imageio.v2 as imageio
 import pandas as pd
 import pytest
-from conftest import ROOT
+from conftest import (
+    NETNS,
+    OFFLINE_DIR,
+    OFFLINE_LOG,
+    ROOT,
+    copy_repo,
+    environment,
+    finished_outputs,
+    in_progress,
+    make_offline,
+    run,
+    snakemake,
+    total_jobs,
+)
+from conftest import SNAKEMAKE as SNAKEMAKE  # for the modules that import it from here
 
 from vtd3.analysis.claims import load_claims
 from vtd3.analysis.figures.comparison import bar_figure_name
@@ -33,237 +46,33 @@ from vtd3.analysis.metrics import METRICS
 from vtd3.config import load_config, read_yaml
 from vtd3.sim.trajectories import CarPath
 
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-SMOKE = ("--configfile", "config/smoke.yaml")
-# Everything a job writes that a rerun must leave alone when the job had finished.
-OUTPUT_DIRS = ("rollouts", "metrics", "controller", "detector", "dataset", "tables", "figures",
-               "report")
-# The long jobs (simulation, training): the interruptions wait for one of them to be running.
-LONG_JOBS = ("results/rollouts/", "results/controller/", "results/detector/", "results/dataset/")
-START_TIMEOUT_S = 300
-# A guard against a hung run, not a speed check (speed lives in benchmarks/): the smoke run takes
-# a few minutes on an idle 2-core host and ran past 480 s beside a detector training.
-RUN_TIMEOUT_S = 1200
 
-
-def copy_repo(dst: Path) -> Path:
-    """The working tree as git sees it (tracked and untracked, not ignored): no results, no
-    .snakemake, no published paper/results, so the copy starts from a fresh clone's state."""
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
-    for name in filter(None, files):
-        if name.startswith("paper/results/") or not (ROOT / name).is_file():
-            continue
-        (dst / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(ROOT / name, dst / name)
-    return dst
-
-
-# Offline (issue 14): every Python process of the run (snakemake, each job's script) loads this
-# sitecustomize from the copy's .offline/ on PYTHONPATH. It refuses every connection, datagram
-# and name lookup on an internet socket, records each refusal, and records that it was loaded,
-# so a test can tell that each job ran under it. Unix sockets (multiprocessing) stay allowed.
-# Where the kernel allows it (root, or user namespaces), the run is also started in a network
-# namespace of its own (`unshare --net`), which has no interface but a downed loopback.
-OFFLINE_GUARD = '''"""Written by tests/test_workflow.py: refuse the network in this process."""
-import os
-import socket
-import sys
-
-_LOG = os.environ.get("VTD3_OFFLINE_LOG")
-_INET = (socket.AF_INET, socket.AF_INET6)
-
-
-def _record(what):
-    if _LOG:
-        with open(_LOG, "a") as fh:
-            fh.write(f"{what}\\t{os.getpid()}\\t{' '.join(sys.argv)[:300]}\\n")
-
-
-def _refuse(what):
-    _record(f"refused {what}")
-    raise OSError(f"network access refused by the offline test guard: {what}")
-
-
-def _guard(name):
-    original = getattr(socket.socket, name)
-
-    def guarded(self, *args):
-        if self.family in _INET:
-            _refuse(f"socket.{name}{args!r}")
-        return original(self, *args)
-    return guarded
-
-
-for _name in ("connect", "connect_ex", "sendto", "sendmsg"):
-    setattr(socket.socket, _name, _guard(_name))
-
-
-def _lookup(name):
-    def guarded(host, *args, **kwargs):
-        _refuse(f"socket.{name}({host!r})")
-    return guarded
-
-
-for _name in ("getaddrinfo", "gethostbyname", "gethostbyname_ex", "gethostbyaddr"):
-    setattr(socket, _name, _lookup(_name))
-_record("guarded")
-'''
-OFFLINE_DIR = ".offline"  # in the copy: the guard and its log
-OFFLINE_LOG = "offline.log"
-
-
-def network_namespace_works() -> bool:
-    try:
-        return subprocess.run(["unshare", "--net", "true"], capture_output=True,
-                              timeout=10).returncode == 0
-    except (OSError, subprocess.TimeoutExpired):
-        return False
-
-
-NETNS = ["unshare", "--net", "--"] if network_namespace_works() else []
-
-
-def make_offline(repo: Path) -> Path:
-    """Put the guard in the copy; every command of `snakemake()` with `environment()` runs
-    under it. Returns the log of the guarded processes and of every refusal."""
-    guard = repo / OFFLINE_DIR
-    guard.mkdir(exist_ok=True)
-    (guard / "sitecustomize.py").write_text(OFFLINE_GUARD)
-    return guard / OFFLINE_LOG
-
-
-def snakemake(repo: Path, *args: str) -> list[str]:
-    return [*NETNS, SNAKEMAKE, "--cores", "2", *args, *SMOKE]
-
-
-def environment(repo: Path) -> dict[str, str]:
-    # The jobs import the copy's src/, not the editable install's, and the offline guard.
-    return {**os.environ, "PYTHONPATH": f"{repo / 'src'}{os.pathsep}{repo / OFFLINE_DIR}",
-            "VTD3_OFFLINE_LOG": str(repo / OFFLINE_DIR / OFFLINE_LOG)}
-
-
-def run(repo: Path, *args: str, timeout: float = RUN_TIMEOUT_S) -> str:
-    proc = subprocess.run(snakemake(repo, *args), cwd=repo, env=environment(repo),
-                          capture_output=True, text=True, timeout=timeout)
-    if proc.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{proc.stdout[-3000:]}"
-                             f"\n{proc.stderr[-6000:]}")
-    return proc.stdout + proc.stderr
-
-
-def finished_outputs(repo: Path) -> dict[str, int]:
-    """Output files of finished jobs (no longer marked incomplete, nor inside an output folder
-    that is) and their mtimes."""
-    running = in_progress(repo)
-    out = {}
-    for sub in OUTPUT_DIRS:
-        for path in (repo / "results" / sub).rglob("*"):
-            rel = path.relative_to(repo).as_posix()
-            if path.is_file() and not any(rel == r or rel.startswith(r + "/") for r in running):
-                out[rel] = path.stat().st_mtime_ns
-    return out
-
-
-def in_progress(repo: Path) -> set[str]:
-    """Outputs of the jobs running now: Snakemake's markers in .snakemake/incomplete."""
-    markers = repo / ".snakemake" / "incomplete"
-    if not markers.is_dir():
-        return set()
-    return {base64.b64decode(m.name).decode() for m in markers.iterdir()}
-
-
-def total_jobs(text: str) -> int:
-    found = re.search(r"^total\s+(\d+)", text, flags=re.MULTILINE)
-    return int(found.group(1)) if found else 0
-
-
-def interrupt(repo: Path, sig: signal.Signals, finished_rollouts: int) -> set[str]:
-    """Start the default target and send `sig` to snakemake and its jobs (as Ctrl-C does) once
-    `finished_rollouts` rollouts are written and a long job is running; return the outputs of
-    the jobs that were running."""
-    proc = subprocess.Popen(snakemake(repo), cwd=repo, env=environment(repo),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.monotonic() + START_TIMEOUT_S
-    try:
-        while time.monotonic() < deadline:
-            running = in_progress(repo)
-            done = [p for p in (repo / "results" / "rollouts").rglob("seed*.csv")
-                    if p.relative_to(repo).as_posix() not in running]
-            if len(done) >= finished_rollouts and any(r.startswith(LONG_JOBS) for r in running):
-                os.killpg(proc.pid, sig)
-                proc.wait(timeout=120)
-                return running
-            if proc.poll() is not None:
-                raise AssertionError(f"snakemake ended (rc {proc.returncode}) before it could "
-                                     f"be interrupted")
-            time.sleep(0.2)
-        raise AssertionError(f"no job to interrupt within {START_TIMEOUT_S} s")
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-
-
-@dataclass
-class SmokeRun:
-    repo: Path
-    planned_jobs: int
-    killed: list[set[str]] = field(default_factory=list)
-    kept: list[dict[str, int]] = field(default_factory=list)
-    resumed_jobs: int = 0
-    resumed_output: str = ""
-    locked_message: str = ""
-
-
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory) -> SmokeRun:
-    repo = copy_repo(tmp_path_factory.mktemp("repo"))
-    make_offline(repo)  # every run below is offline
-    result = SmokeRun(repo, total_jobs(run(repo, "-n", timeout=120)))
-    # 1. Ctrl-C: Snakemake stops its jobs, removes their outputs and releases its lock.
-    result.killed.append(interrupt(repo, signal.SIGINT, finished_rollouts=1))
-    result.kept.append(finished_outputs(repo))
-    # 2. SIGKILL of everything: no clean-up at all, the lock stays.
-    result.killed.append(interrupt(repo, signal.SIGKILL, finished_rollouts=2))
-    result.kept.append(finished_outputs(repo))
-    locked = subprocess.run(snakemake(repo), cwd=repo, env=environment(repo),
-                            capture_output=True, text=True, timeout=120)
-    result.locked_message = locked.stdout + locked.stderr if locked.returncode else ""
-    run(repo, "--unlock", timeout=120)
-    # 3. The same command again finishes the run.
-    result.resumed_output = run(repo)
-    result.resumed_jobs = total_jobs(result.resumed_output)
-    return result
-
-
-def test_interrupted_run_resumes_without_redoing_finished_jobs(smoke):
-    assert smoke.planned_jobs > 0
-    for killed, kept in zip(smoke.killed, smoke.kept, strict=True):
+def test_interrupted_run_resumes_without_redoing_finished_jobs(smoke_run):
+    assert smoke_run.planned_jobs > 0
+    for killed, kept in zip(smoke_run.killed, smoke_run.kept, strict=True):
         assert killed, "a job was running when snakemake was interrupted"
         assert kept, "some jobs had finished before the interruption"
         for rel, mtime in kept.items():
-            assert (smoke.repo / rel).stat().st_mtime_ns == mtime, f"{rel} was redone"
+            assert (smoke_run.repo / rel).stat().st_mtime_ns == mtime, f"{rel} was redone"
         for rel in killed:  # the interrupted jobs ran again and completed
-            assert (smoke.repo / rel).exists(), rel
-    assert 0 < smoke.resumed_jobs < smoke.planned_jobs
+            assert (smoke_run.repo / rel).exists(), rel
+    assert 0 < smoke_run.resumed_jobs < smoke_run.planned_jobs
     # After a SIGKILL the lock stays; Snakemake says how to lift it (README: --unlock).
-    assert "cannot be locked" in smoke.locked_message
+    assert "cannot be locked" in smoke_run.locked_message
 
 
-def test_no_half_written_file_is_taken_as_done(smoke):
+def test_no_half_written_file_is_taken_as_done(smoke_run):
     # Jobs write to a hidden temporary sibling and rename it when complete; any such leftover of
     # a killed job is never an output, and every CSV that is an output parses whole.
-    results = smoke.repo / "results"
+    results = smoke_run.repo / "results"
     for csv in list((results / "rollouts").rglob("seed*.csv")) + list(results.glob("tables/*.csv")):
         assert not csv.name.startswith(".")
         assert len(pd.read_csv(csv)) > 0, csv
-    assert not in_progress(smoke.repo)
+    assert not in_progress(smoke_run.repo)
 
 
-def test_smoke_run_builds_every_final_target(smoke):
-    repo = smoke.repo
+def test_smoke_run_builds_every_final_target(smoke_run):
+    repo = smoke_run.repo
     assert "Nothing to be done" in run(repo, "-n", timeout=120)
     cfg = load_config(read_yaml(repo / "config" / "config.yaml", repo / "config" / "smoke.yaml"))
     # metrics.csv holds every run, the held-out trajectories' too.
@@ -326,8 +135,8 @@ def test_smoke_run_builds_every_final_target(smoke):
     assert not (repo / "paper" / "results").exists()
 
 
-def test_a_figure_builds_alone(smoke):
-    repo = smoke.repo
+def test_a_figure_builds_alone(smoke_run, tmp_path):
+    repo = smoke_run.copy(tmp_path / "repo")
     target = "results/figures/fig12_tracking.png"
     assert "Nothing to be done" in run(repo, "-n", target, timeout=120)
     (repo / target).unlink()
@@ -353,8 +162,8 @@ def report_data(html: str, name: str) -> object:
     return json.loads(found.group(1))
 
 
-def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
-    repo = smoke.repo
+def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke_run, tmp_path):
+    repo = smoke_run.copy(tmp_path / "repo")
     run(repo, "--report", "results/report.html", timeout=300)
     html = (repo / "results" / "report.html").read_text()
     results = report_data(html, "results")
@@ -411,14 +220,14 @@ def test_html_report_shows_every_figure_and_table_with_the_run_times(smoke):
         (len(cfg.evaluate) + len(cfg.heldout)) * len(cfg.controllers) * len(cfg.seeds)
 
 
-def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke):
+def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke_run):
     # The finishing run ran rollouts and trainings two at a time: none of their tqdm bars
     # reached the terminal, which shows Snakemake's own job progress.
-    terminal = smoke.resumed_output
+    terminal = smoke_run.resumed_output
     assert re.search(r"^\d+ of \d+ steps \(\d+%\) done$", terminal, flags=re.MULTILINE)
     assert not re.search(r"\d+/\d+ \[[\d:]+<", terminal), "a progress bar reached the terminal"
     assert "it/s]" not in terminal
-    logs = sorted((smoke.repo / "results" / "logs" / "rollout").glob("*.log"))
+    logs = sorted((smoke_run.repo / "results" / "logs" / "rollout").glob("*.log"))
     flown = 0
     for log in logs:
         text = log.read_text()
@@ -434,26 +243,26 @@ def test_the_terminal_shows_snakemakes_progress_and_the_logs_the_jobs(smoke):
     assert flown >= len(logs) * 2 // 3  # pd and td3 always fly
 
 
-def guard_log(repo: Path) -> list[tuple[str, str]]:
-    """(what, command line) of each line the offline guard wrote in the copy."""
-    path = repo / OFFLINE_DIR / OFFLINE_LOG
+def guard_log(repo: Path, log: Path | None = None) -> list[tuple[str, str]]:
+    """(what, command line) of each line the offline guard wrote in the copy (or in `log`)."""
+    path = log or repo / OFFLINE_DIR / OFFLINE_LOG
     lines = path.read_text().splitlines() if path.exists() else []
     return [(what, argv) for what, _, argv in (line.split("\t", 2) for line in lines)]
 
 
-def test_the_smoke_run_ran_offline(smoke):
+def test_the_smoke_run_ran_offline(smoke_run, tmp_path):
     # Every run of the fixture (the dry run, both interrupted ones and the finishing one) had
     # the guard in every Python process: snakemake itself and each job's script, whose temporary
     # copy Snakemake names .snakemake/scripts/tmpXXXX.<script>.py. The DAG finished (the
     # fixture's last run and "Nothing to be done" in test_smoke_run_builds_every_final_target)
     # with no connection or name lookup even tried.
-    log = guard_log(smoke.repo)
+    log = guard_log(smoke_run.repo)
     guarded = [argv for what, argv in log if what == "guarded"]
     assert any("snakemake" in argv and "--configfile" in argv for argv in guarded)
     scripts = {m.group(1) for argv in guarded
                if (m := re.search(r"\.snakemake/scripts/tmp\w+\.(\w+)\.py", argv))}
-    cfg = load_config(read_yaml(smoke.repo / "config" / "config.yaml",
-                                smoke.repo / "config" / "smoke.yaml"))
+    cfg = load_config(read_yaml(smoke_run.repo / "config" / "config.yaml",
+                                smoke_run.repo / "config" / "smoke.yaml"))
     expected = {p.stem for p in (ROOT / "workflow" / "scripts").glob("*.py")} - {"publish"}
     if cfg.env.box_noise == "none":
         expected -= {"fit_box_noise"}
@@ -464,13 +273,16 @@ def test_the_smoke_run_ran_offline(smoke):
     expected -= {"tune_pi"}  # pi_tuned's gains: only where pi_tuned is among the controllers
     assert expected <= scripts, f"jobs that ran without the guard: {expected - scripts}"
     assert [line for line in log if line[0] != "guarded"] == [], "a job tried the network"
-    # The guard does refuse: an attempt from the same environment fails and is recorded.
+    # The guard does refuse: an attempt from the same environment fails and is recorded (in a
+    # log of its own, the shared run's being read-only).
+    probe_log = tmp_path / OFFLINE_LOG
     probe = subprocess.run(
         [*NETNS, sys.executable, "-c",
          "import socket; socket.create_connection(('192.0.2.1', 80), timeout=5)"],
-        cwd=smoke.repo, env=environment(smoke.repo), capture_output=True, text=True, timeout=60)
+        cwd=smoke_run.repo, env={**environment(smoke_run.repo), "VTD3_OFFLINE_LOG": str(probe_log)},
+        capture_output=True, text=True, timeout=60)
     assert probe.returncode != 0 and "refused by the offline test guard" in probe.stderr
-    assert guard_log(smoke.repo)[-1][0].startswith("refused socket.")
+    assert guard_log(smoke_run.repo, probe_log)[-1][0].startswith("refused socket.")
 
 
 # --- kill -9 in the middle of a TD3 training and of a rollout (issue 14) ----------------------
@@ -541,16 +353,16 @@ def done_outputs(repo: Path) -> dict[str, int]:
 
 
 @pytest.mark.slow
-def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke, tmp_path):
+def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke_run, tmp_path):
     """`kill -9` of snakemake and its jobs in the middle of the TD3 training (past 20 % of its
     steps by the job's own progress bar), then, after `--unlock`, in the middle of a TD3 rollout
     (past 30 %); after `--unlock` the same command finishes, each run starts again exactly the
     jobs that were killed (and those not yet run), never one that had finished, and the tables
     are byte for byte those of an uninterrupted run of the same command in a fresh copy (and
-    those of the smoke fixture, interrupted elsewhere)."""
+    those of the session's smoke run, interrupted elsewhere)."""
     repo = copy_repo(tmp_path / "repo")
     make_offline(repo)
-    fixture_killed = set().union(*smoke.killed)
+    fixture_killed = set().union(*smoke_run.killed)
 
     def training(running: set[str], since: float) -> str | None:
         log = repo / "results" / "logs" / "train_td3" / "seed0.log"
@@ -599,6 +411,6 @@ def test_kill_9_in_a_training_and_a_rollout_then_the_same_command_finishes(smoke
     make_offline(reference)
     run(reference, *TABLE_TARGETS)
     for table in tables:
-        for ref in (reference, smoke.repo):
+        for ref in (reference, smoke_run.repo):
             expected = (ref / "results" / "tables" / table.name).read_bytes()
             assert table.read_bytes() == expected, f"{table.name} differs from {ref.name}'s"
