@@ -18,8 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
-from test_workflow import RUN_TIMEOUT_S, copy_repo, environment, make_offline, snakemake
+from conftest import ROOT, RUN_TIMEOUT_S, copy_repo, environment, make_offline, snakemake
 
 from workflow.cache import (
     CACHED_RULES,
