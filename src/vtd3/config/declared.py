@@ -39,24 +39,26 @@ def job_config(config: Mapping[str, Any], declaration: Mapping[str, Any], rule: 
 
 
 def declared(cfg: Config, declaration: Mapping[str, Any], rule: str) -> Config:
-    """`cfg` as a job of `rule` may read it: the same object, whose fields outside
-    `declaration` raise `UndeclaredConfigError` when read. The declaration's keys are top-level keys
-    (`"pd"`: the whole section) or `"section.key"` (that key alone; for `trajectories`, a
-    trajectory's name), as `reads.config_slice` in workflow/reads.py writes them."""
+    """`cfg` as a job of `rule` may read it: a Config equal to it (a DeclaredConfig, so
+    `isinstance` and the derived properties hold), whose fields outside `declaration` raise
+    `UndeclaredConfigError` when read. The declaration's keys are top-level keys (`"pd"`: the
+    whole section) or `"section.key"` (that key alone; for `trajectories`, a trajectory's name),
+    as `config_slice` in workflow/reads.py writes them."""
     if WHOLE in declaration:
         return cfg
-    allowed: dict[str, set[str] | None] = {}
+    whole: set[str] = set()
+    some: dict[str, set[str]] = {}
     for entry in declaration:
         # `key@controller`: a job flying several controllers reads that key of each one's.
         section, _, key = entry.partition("@")[0].partition(".")
         if section not in TOP_KEYS:
             raise ConfigError(f"rule {rule} declares unknown config key {entry!r}")
-        if not key:
-            allowed[section] = None
-        elif allowed.get(section, set()) is not None:
-            allowed.setdefault(section, set()).add(key)  # type: ignore[union-attr]
-    return _view(cfg, ({s: None if k is None else frozenset(k) for s, k in allowed.items()},
-                       rule))
+        if key:
+            some.setdefault(section, set()).add(key)
+        else:
+            whole.add(section)
+    allowed = {**{s: frozenset(k) for s, k in some.items()}, **dict.fromkeys(whole)}
+    return _view(cfg, (allowed, rule))
 
 
 def _view(cfg: Config, declaration: tuple[Mapping[str, frozenset[str] | None], str]) -> Config:
@@ -73,12 +75,12 @@ def redeclare(source: Config, cfg: Config) -> Config:
 
 
 def _refuse(rule: str, key: str) -> UndeclaredConfigError:
-    return UndeclaredConfigError(f"rule {rule} read config key '{key}', which its declaration in "
-                      f"workflow/reads.py leaves out: declare it there, so that a change of it "
-                      f"reruns the rule's jobs")
+    return UndeclaredConfigError(
+        f"rule {rule} read config key '{key}', which its declaration in workflow/reads.py leaves "
+        f"out: declare it there, so that a change of it reruns the rule's jobs")
 
 
-class DeclaredConfig(Config):  # type: ignore[misc, valid-type]
+class DeclaredConfig(Config):
     """A Config whose top-level fields check the declaration when read."""
 
     def __getattribute__(self, name: str) -> Any:
