@@ -339,8 +339,14 @@ def test_twenty_seeds_grow_the_dag_linearly_and_gather_only_at_the_comparison(re
     # Only the comparison gathers every run, and it is the last stage.
     every_run = {i for i, j in enumerate(jobs) if j.rule == "metrics"}
     gatherers = {jobs[i].rule for i in range(len(jobs)) if every_run <= before[i]}
-    assert gatherers == {"tables", "claims_check", "fig_bars", "fig18_pd_front", "matched",
-                         "report", "all"}
+    assert gatherers == {"tables", "claims_check", "fig18_pd_front", "matched", "report", "all"}
+    # A trajectory's bar figure (Figs. 13-16) gathers that trajectory's runs alone.
+    for i, job in enumerate(jobs):
+        if job.rule == "fig_bars":
+            runs = [jobs[j] for j in before[i] if jobs[j].rule == "metrics"]
+            assert len(runs) == 2 * 20
+            assert {r.wildcards["trajectory"] for r in runs} == {
+                job.wildcards["bar_figure"].split("_", 1)[1]}
     # Fig. 12 shows one seed: it waits for that seed's 8 rollouts, not for all 160.
     [fig12] = [i for i, j in enumerate(jobs) if j.rule == "fig12_tracking"]
     assert sum(jobs[j].rule == "rollout" for j in before[fig12]) == 4 * 2
