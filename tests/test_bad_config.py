@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import math
-import shutil
 import subprocess
 import sys
 from collections.abc import Iterator, Mapping
@@ -24,7 +23,7 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import ROOT, config_with
+from conftest import ROOT, config_with, copy_repo
 
 from vtd3.config import SCHEMA_PATH, ConfigError, load_config, merge, read_yaml, validate
 from vtd3.config import checks as config_checks
@@ -218,18 +217,10 @@ DRY_RUN_ROWS = [row for row in BAD_CONFIGS if row[0] not in LOAD_CONFIG_ONLY]
 
 @pytest.fixture(scope="module")
 def repo_copy(tmp_path_factory) -> Path:
-    """The working tree as git sees it, without tests, benchmarks, research or any results: the
+    """The working tree as git sees it (conftest.copy_repo), without any results: the
     dry runs parse this copy's Snakefile and import its src/ (workflow/rules/common.smk puts it
     first)."""
-    work = tmp_path_factory.mktemp("wf")
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
-    for name in filter(None, files):
-        if name.startswith(("paper/results/", "tests/", "benchmarks/", "research/")):
-            continue
-        if (ROOT / name).is_file():
-            (work / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, work / name)
+    work = copy_repo(tmp_path_factory.mktemp("wf"))
     assert _results(work) <= {"results/README.md"}
     return work
 

@@ -8,13 +8,12 @@ depend on what the user's results/ already holds.
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, copy_repo
 
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 SMOKE = ("--configfile", "config/smoke.yaml")
@@ -73,17 +72,9 @@ def test_the_rules_that_use_another_rule_have_their_own_description(rules):
 
 @pytest.fixture(scope="module")
 def repo_copy(tmp_path_factory) -> Path:
-    """The working tree as git sees it, without paper/results, tests, benchmarks, research or any
+    """The working tree as git sees it (conftest.copy_repo), without paper/results or any
     results: a fresh clone's state, which a dry run plans from scratch."""
-    work = tmp_path_factory.mktemp("cli")
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
-    for name in filter(None, files):
-        if name.startswith(("paper/results/", "tests/", "benchmarks/", "research/")):
-            continue
-        if (ROOT / name).is_file():
-            (work / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, work / name)
+    work = copy_repo(tmp_path_factory.mktemp("cli"))
     return work
 
 

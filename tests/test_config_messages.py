@@ -14,14 +14,13 @@ and for an unknown key the nearest known one.
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, copy_repo
 
 from vtd3.config import ConfigError, load_config, merge, read_yaml
 from vtd3.config.__main__ import main as check_main
@@ -129,17 +128,9 @@ def test_the_check_prints_one_line(tmp_path, monkeypatch, capsys):
 
 @pytest.fixture(scope="module")
 def repo_copy(tmp_path_factory) -> Path:
-    """The working tree as git sees it, without paper/results, tests, benchmarks, research or any
+    """The working tree as git sees it (conftest.copy_repo), without paper/results or any
     results, so that nothing lands in the user's results/."""
-    work = tmp_path_factory.mktemp("wf")
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
-    for name in filter(None, files):
-        if name.startswith(("paper/results/", "tests/", "benchmarks/", "research/")):
-            continue
-        if (ROOT / name).is_file():
-            (work / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, work / name)
+    work = copy_repo(tmp_path_factory.mktemp("wf"))
     return work
 
 

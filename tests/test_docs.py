@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import re
 import shlex
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, copy_repo
 
 from vtd3.config import ConfigError, load_config, merge, read_yaml, recipe_config
 from vtd3.config import checks as config_checks
@@ -224,17 +223,9 @@ def test_each_command_line_config_is_valid(snippet, argv, monkeypatch, tmp_path)
 
 @pytest.fixture(scope="module")
 def repo_copy(tmp_path_factory) -> Path:
-    """The working tree as git sees it, without paper/results, tests, benchmarks, research or any
+    """The working tree as git sees it (conftest.copy_repo), without paper/results or any
     results: the dry run plans from a fresh clone's state."""
-    work = tmp_path_factory.mktemp("docs")
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
-                           capture_output=True, check=True).stdout.decode().split("\0")
-    for name in filter(None, files):
-        if name.startswith(("paper/results/", "tests/", "benchmarks/", "research/")):
-            continue
-        if (ROOT / name).is_file():
-            (work / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, work / name)
+    work = copy_repo(tmp_path_factory.mktemp("docs"))
     return work
 
 
